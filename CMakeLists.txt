@@ -1,0 +1,95 @@
+cmake_minimum_required(VERSION 3.18...3.31)
+
+# The version here is the single source of truth: pyproject.toml reads it (regex provider) and the
+# C++ header <jndmesh/version.hpp> is generated from it.
+project(jndmesh VERSION 0.1.0 LANGUAGES CXX)
+
+include(CMakeDependentOption)
+include(GNUInstallDirs)
+
+if(DEFINED SKBUILD)  # set by scikit-build-core (to "2"), i.e. `pip install .`
+  set(_jndmesh_python_default ON)
+else()
+  set(_jndmesh_python_default OFF)
+endif()
+option(JNDMESH_BUILD_PYTHON "Build the pybind11 extension module jndmesh._core" ${_jndmesh_python_default})
+option(JNDMESH_BUILD_TESTS "Build the C++ unit tests (Catch2) and register them with CTest" OFF)
+option(JNDMESH_USE_OPENMP "Parallelize with OpenMP (results are identical without it)" ON)
+option(JNDMESH_INSTALL "Install headers, library and the CMake package config" ON)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+# The library is static by default (and position-independent so the Python module can embed it);
+# -DBUILD_SHARED_LIBS=ON builds a shared libjndmesh instead.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(OpenMesh REQUIRED)  # imported targets OpenMeshCore, OpenMeshTools
+if(JNDMESH_USE_OPENMP)
+  find_package(OpenMP REQUIRED COMPONENTS CXX)
+endif()
+
+configure_file(cmake/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/include/jndmesh/version.hpp @ONLY)
+
+add_library(jndmesh
+  cpp/src/array_view.cpp
+  cpp/src/errors.cpp
+  cpp/src/io.cpp
+  cpp/src/mesh.cpp
+  cpp/src/normals.cpp
+  cpp/src/parallel.cpp
+)
+add_library(jndmesh::jndmesh ALIAS jndmesh)
+target_compile_features(jndmesh PUBLIC cxx_std_17)
+set_target_properties(jndmesh PROPERTIES CXX_EXTENSIONS OFF VERSION ${PROJECT_VERSION}
+                                         SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
+target_include_directories(jndmesh PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/cpp/include>
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+# OpenMesh's headers need _USE_MATH_DEFINES on some platforms; its types appear in our public headers.
+target_compile_definitions(jndmesh PUBLIC _USE_MATH_DEFINES)
+target_link_libraries(jndmesh PUBLIC Eigen3::Eigen OpenMeshCore)
+if(JNDMESH_USE_OPENMP)
+  target_link_libraries(jndmesh PUBLIC OpenMP::OpenMP_CXX)
+  target_compile_definitions(jndmesh PUBLIC JNDMESH_WITH_OPENMP=1)
+else()
+  target_compile_options(jndmesh PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wno-unknown-pragmas>)
+endif()
+target_compile_options(jndmesh PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic>)
+
+if(JNDMESH_BUILD_PYTHON)
+  find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
+  find_package(pybind11 CONFIG REQUIRED)
+  pybind11_add_module(_core MODULE cpp/bindings/module.cpp cpp/bindings/mesh_bindings.cpp)
+  target_link_libraries(_core PRIVATE jndmesh::jndmesh)
+  target_compile_definitions(_core PRIVATE JNDMESH_VERSION_INFO=${PROJECT_VERSION})
+  install(TARGETS _core LIBRARY DESTINATION jndmesh COMPONENT python)
+endif()
+
+if(JNDMESH_INSTALL AND NOT SKBUILD)
+  include(CMakePackageConfigHelpers)
+  set(JNDMESH_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/jndmesh)
+  install(TARGETS jndmesh EXPORT jndmeshTargets
+          ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+          LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+          RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  install(DIRECTORY cpp/include/jndmesh DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/include/jndmesh/version.hpp
+          DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/jndmesh)
+  install(EXPORT jndmeshTargets NAMESPACE jndmesh:: DESTINATION ${JNDMESH_CMAKE_DIR})
+  configure_package_config_file(cmake/jndmeshConfig.cmake.in
+    ${CMAKE_CURRENT_BINARY_DIR}/jndmeshConfig.cmake INSTALL_DESTINATION ${JNDMESH_CMAKE_DIR})
+  write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/jndmeshConfigVersion.cmake
+    COMPATIBILITY SameMinorVersion)
+  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/jndmeshConfig.cmake
+                ${CMAKE_CURRENT_BINARY_DIR}/jndmeshConfigVersion.cmake
+          DESTINATION ${JNDMESH_CMAKE_DIR})
+endif()
+
+if(JNDMESH_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests/cpp)
+endif()

@@ -1,0 +1,37 @@
+// Helpers shared by the binding units: zero-copy NumPy views of C++ storage.
+#pragma once
+
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+
+#include <cstddef>
+#include <vector>
+
+namespace jndmesh_bindings {
+
+namespace py = pybind11;
+
+/// A read-only NumPy view of `rows x cols` elements at `data` (C order) that keeps `owner` alive:
+/// the array's `.base` is `owner`, so the memory outlives every Python reference to the owner.
+template <class T>
+py::array readonly_view(const T* data, std::size_t rows, std::size_t cols, py::handle owner) {
+  std::vector<py::ssize_t> shape{static_cast<py::ssize_t>(rows)};
+  std::vector<py::ssize_t> strides{static_cast<py::ssize_t>((cols > 0 ? cols : 1) * sizeof(T))};
+  if (cols > 0) {
+    shape.push_back(static_cast<py::ssize_t>(cols));
+    strides.push_back(static_cast<py::ssize_t>(sizeof(T)));
+  }
+  py::array a(py::dtype::of<T>(), shape, strides, data, owner);
+  py::detail::array_proxy(a.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
+  return a;
+}
+
+/// A read-only 1-D view (cols = 0 means "no second axis").
+template <class T>
+py::array readonly_vector(const T* data, std::size_t n, py::handle owner) {
+  return readonly_view(data, n, 0, owner);
+}
+
+void bind_mesh(py::module_& m);
+
+}  // namespace jndmesh_bindings

@@ -1,0 +1,62 @@
+// jndmesh._core: the thin pybind11 layer over the C++ library. It converts arguments, releases the GIL
+// around C++ work, maps C++ exceptions to Python ones, and returns results as NumPy views of C++
+// storage. Behaviour belongs in the C++ library or in the Python package, not here.
+#include <pybind11/pybind11.h>
+
+#include <jndmesh/jndmesh.hpp>
+
+#include "bindings.hpp"
+
+namespace py = pybind11;
+
+namespace {
+
+// Python exception classes. Each derives from jndmesh.Error and from the builtin a user would catch
+// anyway (ValueError, IndexError, OSError), so `except ValueError` keeps working.
+PyObject* make_exception(py::module_& m, const char* name, PyObject* base, PyObject* builtin, const char* doc) {
+  PyObject* bases = base ? PyTuple_Pack(2, base, builtin) : PyTuple_Pack(1, builtin);
+  const std::string qualified = std::string("jndmesh.") + name;  // shown as jndmesh.InputError
+  PyObject* cls = PyErr_NewExceptionWithDoc(qualified.c_str(), doc, bases, nullptr);
+  Py_DECREF(bases);
+  if (!cls) throw py::error_already_set();
+  m.add_object(name, py::handle(cls));
+  return cls;
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_core, m) {
+  m.doc() = "jndmesh compiled core (C++17, OpenMesh, Eigen, OpenMP). Use the `jndmesh` package.";
+  m.attr("__version__") = jndmesh::version_string;
+
+  static PyObject* error = make_exception(m, "Error", nullptr, PyExc_Exception, "Base class of jndmesh's errors.");
+  static PyObject* input_error =
+      make_exception(m, "InputError", error, PyExc_ValueError,
+                     "Invalid input: wrong shape or dtype, NaN/inf coordinates, empty or non-manifold mesh.");
+  static PyObject* index_error = make_exception(m, "InputIndexError", error, PyExc_IndexError,
+                                                "An index out of range, e.g. a face naming a missing vertex.");
+  static PyObject* io_error = make_exception(m, "MeshIOError", error, PyExc_OSError,
+                                             "A mesh file that cannot be opened, parsed or written.");
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const jndmesh::IndexOutOfRange& e) {
+      PyErr_SetString(index_error, e.what());
+    } catch (const jndmesh::InvalidInput& e) {
+      PyErr_SetString(input_error, e.what());
+    } catch (const jndmesh::IOError& e) {
+      PyErr_SetString(io_error, e.what());
+    } catch (const jndmesh::Error& e) {
+      PyErr_SetString(error, e.what());
+    }
+  });
+
+  m.def("num_threads", &jndmesh::num_threads,
+        "Number of threads jndmesh's parallel loops use (OpenMP's default unless set).");
+  m.def("set_num_threads", &jndmesh::set_num_threads, py::arg("n"),
+        "Set the thread count of jndmesh's parallel loops for the whole process (0: OpenMP's default). "
+        "Results do not depend on it.");
+  m.def("has_openmp", &jndmesh::has_openmp, "True when the core was built with OpenMP.");
+
+  jndmesh_bindings::bind_mesh(m);
+}

@@ -1,0 +1,474 @@
+#include "jndmesh/io.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <cctype>
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <sstream>
+#include <system_error>
+
+#include <OpenMesh/Core/IO/IOManager.hh>
+#include <OpenMesh/Core/IO/MeshIO.hh>
+#include <OpenMesh/Core/IO/importer/BaseImporter.hh>
+#include <OpenMesh/Core/Mesh/PolyMesh_ArrayKernelT.hh>
+#include <OpenMesh/Core/System/omstream.hh>
+#include <unistd.h>
+
+#include "jndmesh/errors.hpp"
+
+namespace jndmesh {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::vector<std::string> kExtensions = {".obj", ".off", ".ply", ".stl", ".om"};
+
+std::string lower_extension(const std::string& path) {
+  std::string ext = fs::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return ext;
+}
+
+std::string quoted(const std::string& path) { return "'" + path + "'"; }
+
+std::string supported_list() {
+  std::string s;
+  for (const auto& e : kExtensions) s += (s.empty() ? "" : ", ") + e;
+  return s;
+}
+
+void check_extension(const std::string& path) {
+  const std::string ext = lower_extension(path);
+  if (std::find(kExtensions.begin(), kExtensions.end(), ext) == kExtensions.end()) {
+    throw IOError(quoted(path) + ": unsupported file format '" + ext + "' (supported: " + supported_list() + ")");
+  }
+}
+
+// OpenMesh's reader and writer modules are process-wide singletons with per-call state, and its
+// diagnostic streams are global: every call into them goes through this lock.
+std::mutex& openmesh_io_mutex() {
+  static std::mutex m;
+  return m;
+}
+
+// While alive, redirects OpenMesh's diagnostic streams (omerr, omlog, omout) from the console into a
+// string, so that what a reader complains about ends up in the exception message instead of stderr.
+class CapturedDiagnostics {
+ public:
+  CapturedDiagnostics() {
+    err_cerr_ = omerr().disconnect(std::cerr);
+    log_clog_ = omlog().disconnect(std::clog);
+    out_cout_ = omout().disconnect(std::cout);
+    omerr().connect(buffer_);
+    omlog().connect(sink_);
+    omout().connect(sink_);
+  }
+  ~CapturedDiagnostics() {
+    omerr().flush();
+    omerr().disconnect(buffer_);
+    omlog().disconnect(sink_);
+    omout().disconnect(sink_);
+    if (err_cerr_) omerr().connect(std::cerr);
+    if (log_clog_) omlog().connect(std::clog);
+    if (out_cout_) omout().connect(std::cout);
+  }
+  CapturedDiagnostics(const CapturedDiagnostics&) = delete;
+  CapturedDiagnostics& operator=(const CapturedDiagnostics&) = delete;
+
+  /// " (OpenMesh: ...)" with the captured error text, or "" when there was none.
+  std::string suffix() {
+    omerr().flush();
+    std::string text = buffer_.str();
+    std::replace(text.begin(), text.end(), '\n', ' ');
+    while (!text.empty() && text.back() == ' ') text.pop_back();
+    return text.empty() ? "" : " (OpenMesh: " + text + ")";
+  }
+
+ private:
+  std::ostringstream buffer_;
+  std::ostringstream sink_;
+  bool err_cerr_ = false, log_clog_ = false, out_cout_ = false;
+};
+
+// Collects what a reader finds, verbatim: positions in double precision and polygons as vertex index
+// lists (indices unchecked, since Mesh validates them). Every other attribute is ignored.
+class SoupImporter : public OpenMesh::IO::BaseImporter {
+ public:
+  using VH = OpenMesh::VertexHandle;
+  using HH = OpenMesh::HalfedgeHandle;
+  using FH = OpenMesh::FaceHandle;
+  using EH = OpenMesh::EdgeHandle;
+
+  std::vector<double> points;  // x, y, z per vertex
+  std::vector<std::vector<int>> polygons;
+  unsigned declared_vertices = 0, declared_faces = 0;
+  bool has_declared = false;
+
+  VH add_vertex(const OpenMesh::Vec3f& p) override { return push(p[0], p[1], p[2]); }
+  VH add_vertex(const OpenMesh::Vec3d& p) override { return push(p[0], p[1], p[2]); }
+  VH add_vertex() override { return push(0.0, 0.0, 0.0); }
+  FH add_face(const VHandles& idx) override {
+    std::vector<int> poly;
+    poly.reserve(idx.size());
+    for (const auto& vh : idx) poly.push_back(vh.idx());
+    polygons.push_back(std::move(poly));
+    return FH(static_cast<int>(polygons.size()) - 1);
+  }
+  void reserve(unsigned nv, unsigned /*ne*/, unsigned nf) override {
+    declared_vertices = nv;
+    declared_faces = nf;
+    has_declared = true;
+  }
+  size_t n_vertices() const override { return points.size() / 3; }
+  size_t n_faces() const override { return polygons.size(); }
+  size_t n_edges() const override { return 0; }
+
+  // Topology-level and attribute callbacks: not used by a soup.
+  HH add_edge(VH, VH) override { return HH(); }
+  FH add_face(HH) override { return FH(); }
+  void add_face_texcoords(FH, VH, const std::vector<OpenMesh::Vec2f>&) override {}
+  void add_face_texcoords(FH, VH, const std::vector<OpenMesh::Vec3f>&) override {}
+  void set_face_texindex(FH, int) override {}
+  void set_point(VH vh, const OpenMesh::Vec3f& p) override {
+    if (vh.idx() >= 0 && static_cast<size_t>(vh.idx()) < n_vertices())
+      for (int k = 0; k < 3; ++k) points[3 * static_cast<size_t>(vh.idx()) + static_cast<size_t>(k)] = p[k];
+  }
+  void set_halfedge(VH, HH) override {}
+  void set_normal(VH, const OpenMesh::Vec3f&) override {}
+  void set_normal(VH, const OpenMesh::Vec3d&) override {}
+  void set_color(VH, const OpenMesh::Vec3uc&) override {}
+  void set_color(VH, const OpenMesh::Vec4uc&) override {}
+  void set_color(VH, const OpenMesh::Vec3f&) override {}
+  void set_color(VH, const OpenMesh::Vec4f&) override {}
+  void set_texcoord(VH, const OpenMesh::Vec2f&) override {}
+  void set_status(VH, const OpenMesh::Attributes::StatusInfo&) override {}
+  void set_next(HH, HH) override {}
+  void set_face(HH, FH) override {}
+  void request_face_texcoords2D() override {}
+  void set_texcoord(HH, const OpenMesh::Vec2f&) override {}
+  void set_texcoord(VH, const OpenMesh::Vec3f&) override {}
+  void set_texcoord(HH, const OpenMesh::Vec3f&) override {}
+  void set_status(HH, const OpenMesh::Attributes::StatusInfo&) override {}
+  void set_color(EH, const OpenMesh::Vec3uc&) override {}
+  void set_color(EH, const OpenMesh::Vec4uc&) override {}
+  void set_color(EH, const OpenMesh::Vec3f&) override {}
+  void set_color(EH, const OpenMesh::Vec4f&) override {}
+  void set_status(EH, const OpenMesh::Attributes::StatusInfo&) override {}
+  void set_normal(FH, const OpenMesh::Vec3f&) override {}
+  void set_normal(FH, const OpenMesh::Vec3d&) override {}
+  void set_color(FH, const OpenMesh::Vec3uc&) override {}
+  void set_color(FH, const OpenMesh::Vec4uc&) override {}
+  void set_color(FH, const OpenMesh::Vec3f&) override {}
+  void set_color(FH, const OpenMesh::Vec4f&) override {}
+  void set_status(FH, const OpenMesh::Attributes::StatusInfo&) override {}
+  void add_texture_information(int, std::string) override {}
+
+ private:
+  VH push(double x, double y, double z) {
+    points.push_back(x);
+    points.push_back(y);
+    points.push_back(z);
+    return VH(static_cast<int>(points.size() / 3) - 1);
+  }
+};
+
+// ---- header checks ------------------------------------------------------------------------------
+// OpenMesh's readers trust the counts in a file's header: a header cut short can make the PLY reader
+// loop, printing to stderr, and a header claiming billions of elements makes it allocate them. So the
+// headers of PLY, OFF and binary STL files are checked here first, and the counts they declare must
+// fit in the file (each element takes at least a few bytes).
+
+std::uint64_t ply_type_size(const std::string& t) {
+  if (t == "char" || t == "uchar" || t == "int8" || t == "uint8") return 1;
+  if (t == "short" || t == "ushort" || t == "int16" || t == "uint16") return 2;
+  if (t == "int" || t == "uint" || t == "float" || t == "int32" || t == "uint32" || t == "float32") return 4;
+  if (t == "double" || t == "float64") return 8;
+  return 0;
+}
+
+void check_ply_header(const std::string& path, std::uint64_t file_size) {
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  auto fail = [&](const std::string& why) { throw IOError(quoted(path) + ": not a valid PLY file: " + why); };
+  if (!std::getline(in, line) || (line != "ply" && line != "ply\r")) fail("it does not start with 'ply'");
+  bool binary = false, have_format = false;
+  std::uint64_t min_bytes = 0, min_record = 0, count = 0;
+  auto close_element = [&]() {
+    // Lower bound of an element's size: binary, its fixed-size properties plus the count of each
+    // list; ASCII, two characters ("0 ") per scalar.
+    min_bytes += count * std::max<std::uint64_t>(min_record, 1);
+    min_record = 0;
+    count = 0;
+  };
+  for (int n = 1;; ++n) {
+    if (!std::getline(in, line)) fail("the header ends before 'end_header' (truncated file)");
+    if (n > 100000) fail("the header has more than 100000 lines");
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    std::istringstream ls(line);
+    std::string key;
+    ls >> key;
+    if (key == "end_header") break;
+    if (key == "comment" || key == "obj_info" || key.empty()) continue;
+    if (key == "format") {
+      std::string f, version;
+      ls >> f >> version;
+      if (f == "ascii")
+        binary = false;
+      else if (f == "binary_little_endian" || f == "binary_big_endian")
+        binary = true;
+      else
+        fail("unknown format '" + f + "'");
+      have_format = true;
+    } else if (key == "element") {
+      close_element();
+      std::string name, c;
+      ls >> name >> c;
+      if (name.empty() || c.empty() || c.find_first_not_of("0123456789") != std::string::npos || c.size() > 19)
+        fail("bad element line '" + line + "'");
+      count = std::stoull(c);
+    } else if (key == "property") {
+      std::string t, a, b;
+      ls >> t >> a >> b;
+      if (t == "list") {
+        if (ply_type_size(a) == 0 || ply_type_size(b) == 0 || ls.fail()) fail("bad property line '" + line + "'");
+        min_record += binary ? ply_type_size(a) : 2;
+      } else {
+        if (ply_type_size(t) == 0 || a.empty()) fail("bad property line '" + line + "'");
+        min_record += binary ? ply_type_size(t) : 2;
+      }
+    } else {
+      fail("unknown header keyword '" + key + "'");
+    }
+  }
+  if (!have_format) fail("the header has no 'format' line");
+  close_element();
+  const auto header_end = static_cast<std::uint64_t>(in.tellg());
+  if (min_bytes > file_size - std::min(file_size, header_end)) {
+    throw IOError(quoted(path) + ": truncated or corrupt: the header declares elements needing at least " +
+                  std::to_string(min_bytes) + " bytes, but the file has " +
+                  std::to_string(file_size - std::min(file_size, header_end)) + " after its header");
+  }
+}
+
+void check_off_header(const std::string& path, std::uint64_t file_size) {
+  std::ifstream in(path, std::ios::binary);
+  std::string word;
+  in >> word;
+  if (word.find("OFF") == std::string::npos) throw IOError(quoted(path) + ": not a valid OFF file: no 'OFF' keyword");
+  bool binary = false;
+  std::string rest;
+  std::getline(in, rest);
+  if (rest.find("BINARY") != std::string::npos) binary = true;
+  std::istringstream counts(rest);
+  std::int64_t nv = -1, nf = -1;
+  if (!(counts >> nv >> nf)) {
+    // Counts on their own line, after optional comments.
+    std::string line;
+    while (std::getline(in, line)) {
+      if (line.empty() || line[0] == '#' || line.find_first_not_of(" \t\r") == std::string::npos) continue;
+      std::istringstream ls(line);
+      if (!(ls >> nv >> nf)) break;
+      break;
+    }
+  }
+  if (nv < 0 || nf < 0) throw IOError(quoted(path) + ": not a valid OFF file: no vertex and face counts");
+  // ASCII: "x y z\n" takes at least 6 bytes and "3 a b c\n" at least 8; binary: 12 and 16.
+  const std::uint64_t need = static_cast<std::uint64_t>(nv) * (binary ? 12 : 6) + static_cast<std::uint64_t>(nf) * (binary ? 16 : 8);
+  if (static_cast<double>(nv) * 6 + static_cast<double>(nf) * 8 > static_cast<double>(file_size) || need > file_size) {
+    throw IOError(quoted(path) + ": truncated or corrupt: the header declares " + std::to_string(nv) + " vertices and " +
+                  std::to_string(nf) + " faces, more than the file's " + std::to_string(file_size) + " bytes can hold");
+  }
+}
+
+void check_stl(const std::string& path, std::uint64_t file_size) {
+  std::ifstream in(path, std::ios::binary);
+  char head[80] = {};
+  in.read(head, sizeof head);
+  const std::string start(head, static_cast<std::size_t>(in.gcount()));
+  // ASCII STL starts with "solid" (some binary files do too; they are told apart by their size).
+  std::uint32_t n = 0;
+  char count_bytes[4] = {};
+  const bool has_count = static_cast<bool>(in.read(count_bytes, 4));
+  if (has_count) std::memcpy(&n, count_bytes, 4);  // little-endian, as the format prescribes
+  const bool binary_size_matches = has_count && file_size == 84 + 50ull * n;
+  if (start.rfind("solid", 0) == 0 && !binary_size_matches) return;  // ASCII
+  if (!has_count) throw IOError(quoted(path) + ": not a valid STL file: shorter than a binary STL header");
+  if (file_size < 84 + 50ull * n) {
+    throw IOError(quoted(path) + ": truncated or corrupt: the binary STL header declares " + std::to_string(n) +
+                  " triangles (" + std::to_string(84 + 50ull * n) + " bytes), but the file has " +
+                  std::to_string(file_size) + " bytes");
+  }
+}
+
+using PolyMesh = OpenMesh::PolyMesh_ArrayKernelT<OpenMeshTraits>;
+
+// OM files store half-edge connectivity, which a soup importer cannot follow: they are read into an
+// OpenMesh polygon mesh and converted.
+void read_om(const std::string& path, SoupImporter& soup, CapturedDiagnostics& diag) {
+  // Header: "OM", mesh type, version, then the vertex, face and edge counts (uint32, little-endian).
+  {
+    std::ifstream in(path, std::ios::binary);
+    unsigned char h[16] = {};
+    in.read(reinterpret_cast<char*>(h), sizeof h);
+    if (in.gcount() < 16 || h[0] != 'O' || h[1] != 'M') throw IOError(quoted(path) + ": not a valid OM file");
+    std::uint32_t nv = 0, nf = 0;
+    std::memcpy(&nv, h + 4, 4);
+    std::memcpy(&nf, h + 8, 4);
+    soup.reserve(nv, 0, nf);
+  }
+  PolyMesh pm;
+  OpenMesh::IO::Options opt;
+  if (!OpenMesh::IO::read_mesh(pm, path, opt)) throw IOError(quoted(path) + ": not a readable OM file" + diag.suffix());
+  for (const auto vh : pm.vertices()) soup.add_vertex(pm.point(vh));
+  for (const auto fh : pm.faces()) {
+    SoupImporter::VHandles idx;
+    for (const auto vh : pm.fv_range(fh)) idx.push_back(vh);
+    soup.add_face(idx);
+  }
+}
+
+// Fan-triangulates the polygons into an (M, 3) index array (int64 so that nothing narrows before
+// Mesh's range check).
+Eigen::Matrix<std::int64_t, Eigen::Dynamic, 3, Eigen::RowMajor> triangulate(const std::string& path,
+                                                                          const SoupImporter& soup,
+                                                                          const ReadOptions& options) {
+  std::size_t n_tri = 0;
+  for (std::size_t i = 0; i < soup.polygons.size(); ++i) {
+    const auto& p = soup.polygons[i];
+    if (p.size() < 3)
+      throw InvalidInput(quoted(path) + ": face " + std::to_string(i) + " has " + std::to_string(p.size()) +
+                         " vertices (at least 3 are needed)");
+    if (p.size() > 3 && !options.triangulate)
+      throw InvalidInput(quoted(path) + ": face " + std::to_string(i) + " has " + std::to_string(p.size()) +
+                         " vertices; only triangles are accepted (ReadOptions::triangulate is off)");
+    n_tri += p.size() - 2;
+  }
+  Eigen::Matrix<std::int64_t, Eigen::Dynamic, 3, Eigen::RowMajor> F(static_cast<Eigen::Index>(n_tri), 3);
+  Eigen::Index t = 0;
+  for (const auto& p : soup.polygons)
+    for (std::size_t k = 1; k + 1 < p.size(); ++k, ++t) F.row(t) << p[0], p[k], p[k + 1];
+  return F;
+}
+
+// Rethrows a validation error from Mesh with the file's path in front, keeping its type.
+[[noreturn]] void rethrow_with_path(const std::string& path) {
+  try {
+    throw;
+  } catch (const IndexOutOfRange& e) {
+    throw IndexOutOfRange(quoted(path) + ": " + e.what());
+  } catch (const InvalidInput& e) {
+    throw InvalidInput(quoted(path) + ": " + e.what());
+  }
+}
+
+}  // namespace
+
+std::vector<std::string> supported_extensions() { return kExtensions; }
+
+Mesh read_mesh(const std::string& path, const ReadOptions& options) {
+  std::error_code ec;
+  const fs::file_status st = fs::status(path, ec);
+  if (ec || !fs::exists(st)) throw IOError(quoted(path) + ": no such file");
+  if (fs::is_directory(st)) throw IOError(quoted(path) + ": is a directory, not a mesh file");
+  {
+    std::ifstream probe(path, std::ios::binary);
+    if (!probe) throw IOError(quoted(path) + ": cannot open for reading (" + std::strerror(errno) + ")");
+    if (probe.peek() == std::ifstream::traits_type::eof()) throw IOError(quoted(path) + ": the file is empty");
+  }
+  check_extension(path);
+  const std::string ext = lower_extension(path);
+  const auto file_size = static_cast<std::uint64_t>(fs::file_size(path, ec));
+  if (ext == ".ply") check_ply_header(path, file_size);
+  if (ext == ".off") check_off_header(path, file_size);
+  if (ext == ".stl") check_stl(path, file_size);
+
+  SoupImporter soup;
+  {
+    std::lock_guard<std::mutex> lock(openmesh_io_mutex());
+    CapturedDiagnostics diag;
+    try {
+      if (ext == ".om") {
+        read_om(path, soup, diag);
+      } else {
+        OpenMesh::IO::Options opt;
+        if (!OpenMesh::IO::IOManager().read(path, soup, opt))
+          throw IOError(quoted(path) + ": could not be parsed as " + ext.substr(1) + diag.suffix());
+      }
+    } catch (const Error&) {
+      throw;
+    } catch (const std::bad_alloc&) {
+      throw IOError(quoted(path) + ": corrupt: reading it needs more memory than is available" + diag.suffix());
+    } catch (const std::exception& e) {
+      throw IOError(quoted(path) + ": could not be read: " + e.what() + diag.suffix());
+    }
+    if (soup.has_declared && (soup.n_vertices() < soup.declared_vertices || soup.n_faces() < soup.declared_faces)) {
+      throw IOError(quoted(path) + ": truncated or corrupt: the header declares " +
+                    std::to_string(soup.declared_vertices) + " vertices and " + std::to_string(soup.declared_faces) +
+                    " faces, but " + std::to_string(soup.n_vertices()) + " and " + std::to_string(soup.n_faces()) +
+                    " were read" + diag.suffix());
+    }
+  }
+  if (soup.n_vertices() == 0) throw InvalidInput(quoted(path) + ": the file holds no vertices (empty mesh)");
+  if (soup.n_faces() == 0) throw InvalidInput(quoted(path) + ": the file holds no faces (empty mesh)");
+
+  const auto F = triangulate(path, soup, options);
+  const Eigen::Map<const RowMatrixX3d> V(soup.points.data(), static_cast<Eigen::Index>(soup.n_vertices()), 3);
+  try {
+    return Mesh(V, F);
+  } catch (const Error&) {
+    rethrow_with_path(path);
+  }
+}
+
+void write_mesh(const Mesh& mesh, const std::string& path, const WriteOptions& options) {
+  check_extension(path);
+  const std::string ext = lower_extension(path);
+  const fs::path target(path);
+  fs::path dir = target.parent_path();
+  if (dir.empty()) dir = ".";
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) throw IOError(quoted(path) + ": the folder " + quoted(dir.string()) + " does not exist");
+  if (fs::is_directory(target, ec)) throw IOError(quoted(path) + ": is a directory");
+
+  bool binary = false;
+  switch (options.encoding) {
+    case Encoding::Auto: binary = (ext == ".ply" || ext == ".stl" || ext == ".om"); break;
+    case Encoding::Binary:
+      if (ext == ".obj") throw IOError(quoted(path) + ": OBJ has no binary encoding");
+      binary = true;
+      break;
+    case Encoding::Ascii:
+      if (ext == ".om") throw IOError(quoted(path) + ": OM has no ASCII encoding");
+      binary = false;
+      break;
+  }
+  OpenMesh::IO::Options opt = OpenMesh::IO::Options::Default;
+  if (binary) opt += OpenMesh::IO::Options::Binary;
+
+  // Same folder (so the rename is atomic), same extension (OpenMesh picks the writer by it).
+  static std::atomic<unsigned> counter{0};
+  const fs::path tmp = dir / ("." + target.stem().string() + ".jndmesh-tmp-" + std::to_string(::getpid()) + "-" +
+                              std::to_string(counter++) + ext);
+  bool ok = false;
+  std::string why;
+  {
+    std::lock_guard<std::mutex> lock(openmesh_io_mutex());
+    CapturedDiagnostics diag;
+    ok = OpenMesh::IO::write_mesh(mesh.openmesh(), tmp.string(), opt, 17);
+    if (!ok) why = diag.suffix();
+  }
+  if (ok) {
+    fs::rename(tmp, target, ec);
+    if (!ec) return;
+    why = " (" + ec.message() + ")";
+  }
+  fs::remove(tmp, ec);
+  throw IOError(quoted(path) + ": could not be written" + why);
+}
+
+}  // namespace jndmesh

@@ -1,0 +1,36 @@
+"""jndmesh: will a geometric change to a 3D triangle mesh be visible?
+
+The perceptual model of Nader et al., "Visual Contrast Sensitivity and Discrimination for 3D Meshes
+and their Applications" (CGF 2016), on a C++17 core (OpenMesh, Eigen, OpenMP). This package adds the
+Python conveniences; the computation lives in the compiled module ``jndmesh._core``.
+"""
+
+from ._core import (
+    Adjacency,
+    Error,
+    InputError,
+    InputIndexError,
+    Mesh,
+    MeshIOError,
+    __version__,
+    has_openmp,
+    num_threads,
+    set_num_threads,
+    supported_extensions,
+)
+from . import data
+
+__all__ = [
+    "Adjacency",
+    "Error",
+    "InputError",
+    "InputIndexError",
+    "Mesh",
+    "MeshIOError",
+    "__version__",
+    "data",
+    "has_openmp",
+    "num_threads",
+    "set_num_threads",
+    "supported_extensions",
+]

@@ -1,0 +1,15 @@
+find_package(Catch2 2.13 REQUIRED)
+include(Catch)
+
+add_executable(jndmesh_tests
+  main.cpp
+  test_mesh.cpp
+  test_io.cpp
+)
+target_link_libraries(jndmesh_tests PRIVATE jndmesh::jndmesh Catch2::Catch2)
+# Real meshes: JNDMESH_MESHES at test time, else ../shared/meshes beside the source tree.
+get_filename_component(JNDMESH_DEFAULT_MESHES "${PROJECT_SOURCE_DIR}/../shared/meshes" ABSOLUTE)
+target_compile_definitions(jndmesh_tests PRIVATE
+  JNDMESH_DEFAULT_MESHES="${JNDMESH_DEFAULT_MESHES}"
+  JNDMESH_SAMPLE_MESH="${PROJECT_SOURCE_DIR}/python/jndmesh/data/spot_2930.ply")
+catch_discover_tests(jndmesh_tests)
