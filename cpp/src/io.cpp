@@ -260,26 +260,39 @@ void check_off_header(const std::string& path, std::uint64_t file_size) {
   std::string word;
   in >> word;
   if (word.find("OFF") == std::string::npos) throw IOError(quoted(path) + ": not a valid OFF file: no 'OFF' keyword");
-  bool binary = false;
   std::string rest;
   std::getline(in, rest);
-  if (rest.find("BINARY") != std::string::npos) binary = true;
-  std::istringstream counts(rest);
+  const bool binary = rest.find("BINARY") != std::string::npos;
   std::int64_t nv = -1, nf = -1;
-  if (!(counts >> nv >> nf)) {
-    // Counts on their own line, after optional comments.
-    std::string line;
-    while (std::getline(in, line)) {
-      if (line.empty() || line[0] == '#' || line.find_first_not_of(" \t\r") == std::string::npos) continue;
-      std::istringstream ls(line);
-      if (!(ls >> nv >> nf)) break;
-      break;
+  if (binary) {
+    // Binary OFF: three 32-bit counts after the keyword line. OpenMesh writes them little-endian,
+    // the format's definition says big-endian: accept whichever fits the file.
+    unsigned char c[8] = {};
+    if (!in.read(reinterpret_cast<char*>(c), 8)) throw IOError(quoted(path) + ": truncated OFF file: no counts");
+    const std::uint32_t le_v = c[0] | c[1] << 8 | c[2] << 16 | static_cast<std::uint32_t>(c[3]) << 24;
+    const std::uint32_t le_f = c[4] | c[5] << 8 | c[6] << 16 | static_cast<std::uint32_t>(c[7]) << 24;
+    const std::uint32_t be_v = c[3] | c[2] << 8 | c[1] << 16 | static_cast<std::uint32_t>(c[0]) << 24;
+    const std::uint32_t be_f = c[7] | c[6] << 8 | c[5] << 16 | static_cast<std::uint32_t>(c[4]) << 24;
+    const bool le_fits = 12ull * le_v + 16ull * le_f <= file_size;
+    nv = le_fits ? le_v : be_v;
+    nf = le_fits ? le_f : be_f;
+  } else {
+    std::istringstream counts(rest);
+    if (!(counts >> nv >> nf)) {
+      // Counts on their own line, after optional comments.
+      std::string line;
+      while (std::getline(in, line)) {
+        if (line.empty() || line[0] == '#' || line.find_first_not_of(" \t\r") == std::string::npos) continue;
+        std::istringstream ls(line);
+        ls >> nv >> nf;
+        break;
+      }
     }
   }
   if (nv < 0 || nf < 0) throw IOError(quoted(path) + ": not a valid OFF file: no vertex and face counts");
-  // ASCII: "x y z\n" takes at least 6 bytes and "3 a b c\n" at least 8; binary: 12 and 16.
-  const std::uint64_t need = static_cast<std::uint64_t>(nv) * (binary ? 12 : 6) + static_cast<std::uint64_t>(nf) * (binary ? 16 : 8);
-  if (static_cast<double>(nv) * 6 + static_cast<double>(nf) * 8 > static_cast<double>(file_size) || need > file_size) {
+  // Lower bounds per element: ASCII "x y z\n" takes 6 bytes and "3 a b c\n" 8; binary 12 and 16.
+  const double need = static_cast<double>(nv) * (binary ? 12 : 6) + static_cast<double>(nf) * (binary ? 16 : 8);
+  if (need > static_cast<double>(file_size)) {
     throw IOError(quoted(path) + ": truncated or corrupt: the header declares " + std::to_string(nv) + " vertices and " +
                   std::to_string(nf) + " faces, more than the file's " + std::to_string(file_size) + " bytes can hold");
   }

@@ -13,3 +13,14 @@ target_compile_definitions(jndmesh_tests PRIVATE
   JNDMESH_DEFAULT_MESHES="${JNDMESH_DEFAULT_MESHES}"
   JNDMESH_SAMPLE_MESH="${PROJECT_SOURCE_DIR}/python/jndmesh/data/spot_2930.ply")
 catch_discover_tests(jndmesh_tests)
+
+# The installed package works for a separate project: cmake --install, then find_package(jndmesh).
+add_test(NAME install_and_find_package
+  COMMAND ${CMAKE_COMMAND}
+    -DBUILD_DIR=${PROJECT_BINARY_DIR}
+    -DCONSUMER_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+    -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer_work
+    -DSAMPLE=${PROJECT_SOURCE_DIR}/python/jndmesh/data/spot_2930.ply
+    -DGENERATOR=${CMAKE_GENERATOR}
+    -DVERSION=${PROJECT_VERSION}
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/run_consumer.cmake)

@@ -53,9 +53,13 @@ struct ArrayView2D {
 };
 
 /// A view of any dense Eigen matrix or map with direct memory access, in its own storage order.
+/// Expressions (products, casts, ...) have no memory to view: call .eval() on them first.
 template <class Derived>
 ArrayView2D view_of(const Eigen::DenseBase<Derived>& m) {
   using Scalar = typename Derived::Scalar;
+  static_assert(bool(Eigen::internal::traits<Derived>::Flags & Eigen::DirectAccessBit),
+                "jndmesh::view_of needs a matrix with direct memory access (Matrix, Map, Ref, Block): "
+                "call .eval() on an expression");
   ArrayView2D v;
   v.data = m.derived().data();
   v.type = scalar_type_of<Scalar>::value;

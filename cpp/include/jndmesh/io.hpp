@@ -3,6 +3,9 @@
 // order, face order, orientation), then built through the same validation as Mesh(vertices, faces),
 // so a file and an array with the same content give the same mesh and the same errors.
 //
+// Precision: OpenMesh 9 reads and writes OBJ, OFF, PLY and STL coordinates in single precision (its
+// OBJ writer also prints 17 fixed decimals, so |x| < 1e-17 is written as 0); OM keeps doubles.
+//
 // Errors: IOError for a file that cannot be opened, is empty, has an unsupported extension, cannot be
 // parsed or holds fewer elements than its header declares (truncated); InvalidInput / IndexOutOfRange
 // for content that is not a valid mesh (the message starts with the path).
