@@ -30,16 +30,31 @@ int corner_of(const RowMatrixX3i& F, std::int32_t f, std::int32_t v) {
   return F(f, 0) == v ? 0 : (F(f, 1) == v ? 1 : 2);
 }
 
-// Builds the CSR layout from per-row sizes computed by `count(i)` and rows written by `fill(i, out)`.
-// Both run in parallel; each row is written by exactly one iteration, so the result is the same for
-// any thread count.
-template <class Count, class Fill>
-Adjacency build_csr(std::size_t rows, Count count, Fill fill) {
+// Builds a CSR table whose row i is the sorted set of the indices (in [0, universe)) that
+// `visit(i, emit)` emits, duplicates removed. Duplicates are found with a per-thread mark array
+// (mark[j] == i: already in row i), so a row costs its candidate count plus a sort of its distinct
+// entries. Two passes, counting then filling; each row is written by one iteration, so the table is
+// the same for any thread count.
+template <class Visit>
+Adjacency build_unique_csr(std::size_t rows, std::size_t universe, Visit visit) {
   Adjacency a;
   a.offsets.assign(rows + 1, 0);
   const auto n = static_cast<std::ptrdiff_t>(rows);
-#pragma omp parallel for schedule(static) num_threads(num_threads())
-  for (std::ptrdiff_t i = 0; i < n; ++i) a.offsets[static_cast<std::size_t>(i) + 1] = count(static_cast<std::size_t>(i));
+#pragma omp parallel num_threads(num_threads())
+  {
+    std::vector<std::ptrdiff_t> mark(universe, -1);
+#pragma omp for schedule(static)
+    for (std::ptrdiff_t i = 0; i < n; ++i) {
+      std::int32_t count = 0;
+      visit(static_cast<std::size_t>(i), [&](std::int32_t j) {
+        if (mark[static_cast<std::size_t>(j)] != i) {
+          mark[static_cast<std::size_t>(j)] = i;
+          ++count;
+        }
+      });
+      a.offsets[static_cast<std::size_t>(i) + 1] = count;
+    }
+  }
   std::int64_t total = 0;
   for (std::size_t i = 0; i < rows; ++i) {
     total += a.offsets[i + 1];
@@ -48,8 +63,22 @@ Adjacency build_csr(std::size_t rows, Count count, Fill fill) {
     a.offsets[i + 1] = static_cast<std::int32_t>(total);
   }
   a.indices.resize(static_cast<std::size_t>(total));
-#pragma omp parallel for schedule(static) num_threads(num_threads())
-  for (std::ptrdiff_t i = 0; i < n; ++i) fill(static_cast<std::size_t>(i), a.indices.data() + a.offsets[static_cast<std::size_t>(i)]);
+#pragma omp parallel num_threads(num_threads())
+  {
+    std::vector<std::ptrdiff_t> mark(universe, -1);
+#pragma omp for schedule(static)
+    for (std::ptrdiff_t i = 0; i < n; ++i) {
+      std::int32_t* const first = a.indices.data() + a.offsets[static_cast<std::size_t>(i)];
+      std::int32_t* out = first;
+      visit(static_cast<std::size_t>(i), [&](std::int32_t j) {
+        if (mark[static_cast<std::size_t>(j)] != i) {
+          mark[static_cast<std::size_t>(j)] = i;
+          *out++ = j;
+        }
+      });
+      std::sort(first, out);
+    }
+  }
   return a;
 }
 
@@ -174,46 +203,19 @@ void Mesh::check_manifold() const {
 void Mesh::build_neighborhoods() {
   const Adjacency& vf = vertex_faces_;
   const RowMatrixX3i& F = faces_;
-
-  // One-ring vertices: the other two corners of every incident face, sorted and deduplicated.
-  auto ring = [&](std::size_t v, std::vector<std::int32_t>& out) {
-    out.clear();
+  // One-ring vertices: the corners of every incident face, other than v itself.
+  vertex_neighbors_ = build_unique_csr(n_vertices_, n_vertices_, [&](std::size_t v, auto&& emit) {
     for (const std::int32_t f : vf[v])
       for (int k = 0; k < 3; ++k)
-        if (F(f, k) != static_cast<std::int32_t>(v)) out.push_back(F(f, k));
-    std::sort(out.begin(), out.end());
-    out.erase(std::unique(out.begin(), out.end()), out.end());
-  };
-  // Two-ring faces: the one-ring faces of v and of each of its one-ring vertices.
-  auto two_ring = [&](std::size_t v, std::vector<std::int32_t>& out) {
-    out.assign(vf[v].begin(), vf[v].end());
+        if (F(f, k) != static_cast<std::int32_t>(v)) emit(F(f, k));
+  });
+  // Two-ring faces: the one-ring faces of v and of each of its one-ring vertices, i.e. the faces
+  // incident to any corner of a face incident to v.
+  two_ring_faces_ = build_unique_csr(n_vertices_, static_cast<std::size_t>(F.rows()), [&](std::size_t v, auto&& emit) {
     for (const std::int32_t f : vf[v])
-      for (int k = 0; k < 3; ++k) {
-        const auto w = static_cast<std::size_t>(F(f, k));
-        if (w != v) out.insert(out.end(), vf[w].begin(), vf[w].end());
-      }
-    std::sort(out.begin(), out.end());
-    out.erase(std::unique(out.begin(), out.end()), out.end());
-  };
-
-  // Scratch buffers are per thread; rows are computed twice (size, then contents) to write the CSR
-  // arrays in place without per-row allocations.
-  auto csr_from = [&](auto row_fn) {
-    return build_csr(
-        n_vertices_,
-        [&](std::size_t v) {
-          thread_local std::vector<std::int32_t> scratch;
-          row_fn(v, scratch);
-          return static_cast<std::int32_t>(scratch.size());
-        },
-        [&](std::size_t v, std::int32_t* dst) {
-          thread_local std::vector<std::int32_t> scratch;
-          row_fn(v, scratch);
-          std::copy(scratch.begin(), scratch.end(), dst);
-        });
-  };
-  vertex_neighbors_ = csr_from(ring);
-  two_ring_faces_ = csr_from(two_ring);
+      for (int k = 0; k < 3; ++k)
+        for (const std::int32_t g : vf[static_cast<std::size_t>(F(f, k))]) emit(g);
+  });
 }
 
 void Mesh::build_face_adjacency() {
