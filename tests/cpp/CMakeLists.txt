@@ -24,3 +24,26 @@ add_test(NAME install_and_find_package
     -DGENERATOR=${CMAKE_GENERATOR}
     -DVERSION=${PROJECT_VERSION}
     -P ${CMAKE_CURRENT_SOURCE_DIR}/run_consumer.cmake)
+
+# JNDMESH_USE_OPENMP=OFF gives the same bytes as the OpenMP build on 2 threads.
+add_executable(jndmesh_dump dump/dump.cpp)
+target_link_libraries(jndmesh_dump PRIVATE jndmesh::jndmesh)
+if(JNDMESH_USE_OPENMP)
+  if(DEFINED ENV{JNDMESH_MESHES})
+    set(_dump_mesh "$ENV{JNDMESH_MESHES}/bimba_8857.ply")
+  else()
+    set(_dump_mesh "${JNDMESH_DEFAULT_MESHES}/bimba_8857.ply")
+  endif()
+  if(NOT EXISTS "${_dump_mesh}")
+    set(_dump_mesh "${PROJECT_SOURCE_DIR}/python/jndmesh/data/spot_2930.ply")
+  endif()
+  add_test(NAME serial_build_gives_identical_results
+    COMMAND ${CMAKE_COMMAND}
+      -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+      -DDUMP_DIR=${CMAKE_CURRENT_SOURCE_DIR}/dump
+      -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/serial_work
+      -DGENERATOR=${CMAKE_GENERATOR}
+      -DPARALLEL_DUMP=$<TARGET_FILE:jndmesh_dump>
+      -DMESH=${_dump_mesh}
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/run_serial_compare.cmake)
+endif()
