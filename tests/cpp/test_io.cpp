@@ -126,7 +126,7 @@ TEST_CASE("every format round-trips the geometry", "[io]") {
   fs::remove_all(dir);
 }
 
-TEST_CASE("OM keeps double precision; the text and PLY writers keep float32", "[io]") {
+TEST_CASE("OM keeps double precision, the text and PLY writers keep float32", "[io]") {
   testing::V3 V(4, 3);
   V << 0.1234567890123456789, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1;
   testing::F3 F(4, 3);
