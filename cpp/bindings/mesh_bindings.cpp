@@ -128,10 +128,10 @@ ascending. ``offsets`` and ``indices`` are read-only int32 views of C++ storage.
           [](py::object self, py::ssize_t i) {
             const auto& a = self.cast<const Adjacency&>();
             const auto n = static_cast<py::ssize_t>(a.rows());
-            if (i < 0) i += n;
-            if (i < 0 || i >= n)
+            const py::ssize_t k = i < 0 ? i + n : i;
+            if (k < 0 || k >= n)
               throw jndmesh::IndexOutOfRange("row " + std::to_string(i) + " out of range for " + std::to_string(n) + " rows");
-            const auto row = a[static_cast<std::size_t>(i)];
+            const auto row = a[static_cast<std::size_t>(k)];
             return readonly_vector(row.first, row.size(), self);
           },
           py::arg("i"), "Row i as a read-only int32 view.")

@@ -3,7 +3,10 @@
 #include <algorithm>
 #include <atomic>
 #include <cctype>
+#include <cmath>
+#include <limits>
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -13,6 +16,7 @@
 
 #include <OpenMesh/Core/IO/IOManager.hh>
 #include <OpenMesh/Core/IO/MeshIO.hh>
+#include <OpenMesh/Core/IO/exporter/ExporterT.hh>
 #include <OpenMesh/Core/IO/importer/BaseImporter.hh>
 #include <OpenMesh/Core/Mesh/PolyMesh_ArrayKernelT.hh>
 #include <OpenMesh/Core/System/omstream.hh>
@@ -191,6 +195,78 @@ std::uint64_t ply_type_size(const std::string& t) {
   return 0;
 }
 
+// Text formats: OpenMesh's parsers read coordinates as float and, on a token they cannot read ("nan",
+// "inf", 1e39), silently drop the line or desynchronize, which later shows as a wrong mesh or a
+// misleading error. The vertex lines are checked here first: every coordinate must be a finite
+// number within single precision.
+void check_vertex_line(const std::string& path, const std::string& line, std::size_t line_no, std::size_t vertex,
+                       std::size_t skip_tokens, std::size_t min_numbers) {
+  std::istringstream ls(line);
+  std::string tok;
+  std::size_t numbers = 0;
+  for (std::size_t t = 0; ls >> tok; ++t) {
+    if (t < skip_tokens) continue;
+    if (tok[0] == '#') break;
+    char* end = nullptr;
+    const double x = std::strtod(tok.c_str(), &end);
+    const bool parsed = end != tok.c_str() && *end == '\0';
+    if (!parsed || !std::isfinite(x) || std::fabs(x) > static_cast<double>(std::numeric_limits<float>::max())) {
+      throw InvalidInput(quoted(path) + ": line " + std::to_string(line_no) + ": vertex " + std::to_string(vertex) +
+                         " has a non-finite coordinate '" + tok + "' (or one outside single precision)");
+    }
+    ++numbers;
+  }
+  if (numbers < min_numbers)
+    throw InvalidInput(quoted(path) + ": line " + std::to_string(line_no) + ": vertex " + std::to_string(vertex) +
+                       " has " + std::to_string(numbers) + " coordinates (3 are needed)");
+}
+
+// 1-based number of the line that starts at byte `pos` of the file.
+std::size_t line_number_at(const std::string& path, std::streamoff pos) {
+  std::ifstream in(path, std::ios::binary);
+  std::size_t n = 1;
+  for (std::streamoff i = 0; i < pos && in; ++i)
+    if (in.get() == '\n') ++n;
+  return n;
+}
+
+// OBJ: vertex lines are checked as above; face lines must not repeat a vertex (OpenMesh's OBJ reader
+// drops such faces, shifting the numbers of all later faces). Returns the number of vertex and face
+// lines, which the reader's output must match.
+std::pair<std::size_t, std::size_t> check_obj(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  std::size_t line_no = 0, nv = 0, nf = 0;
+  std::vector<long long> corners;
+  while (std::getline(in, line)) {
+    ++line_no;
+    const auto first = line.find_first_not_of(" \t");
+    if (first == std::string::npos) continue;
+    if (line.compare(first, 2, "v ") == 0 || line.compare(first, 2, "v\t") == 0) {
+      check_vertex_line(path, line, line_no, nv++, 1, 3);
+    } else if (line.compare(first, 2, "f ") == 0 || line.compare(first, 2, "f\t") == 0) {
+      std::istringstream ls(line.substr(first + 2));
+      std::string tok;
+      corners.clear();
+      while (ls >> tok && tok[0] != '#') {
+        long long k = std::strtoll(tok.c_str(), nullptr, 10);  // "7/3/2" -> 7
+        if (k < 0) k += static_cast<long long>(nv) + 1;          // relative index
+        corners.push_back(k - 1);
+      }
+      for (std::size_t i = 0; i < corners.size(); ++i)
+        for (std::size_t j = i + 1; j < corners.size(); ++j)
+          if (corners[i] == corners[j]) {
+            std::string list;
+            for (const long long c : corners) list += (list.empty() ? "" : ", ") + std::to_string(c);
+            throw InvalidInput(quoted(path) + ": line " + std::to_string(line_no) + ": face " + std::to_string(nf) +
+                               " (" + list + ") repeats a vertex (a degenerate face)");
+          }
+      ++nf;
+    }
+  }
+  return {nv, nf};
+}
+
 void check_ply_header(const std::string& path, std::uint64_t file_size) {
   std::ifstream in(path, std::ios::binary);
   std::string line;
@@ -198,6 +274,8 @@ void check_ply_header(const std::string& path, std::uint64_t file_size) {
   if (!std::getline(in, line) || (line != "ply" && line != "ply\r")) fail("it does not start with 'ply'");
   bool binary = false, have_format = false;
   std::uint64_t min_bytes = 0, min_record = 0, count = 0;
+  std::string first_element;
+  std::uint64_t first_count = 0;
   auto close_element = [&]() {
     // Lower bound of an element's size: binary, its fixed-size properties plus the count of each
     // list; ASCII, two characters ("0 ") per scalar.
@@ -231,6 +309,10 @@ void check_ply_header(const std::string& path, std::uint64_t file_size) {
       if (name.empty() || c.empty() || c.find_first_not_of("0123456789") != std::string::npos || c.size() > 19)
         fail("bad element line '" + line + "'");
       count = std::stoull(c);
+      if (first_element.empty()) {
+        first_element = name;
+        first_count = count;
+      }
     } else if (key == "property") {
       std::string t, a, b;
       ls >> t >> a >> b;
@@ -253,6 +335,11 @@ void check_ply_header(const std::string& path, std::uint64_t file_size) {
                   std::to_string(min_bytes) + " bytes, but the file has " +
                   std::to_string(file_size - std::min(file_size, header_end)) + " after its header");
   }
+  if (!binary && first_element == "vertex") {
+    std::size_t line_no = line_number_at(path, static_cast<std::streamoff>(header_end));
+    for (std::uint64_t v = 0; v < first_count && std::getline(in, line); ++v, ++line_no)
+      check_vertex_line(path, line, line_no, v, 0, 3);
+  }
 }
 
 void check_off_header(const std::string& path, std::uint64_t file_size) {
@@ -266,16 +353,17 @@ void check_off_header(const std::string& path, std::uint64_t file_size) {
   std::int64_t nv = -1, nf = -1;
   if (binary) {
     // Binary OFF: three 32-bit counts after the keyword line. OpenMesh writes them little-endian,
-    // the format's definition says big-endian: accept whichever fits the file.
+    // the format's definition says big-endian.
     unsigned char c[8] = {};
     if (!in.read(reinterpret_cast<char*>(c), 8)) throw IOError(quoted(path) + ": truncated OFF file: no counts");
     const std::uint32_t le_v = c[0] | c[1] << 8 | c[2] << 16 | static_cast<std::uint32_t>(c[3]) << 24;
     const std::uint32_t le_f = c[4] | c[5] << 8 | c[6] << 16 | static_cast<std::uint32_t>(c[7]) << 24;
     const std::uint32_t be_v = c[3] | c[2] << 8 | c[1] << 16 | static_cast<std::uint32_t>(c[0]) << 24;
     const std::uint32_t be_f = c[7] | c[6] << 8 | c[5] << 16 | static_cast<std::uint32_t>(c[4]) << 24;
-    const bool le_fits = 12ull * le_v + 16ull * le_f <= file_size;
-    nv = le_fits ? le_v : be_v;
-    nf = le_fits ? le_f : be_f;
+    // The reading that needs fewer bytes is the plausible one (wrong byte order gives huge counts).
+    const bool le = 12ull * le_v + 16ull * le_f <= 12ull * be_v + 16ull * be_f;
+    nv = le ? le_v : be_v;
+    nf = le ? le_f : be_f;
   } else {
     std::istringstream counts(rest);
     if (!(counts >> nv >> nf)) {
@@ -290,11 +378,22 @@ void check_off_header(const std::string& path, std::uint64_t file_size) {
     }
   }
   if (nv < 0 || nf < 0) throw IOError(quoted(path) + ": not a valid OFF file: no vertex and face counts");
+  const auto counts_end = in.tellg();
   // Lower bounds per element: ASCII "x y z\n" takes 6 bytes and "3 a b c\n" 8; binary 12 and 16.
   const double need = static_cast<double>(nv) * (binary ? 12 : 6) + static_cast<double>(nf) * (binary ? 16 : 8);
   if (need > static_cast<double>(file_size)) {
     throw IOError(quoted(path) + ": truncated or corrupt: the header declares " + std::to_string(nv) + " vertices and " +
                   std::to_string(nf) + " faces, more than the file's " + std::to_string(file_size) + " bytes can hold");
+  }
+  if (!binary) {
+    in.seekg(counts_end);
+    std::size_t line_no = line_number_at(path, counts_end) + 1;
+    std::string line;
+    for (std::int64_t v = 0; v < nv && std::getline(in, line); ++line_no) {
+      if (line.find_first_not_of(" \t\r") == std::string::npos || line[line.find_first_not_of(" \t")] == '#') continue;
+      check_vertex_line(path, line, line_no, static_cast<std::size_t>(v), 0, 3);
+      ++v;
+    }
   }
 }
 
@@ -309,7 +408,16 @@ void check_stl(const std::string& path, std::uint64_t file_size) {
   const bool has_count = static_cast<bool>(in.read(count_bytes, 4));
   if (has_count) std::memcpy(&n, count_bytes, 4);  // little-endian, as the format prescribes
   const bool binary_size_matches = has_count && file_size == 84 + 50ull * n;
-  if (start.rfind("solid", 0) == 0 && !binary_size_matches) return;  // ASCII
+  if (start.rfind("solid", 0) == 0 && !binary_size_matches) {
+    // A text STL has "facet" (or, when empty, "endsolid") soon after its first line; a binary file
+    // whose 80-byte comment happens to start with "solid" does not.
+    in.clear();
+    in.seekg(0);
+    std::string head_text(1024, '\0');
+    in.read(&head_text[0], 1024);
+    head_text.resize(static_cast<std::size_t>(in.gcount()));
+    if (head_text.find("facet") != std::string::npos || head_text.find("endsolid") != std::string::npos) return;
+  }
   if (!has_count) throw IOError(quoted(path) + ": not a valid STL file: shorter than a binary STL header");
   if (file_size < 84 + 50ull * n) {
     throw IOError(quoted(path) + ": truncated or corrupt: the binary STL header declares " + std::to_string(n) +
@@ -319,6 +427,20 @@ void check_stl(const std::string& path, std::uint64_t file_size) {
 }
 
 using PolyMesh = OpenMesh::PolyMesh_ArrayKernelT<OpenMeshTraits>;
+
+// OBJ is written here rather than by OpenMesh 9, whose OBJ writer prints coordinates with 17 fixed
+// decimals: 1.2345678e-12 kept 6 significant digits and 4e-19 became 0. "%.17g" keeps every double.
+void write_obj(const Mesh& mesh, std::ostream& out) {
+  const auto V = mesh.vertices();
+  const auto& F = mesh.faces();
+  out << "# " << mesh.n_vertices() << " vertices, " << mesh.n_faces() << " faces (jndmesh)\n";
+  char line[128];
+  for (Eigen::Index i = 0; i < V.rows(); ++i) {
+    std::snprintf(line, sizeof line, "v %.17g %.17g %.17g\n", V(i, 0), V(i, 1), V(i, 2));
+    out << line;
+  }
+  for (Eigen::Index f = 0; f < F.rows(); ++f) out << "f " << F(f, 0) + 1 << ' ' << F(f, 1) + 1 << ' ' << F(f, 2) + 1 << '\n';
+}
 
 // OM files store half-edge connectivity, which a soup importer cannot follow: they are read into an
 // OpenMesh polygon mesh and converted.
@@ -399,6 +521,8 @@ Mesh read_mesh(const std::string& path, const ReadOptions& options) {
   if (ext == ".ply") check_ply_header(path, file_size);
   if (ext == ".off") check_off_header(path, file_size);
   if (ext == ".stl") check_stl(path, file_size);
+  std::pair<std::size_t, std::size_t> obj_lines{0, 0};
+  if (ext == ".obj") obj_lines = check_obj(path);
 
   SoupImporter soup;
   {
@@ -425,6 +549,11 @@ Mesh read_mesh(const std::string& path, const ReadOptions& options) {
                     " faces, but " + std::to_string(soup.n_vertices()) + " and " + std::to_string(soup.n_faces()) +
                     " were read" + diag.suffix());
     }
+  }
+  if (ext == ".obj" && (soup.n_vertices() != obj_lines.first || soup.n_faces() != obj_lines.second)) {
+    throw IOError(quoted(path) + ": the OBJ reader kept " + std::to_string(soup.n_vertices()) + " of " +
+                  std::to_string(obj_lines.first) + " vertex lines and " + std::to_string(soup.n_faces()) + " of " +
+                  std::to_string(obj_lines.second) + " face lines: some could not be parsed");
   }
   if (soup.n_vertices() == 0) throw InvalidInput(quoted(path) + ": the file holds no vertices (empty mesh)");
   if (soup.n_faces() == 0) throw InvalidInput(quoted(path) + ": the file holds no faces (empty mesh)");
@@ -463,17 +592,29 @@ void write_mesh(const Mesh& mesh, const std::string& path, const WriteOptions& o
   OpenMesh::IO::Options opt = OpenMesh::IO::Options::Default;
   if (binary) opt += OpenMesh::IO::Options::Binary;
 
-  // Same folder (so the rename is atomic), same extension (OpenMesh picks the writer by it).
+  // Same folder, so that the rename is atomic; a short name, so that it fits wherever `path` fits.
   static std::atomic<unsigned> counter{0};
-  const fs::path tmp = dir / ("." + target.stem().string() + ".jndmesh-tmp-" + std::to_string(::getpid()) + "-" +
-                              std::to_string(counter++) + ext);
-  bool ok = false;
+  const fs::path tmp = dir / (".jndmesh-tmp-" + std::to_string(::getpid()) + "-" + std::to_string(counter++) + ext);
+  bool ok = true;
   std::string why;
   {
-    std::lock_guard<std::mutex> lock(openmesh_io_mutex());
-    CapturedDiagnostics diag;
-    ok = OpenMesh::IO::write_mesh(mesh.openmesh(), tmp.string(), opt, 17);
-    if (!ok) why = diag.suffix();
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw IOError(quoted(path) + ": cannot create a file in " + quoted(dir.string()) + " (" + std::strerror(errno) + ")");
+    if (ext == ".obj") {
+      write_obj(mesh, out);
+    } else {
+      std::lock_guard<std::mutex> lock(openmesh_io_mutex());
+      CapturedDiagnostics diag;
+      OpenMesh::IO::ExporterT<TriMesh> exporter(mesh.openmesh());
+      ok = OpenMesh::IO::IOManager().write(out, ext.substr(1), exporter, opt, 17);
+      if (!ok) why = " (OpenMesh's writer failed" + diag.suffix() + ")";
+    }
+    // OpenMesh's writers do not check the stream: a full disk shows only in its state.
+    out.close();
+    if (ok && out.fail()) {
+      ok = false;
+      why = " (" + std::string(std::strerror(errno)) + "; is the disk full?)";
+    }
   }
   if (ok) {
     fs::rename(tmp, target, ec);

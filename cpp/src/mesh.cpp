@@ -179,12 +179,20 @@ void Mesh::check_manifold() const {
   // An oriented 2-manifold (with boundary) uses each directed edge at most once: a directed edge
   // used twice is either an orientation flip between two faces or an edge shared by three or more
   // faces (by pigeonhole, two of them agree in direction). Checked per vertex over its outgoing edges.
-  std::vector<std::pair<std::int32_t, std::int32_t>> out;  // (target vertex, face)
+  //
+  // Around a vertex, each incident face is a wedge from its next corner to its previous corner; the
+  // wedges chain into fans. A half-edge mesh holds any number of open fans at a vertex, but a closed
+  // fan must be the only one: a closed fan next to another fan is a non-manifold vertex.
+  std::vector<std::pair<std::int32_t, std::int32_t>> out;    // (target vertex, face), sorted by target
+  std::vector<std::pair<std::int32_t, std::int32_t>> wedge;  // (from, to), sorted by from
+  std::vector<char> used;
   for (std::size_t v = 0; v < n_vertices_; ++v) {
     out.clear();
+    wedge.clear();
     for (const std::int32_t f : vertex_faces_[v]) {
       const int k = corner_of(faces_, f, static_cast<std::int32_t>(v));
       out.emplace_back(faces_(f, (k + 1) % 3), f);
+      wedge.emplace_back(faces_(f, (k + 1) % 3), faces_(f, (k + 2) % 3));
     }
     std::sort(out.begin(), out.end());
     for (std::size_t i = 1; i < out.size(); ++i) {
@@ -196,6 +204,39 @@ void Mesh::check_manifold() const {
                "of the faces is inconsistent (non-manifold input)";
         throw InvalidInput(msg.str());
       }
+    }
+    // Wedge starts are unique (they are the targets above). Walk each fan once; a walk that comes back
+    // to its first wedge is a closed fan.
+    std::sort(wedge.begin(), wedge.end());
+    auto find_from = [&](std::int32_t from) {
+      const auto it = std::lower_bound(wedge.begin(), wedge.end(), std::make_pair(from, std::numeric_limits<std::int32_t>::min()));
+      return (it != wedge.end() && it->first == from) ? static_cast<std::ptrdiff_t>(it - wedge.begin()) : -1;
+    };
+    used.assign(wedge.size(), 0);
+    std::size_t fans = 0;
+    bool closed = false;
+    // Open fans first: they start at a wedge whose start is no wedge's end.
+    std::vector<std::int32_t> ends;
+    for (const auto& w : wedge) ends.push_back(w.second);
+    std::sort(ends.begin(), ends.end());
+    for (std::size_t start = 0; start < wedge.size(); ++start) {
+      if (std::binary_search(ends.begin(), ends.end(), wedge[start].first)) continue;
+      ++fans;
+      for (std::ptrdiff_t i = static_cast<std::ptrdiff_t>(start); i >= 0 && !used[static_cast<std::size_t>(i)];
+           i = find_from(wedge[static_cast<std::size_t>(i)].second))
+        used[static_cast<std::size_t>(i)] = 1;
+    }
+    for (std::size_t start = 0; start < wedge.size(); ++start) {
+      if (used[start]) continue;
+      ++fans;
+      closed = true;
+      for (std::ptrdiff_t i = static_cast<std::ptrdiff_t>(start); i >= 0 && !used[static_cast<std::size_t>(i)];
+           i = find_from(wedge[static_cast<std::size_t>(i)].second))
+        used[static_cast<std::size_t>(i)] = 1;
+    }
+    if (closed && fans > 1) {
+      throw InvalidInput("vertex " + std::to_string(v) + " is non-manifold: its faces form " + std::to_string(fans) +
+                         " fans, one of them closed (e.g. two closed surfaces touching at a single vertex)");
     }
   }
 }

@@ -95,12 +95,9 @@ TEST_CASE("every format round-trips the geometry", "[io]") {
       jndmesh::write_mesh(m, p.string(), {enc});
       const Mesh r = jndmesh::read_mesh(p.string());
       INFO(p);
-      // The sample's coordinates are float32 values, which every format keeps exactly, except that
-      // OpenMesh's OBJ writer prints 17 fixed decimals: |x| < 1e-17 becomes 0 (spot has -4.3e-19).
-      if (ext == ".obj")
-        CHECK((r.vertices() - m.vertices()).cwiseAbs().maxCoeff() < 1e-17);
-      else
-        CHECK(r.vertices() == m.vertices());
+      // The sample's coordinates are float32 values, which every format keeps exactly (spot has
+      // x = -4.3e-19, which OpenMesh's own OBJ writer, printing 17 fixed decimals, wrote as 0).
+      CHECK(r.vertices() == m.vertices());
       CHECK(r.faces() == m.faces());
     }
   }

@@ -3,8 +3,13 @@
 // order, face order, orientation), then built through the same validation as Mesh(vertices, faces),
 // so a file and an array with the same content give the same mesh and the same errors.
 //
-// Precision: OpenMesh 9 reads and writes OBJ, OFF, PLY and STL coordinates in single precision (its
-// OBJ writer also prints 17 fixed decimals, so |x| < 1e-17 is written as 0); OM keeps doubles.
+// Precision: OpenMesh 9 reads OBJ, OFF, PLY and STL coordinates in single precision and writes OFF,
+// PLY and STL in single precision; OM keeps doubles both ways. OBJ is written by jndmesh with 17
+// significant digits (OpenMesh's OBJ writer prints 17 fixed decimals, which loses small values).
+//
+// Text files are checked before OpenMesh parses them, because its parsers skip what they cannot read:
+// every vertex coordinate must be a finite number within single precision, and an OBJ face must not
+// repeat a vertex.
 //
 // Errors: IOError for a file that cannot be opened, is empty, has an unsupported extension, cannot be
 // parsed or holds fewer elements than its header declares (truncated); InvalidInput / IndexOutOfRange
