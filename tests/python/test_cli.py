@@ -1,0 +1,169 @@
+"""The command line, run as users run it: ``python -m jndmesh`` and the ``jndmesh`` console script,
+in subprocesses."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import jndmesh
+
+CONSOLE_SCRIPT = Path(sys.executable).parent / "jndmesh"
+STAT_KEYS = {"vertices", "faces", "edges", "boundary_edges", "unreferenced_vertices", "zero_area_faces",
+             "euler_characteristic", "surface_area", "min_edge_length", "mean_edge_length", "max_edge_length"}
+JSON_KEYS = STAT_KEYS | {"mesh", "bounds_min", "bounds_max", "diagonal", "closed"}
+
+
+def run_module(*args, cwd=None) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "jndmesh", *map(str, args)], capture_output=True, text=True,
+                          cwd=cwd, timeout=120)
+
+
+def run_script(*args, cwd=None) -> subprocess.CompletedProcess:
+    return subprocess.run([str(CONSOLE_SCRIPT), *map(str, args)], capture_output=True, text=True, cwd=cwd,
+                          timeout=120)
+
+
+RUNNERS = [pytest.param(run_module, id="python-m"), pytest.param(run_script, id="console-script")]
+
+
+def test_console_script_is_installed():
+    assert CONSOLE_SCRIPT.is_file(), f"{CONSOLE_SCRIPT} missing: is jndmesh installed in this environment?"
+
+
+def parse_table(stdout: str) -> dict[str, str]:
+    """`key  value` rows (keys may contain single spaces; columns are two or more spaces apart)."""
+    rows = {}
+    for line in stdout.splitlines():
+        key, sep, value = line.partition("  ")
+        assert sep, f"not a table row: {line!r}"
+        rows[key.strip()] = value.strip()
+    return rows
+
+
+@pytest.mark.parametrize("run", RUNNERS)
+def test_info_table_on_the_sample_mesh(run, tmp_path, sample_mesh):
+    proc = run("info", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stderr == ""
+    rows = parse_table(proc.stdout)
+    assert rows["mesh"] == str(jndmesh.data.sample_mesh_path())
+    assert rows["vertices"] == "2,930"
+    assert rows["faces"] == "5,856"
+    assert rows["edges"] == "8,784"
+    assert rows["boundary edges"] == "0"
+    assert rows["unreferenced vertices"] == "0"
+    assert rows["Euler characteristic"] == "2"
+    assert float(rows["diagonal"]) == pytest.approx(sample_mesh.diagonal, rel=1e-5)  # printed with 6 digits
+    assert float(rows["surface area"]) == pytest.approx(sample_mesh.statistics()["surface_area"], rel=1e-5)
+    assert int(rows["threads"]) >= 1
+
+
+@pytest.mark.parametrize("run", RUNNERS)
+def test_info_json_on_the_sample_mesh(run, tmp_path, sample_mesh):
+    proc = run("info", "--json", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.count("\n") == 1  # exactly one JSON object on one line
+    info = json.loads(proc.stdout)
+    assert set(info) == JSON_KEYS
+    assert info["mesh"] == str(jndmesh.data.sample_mesh_path())
+    stats = sample_mesh.statistics()
+    for key in STAT_KEYS:
+        assert info[key] == stats[key], key  # JSON keeps doubles exactly (repr round trip)
+    np.testing.assert_array_equal(info["bounds_min"], sample_mesh.bounds[0])
+    np.testing.assert_array_equal(info["bounds_max"], sample_mesh.bounds[1])
+    assert info["diagonal"] == sample_mesh.diagonal
+    assert info["closed"] is True
+
+
+def test_info_json_on_an_open_real_mesh(real_path, real_mesh, tmp_path):
+    path = real_path("bunny_35947.ply")
+    proc = run_module("info", path, "--json", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    info = json.loads(proc.stdout)
+    assert info["mesh"] == str(path)
+    assert info["closed"] is False
+    assert info["boundary_edges"] == 223
+    assert info["unreferenced_vertices"] == 1113
+    assert {k: info[k] for k in STAT_KEYS} == real_mesh("bunny_35947.ply").statistics()
+
+
+def test_info_on_a_relative_path(tmp_path, sample_mesh):
+    sample_mesh.save(tmp_path / "copy.off")
+    proc = run_script("info", "copy.off", "--json", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    info = json.loads(proc.stdout)
+    assert info["mesh"] == "copy.off"
+    assert (info["vertices"], info["faces"]) == (2930, 5856)
+
+
+def bad_inputs(tmp_path: Path) -> dict[str, tuple[Path, str]]:
+    (tmp_path / "half.ply").write_bytes(jndmesh.data.sample_mesh_path().read_bytes()[:50_000])
+    (tmp_path / "mesh.xyz").write_text("0 0 0\n")
+    (tmp_path / "oor.obj").write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n")
+    return {
+        "missing": (tmp_path / "missing.ply", "no such file"),
+        "truncated": (tmp_path / "half.ply", "Unexpected end of file"),
+        "unsupported": (tmp_path / "mesh.xyz", "unsupported file format '.xyz'"),
+        "bad index": (tmp_path / "oor.obj", "face 0 refers to vertex 3"),
+    }
+
+
+@pytest.mark.parametrize("case", ["missing", "truncated", "unsupported", "bad index"])
+@pytest.mark.parametrize("run", RUNNERS)
+def test_errors_go_to_stderr_with_status_1_and_no_traceback(run, tmp_path, case):
+    path, message = bad_inputs(tmp_path)[case]
+    proc = run("info", path, cwd=tmp_path)
+    assert proc.returncode == 1
+    assert proc.stdout == ""
+    assert proc.stderr.startswith("jndmesh info: error: ")
+    assert message in proc.stderr and str(path) in proc.stderr
+    assert "Traceback" not in proc.stderr
+    assert proc.stderr.count("\n") == 1
+
+
+@pytest.mark.parametrize("run", RUNNERS)
+def test_debug_shows_the_traceback(run, tmp_path):
+    proc = run("--debug", "info", tmp_path / "missing.ply", cwd=tmp_path)
+    assert proc.returncode == 1
+    assert "Traceback (most recent call last)" in proc.stderr
+    assert "MeshIOError" in proc.stderr and "no such file" in proc.stderr
+
+
+@pytest.mark.parametrize("args", [[], ["frobnicate"], ["info", "--bogus"]], ids=["no command", "unknown", "bad option"])
+def test_usage_errors_exit_with_status_2(args, tmp_path):
+    proc = run_module(*args, cwd=tmp_path)
+    assert proc.returncode == 2
+    assert proc.stdout == ""
+    assert "usage: jndmesh" in proc.stderr
+    assert "Traceback" not in proc.stderr
+
+
+@pytest.mark.parametrize("run", RUNNERS)
+def test_version(run, tmp_path):
+    proc = run("--version", cwd=tmp_path)
+    assert proc.returncode == 0
+    assert proc.stdout.strip() == f"jndmesh {jndmesh.__version__}"
+
+
+def test_help_lists_the_info_command(tmp_path):
+    proc = run_module("--help", cwd=tmp_path)
+    assert proc.returncode == 0
+    assert "info" in proc.stdout and "--debug" in proc.stdout
+
+
+def test_main_function_in_process(capsys, sample_mesh):
+    """cli.main() is the console script's entry point; it returns the exit status."""
+    from jndmesh.cli import main
+
+    assert main(["info", "--json"]) == 0
+    info = json.loads(capsys.readouterr().out)
+    assert info["faces"] == sample_mesh.n_faces
+    assert main(["info", "/nonexistent/mesh.ply"]) == 1
+    captured = capsys.readouterr()
+    assert captured.out == "" and "no such file" in captured.err
