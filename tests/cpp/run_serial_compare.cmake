@@ -1,13 +1,7 @@
 # CTest driver: build the library without OpenMP, dump a real mesh with it and with the OpenMP build
 # (2 threads), and require identical bytes. Inputs: SOURCE_DIR, DUMP_DIR, WORK_DIR, GENERATOR,
 # PARALLEL_DUMP (the OpenMP build's dump tool), MESH.
-function(run)
-  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
-  if(NOT rc EQUAL 0)
-    message(FATAL_ERROR "command failed (${rc}): ${ARGN}\n${out}\n${err}")
-  endif()
-  set(last_output "${out}" PARENT_SCOPE)
-endfunction()
+include(${CMAKE_CURRENT_LIST_DIR}/run_helpers.cmake)
 
 run(${CMAKE_COMMAND} -S "${DUMP_DIR}" -B "${WORK_DIR}" -G "${GENERATOR}" -DCMAKE_BUILD_TYPE=Release
     -DJNDMESH_SOURCE_DIR=${SOURCE_DIR} -DJNDMESH_USE_OPENMP=OFF -DJNDMESH_INSTALL=OFF)
