@@ -34,7 +34,14 @@ endif()
 configure_file(cmake/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/include/jndmesh/version.hpp @ONLY)
 
 add_library(jndmesh
+  cpp/src/analyze.cpp
   cpp/src/array_view.cpp
+  cpp/src/contrast.cpp
+  cpp/src/csf.cpp
+  cpp/src/frequency.cpp
+  cpp/src/masking.cpp
+  cpp/src/regularity.cpp
+  cpp/src/scene.cpp
   cpp/src/errors.cpp
   cpp/src/io.cpp
   cpp/src/mesh.cpp
@@ -63,7 +70,8 @@ target_compile_options(jndmesh PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wex
 if(JNDMESH_BUILD_PYTHON)
   find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
   find_package(pybind11 CONFIG REQUIRED)
-  pybind11_add_module(_core MODULE cpp/bindings/module.cpp cpp/bindings/mesh_bindings.cpp)
+  pybind11_add_module(_core MODULE cpp/bindings/module.cpp cpp/bindings/mesh_bindings.cpp
+                    cpp/bindings/model_bindings.cpp)
   target_link_libraries(_core PRIVATE jndmesh::jndmesh)
   target_compile_definitions(_core PRIVATE JNDMESH_VERSION_INFO=${PROJECT_VERSION})
   install(TARGETS _core LIBRARY DESTINATION jndmesh COMPONENT python)

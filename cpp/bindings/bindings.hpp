@@ -33,5 +33,6 @@ py::array readonly_vector(const T* data, std::size_t n, py::handle owner) {
 }
 
 void bind_mesh(py::module_& m);
+void bind_model(py::module_& m);
 
 }  // namespace jndmesh_bindings

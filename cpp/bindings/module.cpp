@@ -59,4 +59,5 @@ PYBIND11_MODULE(_core, m) {
   m.def("has_openmp", &jndmesh::has_openmp, "True when the core was built with OpenMP.");
 
   jndmesh_bindings::bind_mesh(m);
+  jndmesh_bindings::bind_model(m);
 }

@@ -7,6 +7,8 @@ Python conveniences; the computation lives in the compiled module ``jndmesh._cor
 
 from ._core import (
     Adjacency,
+    EdgeAnalysis,
+    FaceAnalysis,
     Error,
     InputError,
     InputIndexError,
@@ -19,9 +21,53 @@ from ._core import (
     supported_extensions,
 )
 from . import data
+from .model import (
+    analyze,
+    csf,
+    csf_peak,
+    detection_probability,
+    discrimination,
+    masking_slope,
+    threshold,
+    view_geometry,
+)
+from .scene import (
+    BartenCSF,
+    Camera,
+    DalyMasking,
+    DirectionalLight,
+    Display,
+    Masking,
+    PointLight,
+    Psychometric,
+    SakrisonCSF,
+    Scene,
+    Viewer,
+)
 
 __all__ = [
     "Adjacency",
+    "BartenCSF",
+    "Camera",
+    "DalyMasking",
+    "DirectionalLight",
+    "Display",
+    "EdgeAnalysis",
+    "FaceAnalysis",
+    "Masking",
+    "PointLight",
+    "Psychometric",
+    "SakrisonCSF",
+    "Scene",
+    "Viewer",
+    "analyze",
+    "csf",
+    "csf_peak",
+    "detection_probability",
+    "discrimination",
+    "masking_slope",
+    "threshold",
+    "view_geometry",
     "Error",
     "InputError",
     "InputIndexError",

@@ -1,0 +1,340 @@
+// Python bindings of the perceptual model: scene conversion (plain dicts, so that the Python
+// dataclasses stay the user-facing API and C++ stays the source of defaults and validation), the
+// per-face and per-edge analyses as zero-copy results, and the vectorized model functions.
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/eigen.h>
+#include <pybind11/stl.h>
+
+#include <string>
+
+#include <jndmesh/jndmesh.hpp>
+
+#include "bindings.hpp"
+
+namespace jndmesh_bindings {
+
+using namespace jndmesh;
+
+namespace {
+
+// ---- Scene <-> dict ---------------------------------------------------------------------------
+
+Eigen::Vector3d vec3(const py::handle& h, const char* what) {
+  const auto v = h.cast<std::vector<double>>();
+  if (v.size() != 3) throw InvalidInput(std::string("invalid scene: ") + what + " must have 3 components");
+  return Eigen::Vector3d(v[0], v[1], v[2]);
+}
+
+py::list list3(const Eigen::Vector3d& v) { return py::cast(std::vector<double>{v[0], v[1], v[2]}); }
+
+// Reads the keys of `d` into the fields named in `fields`; unknown keys are an error (a typo must
+// not silently fall back to a default).
+template <class Setter>
+void read_section(const py::dict& d, const char* section, std::initializer_list<const char*> fields, Setter set) {
+  for (const auto& item : d) {
+    const std::string key = py::str(item.first);
+    bool known = false;
+    for (const char* f : fields) known = known || key == f;
+    if (!known) throw InvalidInput(std::string("invalid scene: unknown key '") + key + "' in [" + section + "]");
+    if (!item.second.is_none()) set(key, item.second);
+  }
+}
+
+template <class E>
+E parse_enum(const py::handle& h, std::initializer_list<std::pair<const char*, E>> names, const char* what) {
+  const std::string s = py::str(h);
+  std::string all;
+  for (const auto& [n, e] : names) {
+    if (s == n) return e;
+    all += (all.empty() ? "" : ", ") + std::string(n);
+  }
+  throw InvalidInput(std::string("invalid scene: ") + what + " must be one of " + all + ", got '" + s + "'");
+}
+
+Scene scene_from_dict(const py::dict& d) {
+  Scene s;
+  read_section(d, "scene",
+               {"display", "viewer", "camera", "light", "shading", "cell_bands", "method", "f_min",
+                "regularity_frequency", "csf", "masking", "psychometric", "flat_csf", "flat_masking"},
+               [&](const std::string& k, const py::handle& v) {
+                 if (k == "display") {
+                   read_section(v.cast<py::dict>(), "display",
+                                {"width_px", "height_px", "diagonal_in", "peak_luminance", "black_luminance"},
+                                [&](const std::string& f, const py::handle& x) {
+                                  if (f == "width_px") s.display.width_px = x.cast<int>();
+                                  if (f == "height_px") s.display.height_px = x.cast<int>();
+                                  if (f == "diagonal_in") s.display.diagonal_in = x.cast<double>();
+                                  if (f == "peak_luminance") s.display.peak_luminance = x.cast<double>();
+                                  if (f == "black_luminance") s.display.black_luminance = x.cast<double>();
+                                });
+                 } else if (k == "viewer") {
+                   read_section(v.cast<py::dict>(), "viewer", {"distance_cm"},
+                                [&](const std::string&, const py::handle& x) { s.viewer.distance_cm = x.cast<double>(); });
+                 } else if (k == "camera") {
+                   read_section(v.cast<py::dict>(), "camera", {"position", "fov_deg", "viewport_height_px"},
+                                [&](const std::string& f, const py::handle& x) {
+                                  if (f == "position") s.camera.position = vec3(x, "camera position");
+                                  if (f == "fov_deg") s.camera.fov_deg = x.cast<double>();
+                                  if (f == "viewport_height_px") s.camera.viewport_height_px = x.cast<int>();
+                                });
+                 } else if (k == "light") {
+                   const py::dict ld = v.cast<py::dict>();
+                   const std::string type = ld.contains("type") ? py::str(ld["type"]).cast<std::string>() : "directional";
+                   py::dict rest;
+                   for (const auto& item : ld)
+                     if (py::str(item.first).cast<std::string>() != "type") rest[item.first] = item.second;
+                   if (type == "directional") {
+                     DirectionalLight L;
+                     read_section(rest, "light", {"direction", "energy"}, [&](const std::string& f, const py::handle& x) {
+                       if (f == "direction") L.direction = vec3(x, "light direction");
+                       if (f == "energy") L.energy = x.cast<double>();
+                     });
+                     s.light = L;
+                   } else if (type == "point") {
+                     PointLight L;
+                     read_section(rest, "light", {"position", "energy"}, [&](const std::string& f, const py::handle& x) {
+                       if (f == "position") L.position = vec3(x, "light position");
+                       if (f == "energy") L.energy = x.cast<double>();
+                     });
+                     s.light = L;
+                   } else {
+                     throw InvalidInput("invalid scene: light type must be 'directional' or 'point', got '" + type + "'");
+                   }
+                 } else if (k == "shading") {
+                   s.shading = parse_enum<Shading>(v, {{"smooth", Shading::Smooth}, {"flat", Shading::Flat}, {"cell", Shading::Cell}},
+                                                   "shading");
+                 } else if (k == "method") {
+                   s.method = parse_enum<ContrastMethod>(v, {{"exact", ContrastMethod::Exact}, {"gnomonic", ContrastMethod::Gnomonic}},
+                                                         "method");
+                 } else if (k == "cell_bands") {
+                   s.cell_bands = v.cast<int>();
+                 } else if (k == "f_min") {
+                   s.f_min = v.cast<double>();
+                 } else if (k == "regularity_frequency") {
+                   s.regularity_frequency = v.cast<double>();
+                 } else if (k == "csf") {
+                   read_section(v.cast<py::dict>(), "csf", {"a0", "a1", "b0", "b1", "c"}, [&](const std::string& f, const py::handle& x) {
+                     double& t = f == "a0" ? s.csf.a0 : f == "a1" ? s.csf.a1 : f == "b0" ? s.csf.b0 : f == "b1" ? s.csf.b1 : s.csf.c;
+                     t = x.cast<double>();
+                   });
+                 } else if (k == "masking") {
+                   read_section(v.cast<py::dict>(), "masking", {"k1", "k2", "b", "gamma", "delta", "beta", "epsilon", "log_base"},
+                                [&](const std::string& f, const py::handle& x) {
+                                  Masking& m = s.masking;
+                                  if (f == "log_base") {
+                                    m.log_base = parse_enum<LogBase>(x, {{"e", LogBase::Natural}, {"10", LogBase::Ten}}, "log_base");
+                                    return;
+                                  }
+                                  double& t = f == "k1" ? m.k1 : f == "k2" ? m.k2 : f == "b" ? m.b : f == "gamma" ? m.gamma
+                                            : f == "delta" ? m.delta : f == "beta" ? m.beta : m.epsilon;
+                                  t = x.cast<double>();
+                                });
+                 } else if (k == "psychometric") {
+                   read_section(v.cast<py::dict>(), "psychometric", {"exponent"},
+                                [&](const std::string&, const py::handle& x) { s.psychometric.exponent = x.cast<double>(); });
+                 } else if (k == "flat_csf") {
+                   read_section(v.cast<py::dict>(), "flat_csf", {"a", "f0", "p"}, [&](const std::string& f, const py::handle& x) {
+                     double& t = f == "a" ? s.flat_csf.a : f == "f0" ? s.flat_csf.f0 : s.flat_csf.p;
+                     t = x.cast<double>();
+                   });
+                 } else if (k == "flat_masking") {
+                   read_section(v.cast<py::dict>(), "flat_masking", {"k1", "k2", "s", "b"}, [&](const std::string& f, const py::handle& x) {
+                     DalyMasking& m = s.flat_masking;
+                     double& t = f == "k1" ? m.k1 : f == "k2" ? m.k2 : f == "s" ? m.s : m.b;
+                     t = x.cast<double>();
+                   });
+                 }
+               });
+  validate(s);
+  return s;
+}
+
+py::dict scene_to_dict(const Scene& s) {
+  py::dict d;
+  d["display"] = py::dict(py::arg("width_px") = s.display.width_px, py::arg("height_px") = s.display.height_px,
+                          py::arg("diagonal_in") = s.display.diagonal_in,
+                          py::arg("peak_luminance") = s.display.peak_luminance,
+                          py::arg("black_luminance") = s.display.black_luminance);
+  d["viewer"] = py::dict(py::arg("distance_cm") = s.viewer.distance_cm);
+  d["camera"] = py::dict(py::arg("position") = s.camera.position ? py::object(list3(*s.camera.position)) : py::none(),
+                         py::arg("fov_deg") = s.camera.fov_deg,
+                         py::arg("viewport_height_px") = s.camera.viewport_height_px ? py::object(py::int_(*s.camera.viewport_height_px)) : py::none());
+  if (const auto* dl = std::get_if<DirectionalLight>(&s.light))
+    d["light"] = py::dict(py::arg("type") = "directional", py::arg("direction") = list3(dl->direction), py::arg("energy") = dl->energy);
+  else {
+    const auto& pl = std::get<PointLight>(s.light);
+    d["light"] = py::dict(py::arg("type") = "point", py::arg("position") = list3(pl.position), py::arg("energy") = pl.energy);
+  }
+  d["shading"] = s.shading == Shading::Smooth ? "smooth" : s.shading == Shading::Flat ? "flat" : "cell";
+  d["cell_bands"] = s.cell_bands;
+  d["method"] = s.method == ContrastMethod::Exact ? "exact" : "gnomonic";
+  d["f_min"] = s.f_min;
+  d["regularity_frequency"] = s.regularity_frequency;
+  d["csf"] = py::dict(py::arg("a0") = s.csf.a0, py::arg("a1") = s.csf.a1, py::arg("b0") = s.csf.b0, py::arg("b1") = s.csf.b1,
+                      py::arg("c") = s.csf.c);
+  const Masking& m = s.masking;
+  d["masking"] = py::dict(py::arg("k1") = m.k1, py::arg("k2") = m.k2, py::arg("b") = m.b, py::arg("gamma") = m.gamma,
+                          py::arg("delta") = m.delta, py::arg("beta") = m.beta, py::arg("epsilon") = m.epsilon,
+                          py::arg("log_base") = m.log_base == LogBase::Natural ? "e" : "10");
+  d["psychometric"] = py::dict(py::arg("exponent") = s.psychometric.exponent);
+  d["flat_csf"] = py::dict(py::arg("a") = s.flat_csf.a, py::arg("f0") = s.flat_csf.f0, py::arg("p") = s.flat_csf.p);
+  d["flat_masking"] = py::dict(py::arg("k1") = s.flat_masking.k1, py::arg("k2") = s.flat_masking.k2,
+                               py::arg("s") = s.flat_masking.s, py::arg("b") = s.flat_masking.b);
+  return d;
+}
+
+Scene scene_or_default(const py::object& d) { return d.is_none() ? Scene{} : scene_from_dict(d.cast<py::dict>()); }
+
+template <class T>
+void vector_property(py::class_<T>& c, const char* name, Eigen::VectorXd T::*member, const char* doc) {
+  c.def_property_readonly(
+      name,
+      [member](py::object self) {
+        const Eigen::VectorXd& v = self.cast<const T&>().*member;
+        return readonly_vector(v.data(), static_cast<std::size_t>(v.size()), self);
+      },
+      doc);
+}
+
+}  // namespace
+
+void bind_model(py::module_& m) {
+  m.def("scene_defaults", []() { return scene_to_dict(Scene{}); },
+        "The default scene as a dict: the paper's setup, from the C++ structs (the one source of the defaults).");
+  m.def("validate_scene", [](const py::dict& d) { return scene_to_dict(scene_from_dict(d)); }, py::arg("scene"),
+        "Complete a (partial) scene dict with the defaults and validate it; raises InputError.");
+  m.def(
+      "view_geometry",
+      [](const Mesh& mesh, const py::object& scene) {
+        const ViewGeometry g = view_geometry(scene_or_default(scene), mesh);
+        return py::dict(py::arg("camera_position") = list3(g.camera_position), py::arg("tan_half_fov") = g.tan_half_fov,
+                        py::arg("viewport_height_px") = g.viewport_height_px, py::arg("ppcm") = g.ppcm,
+                        py::arg("d_1deg") = g.d_1deg, py::arg("ppd") = g.ppd, py::arg("f_min") = g.f_min,
+                        py::arg("f_nyquist") = g.f_nyquist);
+      },
+      py::arg("mesh"), py::arg("scene") = py::none(), "Derived viewing geometry (MODEL_NOTES §3).");
+
+  py::class_<FaceAnalysis> fa(m, "FaceAnalysis", "Per-face results of analyze(); arrays are read-only views.");
+  vector_property(fa, "contrast", &FaceAnalysis::contrast, "Michelson contrast c.");
+  vector_property(fa, "luminance_max", &FaceAnalysis::luminance_max, "Displayed luminance at the brightest point (cd/m²).");
+  vector_property(fa, "luminance_min", &FaceAnalysis::luminance_min, "Displayed luminance at the darkest point (cd/m²).");
+  vector_property(fa, "frequency", &FaceAnalysis::frequency, "Spatial frequency (cpd); NaN where c = 0.");
+  vector_property(fa, "regularity", &FaceAnalysis::regularity, "Visual regularity r (Eq. 12).");
+  vector_property(fa, "normalized_contrast", &FaceAnalysis::normalized_contrast, "c · csf(f, l).");
+  vector_property(fa, "threshold", &FaceAnalysis::threshold, "Contrast threshold T (Eq. 14); NaN where c = 0.");
+  fa.def_property_readonly("brightest", [](py::object self) {
+      const auto& a = self.cast<const FaceAnalysis&>();
+      return readonly_view(a.brightest.data(), static_cast<std::size_t>(a.brightest.rows()), 3, self);
+    }, "(M, 3) brightest point of each face.")
+    .def_property_readonly("darkest", [](py::object self) {
+      const auto& a = self.cast<const FaceAnalysis&>();
+      return readonly_view(a.darkest.data(), static_cast<std::size_t>(a.darkest.rows()), 3, self);
+    }, "(M, 3) darkest point of each face.")
+    .def_property_readonly("degenerate", [](py::object self) {
+      const auto& a = self.cast<const FaceAnalysis&>();
+      py::array v = readonly_vector(a.degenerate.data(), static_cast<std::size_t>(a.degenerate.size()), self);
+      return v.attr("view")("bool");
+    }, "(M,) faces whose extremes came from the sampling fallback.")
+    .def_readonly("global_luminance", &FaceAnalysis::global_luminance)
+    .def_readonly("effective_energy", &FaceAnalysis::effective_energy)
+    .def_readonly("energy_capped", &FaceAnalysis::energy_capped)
+    .def_readonly("n_degenerate", &FaceAnalysis::n_degenerate)
+    .def("__len__", [](const FaceAnalysis& a) { return a.contrast.size(); })
+    .def("__repr__", [](const FaceAnalysis& a) {
+      return "<jndmesh.FaceAnalysis: " + std::to_string(a.contrast.size()) + " faces, l = " +
+             std::to_string(a.global_luminance) + " cd/m², " + std::to_string(a.n_degenerate) + " degenerate>";
+    });
+
+  py::class_<EdgeAnalysis> ea(m, "EdgeAnalysis", "Per-edge results of the flat-shaded model; arrays are read-only views.");
+  vector_property(ea, "contrast", &EdgeAnalysis::contrast, "Contrast between the edge's two faces.");
+  vector_property(ea, "frequency", &EdgeAnalysis::frequency, "Spatial frequency (cpd); NaN where c = 0.");
+  vector_property(ea, "normalized_contrast", &EdgeAnalysis::normalized_contrast, "c · csf(f).");
+  vector_property(ea, "threshold", &EdgeAnalysis::threshold, "Threshold; NaN where c = 0.");
+  ea.def_property_readonly("edges", [](py::object self) {
+      const auto& a = self.cast<const EdgeAnalysis&>();
+      return readonly_view(a.edges.data(), static_cast<std::size_t>(a.edges.rows()), 2, self);
+    }, "(E, 2) vertex indices of each interior edge.")
+    .def_property_readonly("faces", [](py::object self) {
+      const auto& a = self.cast<const EdgeAnalysis&>();
+      return readonly_view(a.faces.data(), static_cast<std::size_t>(a.faces.rows()), 2, self);
+    }, "(E, 2) the two faces of each edge.")
+    .def_readonly("global_luminance", &EdgeAnalysis::global_luminance)
+    .def_readonly("effective_energy", &EdgeAnalysis::effective_energy)
+    .def_readonly("energy_capped", &EdgeAnalysis::energy_capped)
+    .def("__len__", [](const EdgeAnalysis& a) { return a.contrast.size(); })
+    .def("__repr__", [](const EdgeAnalysis& a) { return "<jndmesh.EdgeAnalysis: " + std::to_string(a.contrast.size()) + " edges>"; });
+
+  m.def(
+      "analyze_faces",
+      [](const Mesh& mesh, const py::object& scene) {
+        const Scene s = scene_or_default(scene);
+        py::gil_scoped_release release;
+        return std::make_unique<FaceAnalysis>(analyze(mesh, s));
+      },
+      py::arg("mesh"), py::arg("scene") = py::none());
+  m.def(
+      "analyze_edges",
+      [](const Mesh& mesh, const py::object& scene) {
+        const Scene s = scene_or_default(scene);
+        py::gil_scoped_release release;
+        return std::make_unique<EdgeAnalysis>(analyze_flat(mesh, s));
+      },
+      py::arg("mesh"), py::arg("scene") = py::none());
+
+  // Vectorized model functions (NumPy broadcasting), with the scene's parameters.
+  m.def("csf", [](py::array_t<double> f, py::array_t<double> l, const py::object& scene) {
+        const BartenCSF p = scene_or_default(scene).csf;
+        return py::vectorize([p](double f, double l) { return csf(f, l, p); })(f, l);
+      }, py::arg("f"), py::arg("l"), py::arg("scene") = py::none());
+  m.def("csf_flat", [](py::array_t<double> f, const py::object& scene) {
+        const SakrisonCSF p = scene_or_default(scene).flat_csf;
+        return py::vectorize([p](double f) { return csf_flat(f, p); })(f);
+      }, py::arg("f"), py::arg("scene") = py::none());
+  m.def("csf_peak", [](double l, const py::object& scene) {
+        const CSFPeak p = csf_peak(l, scene_or_default(scene).csf);
+        return py::make_tuple(p.frequency, p.sensitivity);
+      }, py::arg("l"), py::arg("scene") = py::none());
+  m.def("masking_slope", [](py::array_t<double> r, const py::object& scene) {
+        const Masking p = scene_or_default(scene).masking;
+        return py::vectorize([p](double r) { return masking_slope(r, p); })(r);
+      }, py::arg("r"), py::arg("scene") = py::none());
+  m.def("discrimination", [](py::array_t<double> c, py::array_t<double> r, const py::object& scene) {
+        const Masking p = scene_or_default(scene).masking;
+        return py::vectorize([p](double c, double r) { return discrimination(c, r, p); })(c, r);
+      }, py::arg("c"), py::arg("r"), py::arg("scene") = py::none());
+  m.def("threshold", [](py::array_t<double> c, py::array_t<double> f, py::array_t<double> l, py::array_t<double> r,
+                        const py::object& scene) {
+        const Scene s = scene_or_default(scene);
+        return py::vectorize([s](double c, double f, double l, double r) { return threshold(c, f, l, r, s.csf, s.masking); })(c, f, l, r);
+      }, py::arg("c"), py::arg("f"), py::arg("l"), py::arg("r"), py::arg("scene") = py::none());
+  m.def("detection_probability", [](py::array_t<double> dc, py::array_t<double> T, const py::object& scene) {
+        const Psychometric p = scene_or_default(scene).psychometric;
+        return py::vectorize([p](double dc, double T) { return detection_probability(dc, T, p); })(dc, T);
+      }, py::arg("dc"), py::arg("T"), py::arg("scene") = py::none());
+  m.def("threshold_flat", [](py::array_t<double> c, py::array_t<double> f, const py::object& scene) {
+        const Scene s = scene_or_default(scene);
+        return py::vectorize([s](double c, double f) { return threshold_flat(c, f, s.flat_csf, s.flat_masking); })(c, f);
+      }, py::arg("c"), py::arg("f"), py::arg("scene") = py::none());
+
+  // Single-face extremes, for tests and for users who study one face.
+  m.def("face_extremes", [](const Mesh& mesh, Eigen::Index f, const py::object& scene) {
+        if (f < 0 || f >= static_cast<Eigen::Index>(mesh.n_faces())) throw IndexOutOfRange("face index out of range");
+        const FaceExtremes e = face_extremes(mesh, scene_or_default(scene), f);
+        return py::dict(py::arg("y_max") = e.y_max, py::arg("y_min") = e.y_min,
+                        py::arg("b_max") = list3(e.b_max), py::arg("b_min") = list3(e.b_min), py::arg("degenerate") = e.degenerate);
+      }, py::arg("mesh"), py::arg("face"), py::arg("scene") = py::none(),
+      "Cosines (max(0, n·l)) and barycentrics of the brightest and darkest points of one face.");
+  m.def("extremes", [](const Eigen::Matrix3d& N, const Eigen::Vector3d& light, const std::string& kind, const py::object& P) {
+        FaceExtremes e;
+        if (kind == "exact") e = extremes_exact(N, light.normalized());
+        else if (kind == "gnomonic") e = extremes_gnomonic(N, light.normalized());
+        else if (kind == "point") e = extremes_point(N, P.cast<Eigen::Matrix3d>(), light);
+        else throw InvalidInput("kind must be 'exact', 'gnomonic' or 'point'");
+        return py::dict(py::arg("y_max") = e.y_max, py::arg("y_min") = e.y_min,
+                        py::arg("b_max") = list3(e.b_max), py::arg("b_min") = list3(e.b_min), py::arg("degenerate") = e.degenerate);
+      }, py::arg("normals"), py::arg("light"), py::arg("kind") = "exact", py::arg("positions") = py::none(),
+      "Extremes for one face given its vertex normals as the columns of a 3x3 matrix (and positions for a point light).");
+}
+
+}  // namespace jndmesh_bindings

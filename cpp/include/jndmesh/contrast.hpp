@@ -1,0 +1,55 @@
+// Brightest and darkest points of a smooth-shaded face, and its Michelson contrast (paper §3,
+// Eqs. 1-6; MODEL_NOTES §1-2).
+//
+// Shading: n(b) = normalize(N b) with N = [n1 n2 n3] the vertex normals and b the face barycentrics
+// (Phong interpolation); Y(b) = max(0, n(b) · l(b)), l the unit vector towards the light.
+//   - exact (directional light): the darkest point is the vertex with the smallest n_i · l; the
+//     brightest is l itself when l lies in the cone of the normals (Y = 1), else the best of the
+//     vertices and of the projections of l on the planes of the edges' normal pairs;
+//   - gnomonic (the paper's Eq. 3-4): closest and farthest point to the projected light in the
+//     gnomonic projection of the normals at their spherical centroid; luminance from the true cosine;
+//   - point light (Eq. 5-6): l varies over the face; per-edge 1-D searches and a 2-D Newton step
+//     from the best interior sample, for the maximum and the minimum.
+// Degenerate faces (normals not in an open hemisphere) fall back to dense sampling and are flagged.
+#pragma once
+
+#include <Eigen/Core>
+
+#include "jndmesh/scene.hpp"
+
+namespace jndmesh {
+
+/// The two extreme points of a face: cosines Y = max(0, n · l) and face barycentric coordinates.
+struct FaceExtremes {
+  double y_max = 0.0;
+  double y_min = 0.0;
+  Eigen::Vector3d b_max = Eigen::Vector3d(1, 0, 0);
+  Eigen::Vector3d b_min = Eigen::Vector3d(1, 0, 0);
+  bool degenerate = false;  ///< the normals are not in an open hemisphere: found by sampling
+};
+
+/// Cosine Y(b) = max(0, normalize(N b) · l) of a directional light (0 where N b vanishes).
+double shade(const Eigen::Matrix3d& N, const Eigen::Vector3d& b, const Eigen::Vector3d& l);
+
+/// Cosine of a point light at `light`, P = [p1 p2 p3] the vertex positions.
+double shade_point(const Eigen::Matrix3d& N, const Eigen::Matrix3d& P, const Eigen::Vector3d& b,
+                   const Eigen::Vector3d& light);
+
+/// Exact extremes under a directional light (unit `l`; columns of N unit vertex normals).
+FaceExtremes extremes_exact(const Eigen::Matrix3d& N, const Eigen::Vector3d& l);
+
+/// The paper's gnomonic method (Eq. 3-4). Where the light is 90° or more from the tangent point the
+/// projection does not exist and the exact method is used.
+FaceExtremes extremes_gnomonic(const Eigen::Matrix3d& N, const Eigen::Vector3d& l);
+
+/// Extremes under a point light at `light`.
+FaceExtremes extremes_point(const Eigen::Matrix3d& N, const Eigen::Matrix3d& P, const Eigen::Vector3d& light);
+
+/// Michelson contrast on displayed luminance (MODEL_NOTES §1): (Ymax - Ymin) / (Ymax + Ymin + 2 b),
+/// b = L_black / (L_peak E); 0 for a face that is dark everywhere.
+double michelson(double y_max, double y_min, double b_black);
+
+/// Cell (toon) shading with K bands: ceil(K Y) / K (MODEL_NOTES §1).
+double cell_quantize(double y, int bands);
+
+}  // namespace jndmesh

@@ -1,0 +1,27 @@
+// Visual regularity (Eqs. 10-12, MODEL_NOTES §5): how well a face's contrast is predicted, linearly,
+// from the contrasts of its edge neighbours, with coefficients fitted over its neighbourhood.
+//   - neighbour contrasts (c1, c2, c3) in descending order, 0 for a missing (boundary) neighbour;
+//   - neighbourhood: breadth-first over edge adjacency, entering faces whose centroid is within R of
+//     the face's centroid (R: one cycle at 3.5 cpd at the face's depth), united with every face that
+//     shares a vertex with it;
+//   - least squares over the neighbourhood, minimum-norm when rank-deficient; r = |c - x · (c1, c2, c3)|.
+#pragma once
+
+#include <Eigen/Core>
+
+#include "jndmesh/mesh.hpp"
+#include "jndmesh/scene.hpp"
+
+namespace jndmesh {
+
+/// Neighbour contrasts of face f, descending (MODEL_NOTES §5).
+Eigen::Vector3d neighbor_contrasts(const Mesh& mesh, const Eigen::VectorXd& contrast, Eigen::Index f);
+
+/// Regularity neighbourhood of face f (ascending face indices).
+std::vector<std::int32_t> regularity_neighborhood(const Mesh& mesh, const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>& centroids,
+                                                  Eigen::Index f, double radius);
+
+/// Per-face regularity r of the per-face `contrast` under the scene's viewing geometry.
+Eigen::VectorXd regularity(const Mesh& mesh, const Eigen::VectorXd& contrast, const Scene& scene);
+
+}  // namespace jndmesh

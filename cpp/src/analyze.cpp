@@ -1,0 +1,156 @@
+#include "jndmesh/analyze.hpp"
+
+#include <cmath>
+#include <limits>
+
+#include "jndmesh/contrast.hpp"
+#include "jndmesh/csf.hpp"
+#include "jndmesh/errors.hpp"
+#include "jndmesh/frequency.hpp"
+#include "jndmesh/masking.hpp"
+#include "jndmesh/parallel.hpp"
+#include "jndmesh/regularity.hpp"
+
+namespace jndmesh {
+
+namespace {
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+Eigen::Matrix3d corner_matrix(const Eigen::Map<const RowMatrixX3d>& A, const RowMatrixX3i& F, Eigen::Index f) {
+  Eigen::Matrix3d M;
+  for (int k = 0; k < 3; ++k) M.col(k) = A.row(F(f, k)).transpose();
+  return M;
+}
+}  // namespace
+
+FaceExtremes face_extremes(const Mesh& mesh, const Scene& scene, Eigen::Index f) {
+  const auto& F = mesh.faces();
+  const Eigen::Matrix3d N = corner_matrix(mesh.vertex_normals(), F, f);
+  if (const auto* dl = std::get_if<DirectionalLight>(&scene.light)) {
+    const Eigen::Vector3d l = dl->direction.normalized();
+    return scene.method == ContrastMethod::Exact ? extremes_exact(N, l) : extremes_gnomonic(N, l);
+  }
+  const Eigen::Matrix3d P = corner_matrix(mesh.vertices(), F, f);
+  return extremes_point(N, P, std::get<PointLight>(scene.light).position);
+}
+
+FaceAnalysis analyze(const Mesh& mesh, const Scene& scene) {
+  validate(scene);
+  if (scene.shading == Shading::Flat) throw InvalidInput("analyze: flat shading is analyzed per edge (analyze_flat)");
+  const ViewGeometry view = view_geometry(scene, mesh);
+  FaceAnalysis out;
+  out.effective_energy = effective_energy(scene, mesh, &out.energy_capped);
+  const double E = out.effective_energy;
+  const double l = scene.display.peak_luminance * E;  // global luminance
+  out.global_luminance = l;
+  const double b_black = scene.display.black_luminance / l;
+
+  const auto nf = static_cast<Eigen::Index>(mesh.n_faces());
+  out.contrast.resize(nf);
+  out.brightest.resize(nf, 3);
+  out.darkest.resize(nf, 3);
+  out.luminance_max.resize(nf);
+  out.luminance_min.resize(nf);
+  out.frequency.resize(nf);
+  out.normalized_contrast.resize(nf);
+  out.threshold.resize(nf);
+  out.degenerate.resize(nf);
+  const auto& F = mesh.faces();
+  const auto V = mesh.vertices();
+
+#pragma omp parallel for schedule(static) num_threads(num_threads())
+  for (Eigen::Index f = 0; f < nf; ++f) {
+    const FaceExtremes e = face_extremes(mesh, scene, f);
+    double y_max = e.y_max, y_min = e.y_min;
+    if (scene.shading == Shading::Cell) {
+      y_max = cell_quantize(y_max, scene.cell_bands);
+      y_min = cell_quantize(y_min, scene.cell_bands);
+    }
+    const Eigen::Matrix3d P = corner_matrix(V, F, f);
+    const Eigen::Vector3d x_max = P * e.b_max, x_min = P * e.b_min;
+    const double c = michelson(y_max, y_min, b_black);
+    out.contrast[f] = c;
+    out.brightest.row(f) = x_max.transpose();
+    out.darkest.row(f) = x_min.transpose();
+    out.luminance_max[f] = scene.display.black_luminance + l * y_max;
+    out.luminance_min[f] = scene.display.black_luminance + l * y_min;
+    out.degenerate[f] = e.degenerate ? 1 : 0;
+    if (c > 0.0) {
+      const double freq = spatial_frequency(x_min, x_max, view);
+      out.frequency[f] = freq;
+      out.normalized_contrast[f] = c * csf(freq, l, scene.csf);
+    } else {
+      out.frequency[f] = kNaN;
+      out.normalized_contrast[f] = 0.0;
+    }
+  }
+  out.regularity = regularity(mesh, out.contrast, scene);
+#pragma omp parallel for schedule(static) num_threads(num_threads())
+  for (Eigen::Index f = 0; f < nf; ++f) {
+    const double c = out.contrast[f];
+    out.threshold[f] = c > 0.0 ? threshold(c, out.frequency[f], l, out.regularity[f], scene.csf, scene.masking) : kNaN;
+  }
+  for (Eigen::Index f = 0; f < nf; ++f) out.n_degenerate += out.degenerate[f];
+  return out;
+}
+
+EdgeAnalysis analyze_flat(const Mesh& mesh, const Scene& scene) {
+  validate(scene);
+  const ViewGeometry view = view_geometry(scene, mesh);
+  EdgeAnalysis out;
+  out.effective_energy = effective_energy(scene, mesh, &out.energy_capped);
+  const double l = scene.display.peak_luminance * out.effective_energy;
+  out.global_luminance = l;
+  const double b_black = scene.display.black_luminance / l;
+  const auto& F = mesh.faces();
+  const auto& A = mesh.face_adjacency();
+  const auto V = mesh.vertices();
+  const auto FN = mesh.face_normals();
+
+  // Interior edges, each once (from its lower-numbered face), in face order.
+  std::vector<std::array<std::int32_t, 3>> list;  // face, corner, other face
+  for (Eigen::Index f = 0; f < F.rows(); ++f)
+    for (int k = 0; k < 3; ++k)
+      if (A(f, k) > f) list.push_back({static_cast<std::int32_t>(f), k, A(f, k)});
+  const auto ne = static_cast<Eigen::Index>(list.size());
+  out.edges.resize(ne, 2);
+  out.faces.resize(ne, 2);
+  out.contrast.resize(ne);
+  out.frequency.resize(ne);
+  out.normalized_contrast.resize(ne);
+  out.threshold.resize(ne);
+
+  auto light_dir = [&](Eigen::Index f) -> Eigen::Vector3d {
+    if (const auto* dl = std::get_if<DirectionalLight>(&scene.light)) return dl->direction.normalized();
+    const Eigen::Vector3d centroid = (V.row(F(f, 0)) + V.row(F(f, 1)) + V.row(F(f, 2))).transpose() / 3.0;
+    return (std::get<PointLight>(scene.light).position - centroid).normalized();
+  };
+#pragma omp parallel for schedule(static) num_threads(num_threads())
+  for (Eigen::Index e = 0; e < ne; ++e) {
+    const auto [f, k, g] = list[static_cast<std::size_t>(e)];
+    const std::int32_t a = F(f, k), b = F(f, (k + 1) % 3);
+    const std::int32_t opp_f = F(f, (k + 2) % 3);
+    std::int32_t opp_g = F(g, 0);
+    for (int j = 0; j < 3; ++j)
+      if (F(g, j) != a && F(g, j) != b) opp_g = F(g, j);
+    out.edges.row(e) << a, b;
+    out.faces.row(e) << f, g;
+    const double y1 = std::max(0.0, FN.row(f).dot(light_dir(f).transpose()));
+    const double y2 = std::max(0.0, FN.row(g).dot(light_dir(g).transpose()));
+    const double c = std::abs(y1 - y2) / std::max(y1 + y2 + 2.0 * b_black, std::numeric_limits<double>::min());
+    out.contrast[e] = (y1 + y2 + 2.0 * b_black) > 0 ? c : 0.0;
+    if (out.contrast[e] > 0.0) {
+      const double freq = spatial_frequency(V.row(opp_f).transpose(), V.row(opp_g).transpose(), view);
+      out.frequency[e] = freq;
+      out.normalized_contrast[e] = out.contrast[e] * csf_flat(freq, scene.flat_csf);
+      out.threshold[e] = threshold_flat(out.contrast[e], freq, scene.flat_csf, scene.flat_masking);
+    } else {
+      out.frequency[e] = kNaN;
+      out.normalized_contrast[e] = 0.0;
+      out.threshold[e] = kNaN;
+    }
+  }
+  return out;
+}
+
+}  // namespace jndmesh

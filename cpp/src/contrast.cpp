@@ -1,0 +1,270 @@
+#include "jndmesh/contrast.hpp"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <functional>
+
+namespace jndmesh {
+
+namespace {
+
+const Eigen::Vector3d kCorner[3] = {Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(0, 1, 0), Eigen::Vector3d(0, 0, 1)};
+
+// Unclamped cosine between the interpolated normal and the light direction (both normalized);
+// 0 where either vanishes.
+double cosine(const Eigen::Vector3d& n, const Eigen::Vector3d& l) {
+  const double nn = n.norm(), ll = l.norm();
+  if (!(nn > 1e-300) || !(ll > 1e-300)) return 0.0;
+  return n.dot(l) / (nn * ll);
+}
+
+// The normals lie in an open hemisphere around their sum: the interpolated normal never vanishes.
+bool in_open_hemisphere(const Eigen::Matrix3d& N) {
+  const Eigen::Vector3d t = N.rowwise().sum();
+  return t.norm() > 0 && N.col(0).dot(t) > 0 && N.col(1).dot(t) > 0 && N.col(2).dot(t) > 0;
+}
+
+// A function of the face's barycentric coordinates, to be searched.
+using FaceFn = std::function<double(const Eigen::Vector3d&)>;
+
+// Dense sampling of the face (the fallback for degenerate input): (n + 1)(n + 2) / 2 points.
+FaceExtremes sample_extremes(const FaceFn& g, int n = 24) {
+  FaceExtremes e;
+  e.y_max = -2.0;
+  e.y_min = 2.0;
+  for (int i = 0; i <= n; ++i)
+    for (int j = 0; i + j <= n; ++j) {
+      const Eigen::Vector3d b(double(i) / n, double(j) / n, double(n - i - j) / n);
+      const double y = g(b);
+      if (y > e.y_max) e.y_max = y, e.b_max = b;
+      if (y < e.y_min) e.y_min = y, e.b_min = b;
+    }
+  return e;
+}
+
+// If the face is partly unlit, the darkest point is the vertex with the smallest cosine (ties: the
+// lowest local index), MODEL_NOTES §2; then both cosines are clamped at 0.
+void finish(FaceExtremes& e, const std::array<double, 3>& vertex_cos) {
+  if (e.y_min <= 0.0) {
+    int k = 0;
+    for (int i = 1; i < 3; ++i)
+      if (vertex_cos[static_cast<std::size_t>(i)] < vertex_cos[static_cast<std::size_t>(k)]) k = i;
+    e.b_min = kCorner[k];
+  }
+  e.y_max = std::max(0.0, e.y_max);
+  e.y_min = std::max(0.0, e.y_min);
+}
+
+// Golden-section search of sign * h(t) for its maximum on [a, b].
+double golden_max(const std::function<double(double)>& h, double a, double b, double& best_t) {
+  const double r = (std::sqrt(5.0) - 1.0) / 2.0;
+  double x1 = b - r * (b - a), x2 = a + r * (b - a);
+  double f1 = h(x1), f2 = h(x2);
+  for (int it = 0; it < 60 && b - a > 1e-12; ++it) {
+    if (f1 < f2) {
+      a = x1, x1 = x2, f1 = f2, x2 = a + r * (b - a), f2 = h(x2);
+    } else {
+      b = x2, x2 = x1, f2 = f1, x1 = b - r * (b - a), f1 = h(x1);
+    }
+  }
+  best_t = f1 > f2 ? x1 : x2;
+  return std::max(f1, f2);
+}
+
+// Maximum of sign * g over the face: vertices, then each edge (sampled, then golden section around
+// the best sample), then the interior (Newton on (alpha, beta) from the best interior sample, with
+// central-difference derivatives). Returns the value of g (not sign * g) and its barycentrics.
+double search_max(const FaceFn& g, double sign, Eigen::Vector3d& best_b) {
+  double best = -3.0;
+  auto consider = [&](const Eigen::Vector3d& b) {
+    const double v = sign * g(b);
+    if (v > best) best = v, best_b = b;
+  };
+  for (const auto& c : kCorner) consider(c);
+  constexpr int kEdgeSamples = 8;
+  for (int i = 0; i < 3; ++i) {
+    const Eigen::Vector3d& p = kCorner[i];
+    const Eigen::Vector3d& q = kCorner[(i + 1) % 3];
+    auto h = [&](double t) { return sign * g((1 - t) * p + t * q); };
+    int k_best = 0;
+    double v_best = -3.0;
+    for (int k = 0; k <= kEdgeSamples; ++k) {
+      const double v = h(double(k) / kEdgeSamples);
+      if (v > v_best) v_best = v, k_best = k;
+    }
+    double t = 0.0;
+    golden_max(h, std::max(0.0, double(k_best - 1) / kEdgeSamples), std::min(1.0, double(k_best + 1) / kEdgeSamples), t);
+    consider((1 - t) * p + t * q);
+  }
+  // Interior: seed from a small grid, then Newton.
+  auto f = [&](double a, double b) { return sign * g(Eigen::Vector3d(a, b, 1 - a - b)); };
+  double a = 1.0 / 3, b = 1.0 / 3, v0 = f(a, b);
+  constexpr int kGrid = 6;
+  for (int i = 1; i < kGrid; ++i)
+    for (int j = 1; i + j < kGrid; ++j) {
+      const double v = f(double(i) / kGrid, double(j) / kGrid);
+      if (v > v0) v0 = v, a = double(i) / kGrid, b = double(j) / kGrid;
+    }
+  const double h = 1e-5;
+  for (int it = 0; it < 20; ++it) {
+    const double fc = f(a, b);
+    const double fa = f(a + h, b), fA = f(a - h, b), fb = f(a, b + h), fB = f(a, b - h);
+    const Eigen::Vector2d grad((fa - fA) / (2 * h), (fb - fB) / (2 * h));
+    Eigen::Matrix2d H;
+    H(0, 0) = (fa - 2 * fc + fA) / (h * h);
+    H(1, 1) = (fb - 2 * fc + fB) / (h * h);
+    H(0, 1) = H(1, 0) = (f(a + h, b + h) - f(a + h, b - h) - f(a - h, b + h) + f(a - h, b - h)) / (4 * h * h);
+    // A maximum needs a negative definite Hessian; otherwise the interior has no maximum here.
+    if (!(H(0, 0) < 0 && H.determinant() > 0)) break;
+    const Eigen::Vector2d step = -H.ldlt().solve(grad);
+    a += step[0];
+    b += step[1];
+    if (a < 0 || b < 0 || a + b > 1) break;  // left the face: the boundary searches cover it
+    if (step.norm() < 1e-12) break;
+  }
+  if (a >= 0 && b >= 0 && a + b <= 1) consider(Eigen::Vector3d(a, b, 1 - a - b));
+  return sign * best;
+}
+
+}  // namespace
+
+double shade(const Eigen::Matrix3d& N, const Eigen::Vector3d& b, const Eigen::Vector3d& l) {
+  return std::max(0.0, cosine(N * b, l));
+}
+
+double shade_point(const Eigen::Matrix3d& N, const Eigen::Matrix3d& P, const Eigen::Vector3d& b,
+                   const Eigen::Vector3d& light) {
+  return std::max(0.0, cosine(N * b, light - P * b));
+}
+
+FaceExtremes extremes_exact(const Eigen::Matrix3d& N, const Eigen::Vector3d& l) {
+  const std::array<double, 3> vc = {N.col(0).dot(l), N.col(1).dot(l), N.col(2).dot(l)};
+  if (!in_open_hemisphere(N)) {
+    FaceExtremes e = sample_extremes([&](const Eigen::Vector3d& b) { return cosine(N * b, l); });
+    e.degenerate = true;
+    finish(e, vc);
+    return e;
+  }
+  FaceExtremes e;
+  // Darkest: n · l is smallest at a vertex (MODEL_NOTES §2).
+  int k = 0;
+  for (int i = 1; i < 3; ++i)
+    if (vc[static_cast<std::size_t>(i)] < vc[static_cast<std::size_t>(k)]) k = i;
+  e.y_min = vc[static_cast<std::size_t>(k)];
+  e.b_min = kCorner[k];
+  // Brightest: l inside the cone of the normals?
+  // Cramer's rule: l = N λ with λ_i = det(N with column i replaced by l) / det(N).
+  const Eigen::Vector3d c23 = N.col(1).cross(N.col(2)), c31 = N.col(2).cross(N.col(0)), c12 = N.col(0).cross(N.col(1));
+  const double det = N.col(0).dot(c23);
+  if (std::fabs(det) > 1e-14) {
+    const Eigen::Vector3d lambda = Eigen::Vector3d(l.dot(c23), l.dot(c31), l.dot(c12)) / det;
+    if ((lambda.array() >= 0.0).all() && lambda.sum() > 0) {
+      e.y_max = 1.0;
+      e.b_max = lambda / lambda.sum();
+      finish(e, vc);
+      return e;
+    }
+  }
+  // Otherwise on the boundary: the vertices, and the projection of l on each edge's normal plane
+  // when it lies between the edge's two normals.
+  int kv = 0;
+  for (int i = 1; i < 3; ++i)
+    if (vc[static_cast<std::size_t>(i)] > vc[static_cast<std::size_t>(kv)]) kv = i;
+  e.y_max = vc[static_cast<std::size_t>(kv)];
+  e.b_max = kCorner[kv];
+  for (int i = 0; i < 3; ++i) {
+    const int j = (i + 1) % 3;
+    const Eigen::Vector3d ni = N.col(i), nj = N.col(j);
+    Eigen::Matrix2d G;
+    G << ni.dot(ni), ni.dot(nj), ni.dot(nj), nj.dot(nj);
+    const double det = G.determinant();
+    if (!(det > 1e-14 * G(0, 0) * G(1, 1))) continue;  // parallel normals: the vertices cover it
+    const Eigen::Vector2d ab = G.inverse() * Eigen::Vector2d(vc[static_cast<std::size_t>(i)], vc[static_cast<std::size_t>(j)]);
+    if (ab[0] < 0 || ab[1] < 0 || ab.sum() <= 0) continue;
+    const double c = (ab[0] * ni + ab[1] * nj).norm();  // = cosine to l of the normalized projection
+    if (c > e.y_max) {
+      e.y_max = c;
+      e.b_max = Eigen::Vector3d::Zero();
+      e.b_max[i] = ab[0] / ab.sum();
+      e.b_max[j] = ab[1] / ab.sum();
+    }
+  }
+  finish(e, vc);
+  return e;
+}
+
+FaceExtremes extremes_gnomonic(const Eigen::Matrix3d& N, const Eigen::Vector3d& l) {
+  if (!in_open_hemisphere(N)) return extremes_exact(N, l);
+  const Eigen::Vector3d t = N.rowwise().sum().normalized();  // tangent point: the spherical centroid
+  const double lt = l.dot(t);
+  if (!(lt > 1e-9)) return extremes_exact(N, l);
+  const std::array<double, 3> vc = {N.col(0).dot(l), N.col(1).dot(l), N.col(2).dot(l)};
+  // Gnomonic projections onto the plane x · t = 1.
+  Eigen::Matrix3d Q;
+  for (int i = 0; i < 3; ++i) Q.col(i) = N.col(i) / N.col(i).dot(t);
+  const Eigen::Vector3d L = l / lt;
+  // Eq. 3: d(α, β)² = |α (q1 - q3) + β (q2 - q3) + (q3 - L)|², minimised over the triangle.
+  const Eigen::Vector3d e1 = Q.col(0) - Q.col(2), e2 = Q.col(1) - Q.col(2), r = Q.col(2) - L;
+  auto dist2 = [&](const Eigen::Vector3d& w) { return (Q * w - L).squaredNorm(); };
+  Eigen::Vector3d w_close;
+  Eigen::Matrix2d A;
+  A << e1.dot(e1), e1.dot(e2), e1.dot(e2), e2.dot(e2);
+  const Eigen::Vector2d ab = A.ldlt().solve(Eigen::Vector2d(-e1.dot(r), -e2.dot(r)));
+  if (ab.allFinite() && ab[0] >= 0 && ab[1] >= 0 && ab.sum() <= 1) {
+    w_close = Eigen::Vector3d(ab[0], ab[1], 1 - ab.sum());
+  } else {
+    // The best of the three edges' clamped minima.
+    double best = std::numeric_limits<double>::infinity();
+    for (int i = 0; i < 3; ++i) {
+      const int j = (i + 1) % 3;
+      const Eigen::Vector3d d = Q.col(j) - Q.col(i);
+      const double s = d.squaredNorm() > 0 ? std::clamp((L - Q.col(i)).dot(d) / d.squaredNorm(), 0.0, 1.0) : 0.0;
+      Eigen::Vector3d w = Eigen::Vector3d::Zero();
+      w[i] = 1 - s;
+      w[j] = s;
+      if (dist2(w) < best) best = dist2(w), w_close = w;
+    }
+  }
+  // The farthest point of a convex quadratic over a triangle is a vertex.
+  int kf = 0;
+  for (int i = 1; i < 3; ++i)
+    if (dist2(kCorner[i]) > dist2(kCorner[kf])) kf = i;
+  // Planar weights w to face barycentrics: b_i ∝ w_i / (n_i · t).
+  Eigen::Vector3d b;
+  for (int i = 0; i < 3; ++i) b[i] = w_close[i] / N.col(i).dot(t);
+  b /= b.sum();
+  FaceExtremes e;
+  e.b_max = b;
+  e.y_max = cosine(N * b, l);
+  e.b_min = kCorner[kf];
+  e.y_min = vc[static_cast<std::size_t>(kf)];
+  finish(e, vc);
+  return e;
+}
+
+FaceExtremes extremes_point(const Eigen::Matrix3d& N, const Eigen::Matrix3d& P, const Eigen::Vector3d& light) {
+  const FaceFn g = [&](const Eigen::Vector3d& b) { return cosine(N * b, light - P * b); };
+  const std::array<double, 3> vc = {g(kCorner[0]), g(kCorner[1]), g(kCorner[2])};
+  if (!in_open_hemisphere(N)) {
+    FaceExtremes e = sample_extremes(g);
+    e.degenerate = true;
+    finish(e, vc);
+    return e;
+  }
+  FaceExtremes e;
+  e.y_max = search_max(g, +1.0, e.b_max);
+  e.y_min = search_max(g, -1.0, e.b_min);
+  finish(e, vc);
+  return e;
+}
+
+double michelson(double y_max, double y_min, double b_black) {
+  const double den = y_max + y_min + 2.0 * b_black;
+  return den > 0.0 ? (y_max - y_min) / den : 0.0;
+}
+
+double cell_quantize(double y, int bands) { return std::ceil(bands * y) / bands; }
+
+}  // namespace jndmesh

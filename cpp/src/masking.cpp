@@ -1,0 +1,38 @@
+#include "jndmesh/masking.hpp"
+
+#include <cmath>
+
+#include "jndmesh/csf.hpp"
+
+namespace jndmesh {
+
+double masking_slope(double r, const Masking& m) {
+  if (r <= 0.0) return m.gamma;  // the limit r -> 0: exp(-10^(+inf)) = 0
+  const double neg_log_r = m.log_base == LogBase::Natural ? -std::log(r) : -std::log10(r);
+  return (1.0 - m.delta) - (1.0 - m.gamma - m.delta) * std::exp(-std::pow(10.0, m.beta * (neg_log_r - m.epsilon)));
+}
+
+double discrimination(double c_normalized, double r, const Masking& m) {
+  const double s = masking_slope(r, m);
+  return std::pow(1.0 + std::pow(m.k1 * std::pow(m.k2 * c_normalized, s), m.b), 1.0 / m.b);
+}
+
+double threshold(double c, double f, double l, double r, const BartenCSF& csf_params, const Masking& m) {
+  const double S = csf(f, l, csf_params);
+  return discrimination(c * S, r, m) / S;
+}
+
+double detection_probability(double dc, double T, const Psychometric& p) {
+  return 1.0 - std::exp(-std::pow(std::fabs(dc) / T, p.exponent));
+}
+
+double discrimination_flat(double c_normalized, const DalyMasking& m) {
+  return std::pow(1.0 + std::pow(m.k1 * std::pow(m.k2 * c_normalized, m.s), m.b), 1.0 / m.b);
+}
+
+double threshold_flat(double c, double f, const SakrisonCSF& csf_params, const DalyMasking& m) {
+  const double S = csf_flat(f, csf_params);
+  return discrimination_flat(c * S, m) / S;
+}
+
+}  // namespace jndmesh

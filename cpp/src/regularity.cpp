@@ -1,0 +1,131 @@
+#include "jndmesh/regularity.hpp"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <vector>
+
+#include "jndmesh/frequency.hpp"
+#include "jndmesh/parallel.hpp"
+
+namespace jndmesh {
+
+namespace {
+
+using Centroids = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>;
+
+Centroids face_centroids(const Mesh& mesh) {
+  const auto V = mesh.vertices();
+  const auto& F = mesh.faces();
+  Centroids C(F.rows(), 3);
+  for (Eigen::Index f = 0; f < F.rows(); ++f) C.row(f) = (V.row(F(f, 0)) + V.row(F(f, 1)) + V.row(F(f, 2))) / 3.0;
+  return C;
+}
+
+// Visits the neighbourhood of face f once each; `mark` (size n_faces, per thread) holds the stamp
+// `stamp` for faces already taken. `queue` is scratch.
+template <class Visit>
+void for_each_in_neighborhood(const Mesh& mesh, const Centroids& C, Eigen::Index f, double radius,
+                              std::vector<std::int32_t>& mark, std::int32_t stamp, std::vector<std::int32_t>& queue,
+                              Visit visit) {
+  const auto& F = mesh.faces();
+  const auto& A = mesh.face_adjacency();
+  const double r2 = radius * radius;
+  queue.clear();
+  auto take = [&](std::int32_t g) {
+    if (mark[static_cast<std::size_t>(g)] == stamp) return false;
+    mark[static_cast<std::size_t>(g)] = stamp;
+    visit(g);
+    return true;
+  };
+  take(static_cast<std::int32_t>(f));
+  queue.push_back(static_cast<std::int32_t>(f));
+  // Breadth-first over edge adjacency, within the ball.
+  for (std::size_t head = 0; head < queue.size(); ++head) {
+    const std::int32_t g = queue[head];
+    for (int k = 0; k < 3; ++k) {
+      const std::int32_t h = A(g, k);
+      if (h < 0 || mark[static_cast<std::size_t>(h)] == stamp) continue;
+      if ((C.row(h) - C.row(f)).squaredNorm() > r2) continue;
+      take(h);
+      queue.push_back(h);
+    }
+  }
+  // United with the faces sharing a vertex with f.
+  for (int k = 0; k < 3; ++k)
+    for (const std::int32_t g : mesh.vertex_faces()[static_cast<std::size_t>(F(f, k))]) take(g);
+}
+
+double face_radius(const Centroids& C, Eigen::Index f, const ViewGeometry& view, double frequency) {
+  const double depth = (view.camera_position - C.row(f).transpose()).norm();
+  return cycle_length(frequency, depth, view);
+}
+
+}  // namespace
+
+Eigen::Vector3d neighbor_contrasts(const Mesh& mesh, const Eigen::VectorXd& contrast, Eigen::Index f) {
+  Eigen::Vector3d c;
+  for (int k = 0; k < 3; ++k) {
+    const std::int32_t g = mesh.face_adjacency()(f, k);
+    c[k] = g >= 0 ? contrast[g] : 0.0;
+  }
+  std::sort(c.data(), c.data() + 3, std::greater<double>());
+  return c;
+}
+
+std::vector<std::int32_t> regularity_neighborhood(const Mesh& mesh, const Centroids& C, Eigen::Index f, double radius) {
+  std::vector<std::int32_t> mark(mesh.n_faces(), -1);
+  std::vector<std::int32_t> queue, out;
+  for_each_in_neighborhood(mesh, C, f, radius, mark, 0, queue, [&](std::int32_t g) { out.push_back(g); });
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+Eigen::VectorXd regularity(const Mesh& mesh, const Eigen::VectorXd& contrast, const Scene& scene) {
+  const ViewGeometry view = view_geometry(scene, mesh);
+  const Centroids C = face_centroids(mesh);
+  const auto nf = static_cast<Eigen::Index>(mesh.n_faces());
+  // Neighbour contrasts of every face, computed once.
+  Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> nc(nf, 3);
+#pragma omp parallel for schedule(static) num_threads(num_threads())
+  for (Eigen::Index f = 0; f < nf; ++f) nc.row(f) = neighbor_contrasts(mesh, contrast, f).transpose();
+
+  Eigen::VectorXd r(nf);
+#pragma omp parallel num_threads(num_threads())
+  {
+    std::vector<std::int32_t> mark(static_cast<std::size_t>(nf), -1);
+    std::vector<std::int32_t> queue;
+#pragma omp for schedule(static)
+    for (Eigen::Index f = 0; f < nf; ++f) {
+      // Normal equations of the least-squares fit (Eq. 11), accumulated over the neighbourhood in
+      // breadth-first order (fixed, so the sums do not depend on the thread count).
+      Eigen::Matrix3d AtA = Eigen::Matrix3d::Zero();
+      Eigen::Vector3d Atb = Eigen::Vector3d::Zero();
+      for_each_in_neighborhood(mesh, C, f, face_radius(C, f, view, scene.regularity_frequency), mark,
+                               static_cast<std::int32_t>(f), queue,
+                               [&](std::int32_t g) {
+                                 const Eigen::Vector3d a = nc.row(g).transpose();
+                                 AtA.noalias() += a * a.transpose();
+                                 Atb += contrast[g] * a;
+                               });
+      // Full rank and well conditioned (the common case): Cholesky. Otherwise the minimum-norm
+      // solution: the normal equations share A's null space, and the complete orthogonal
+      // decomposition returns the minimum-norm solution of a rank-deficient system.
+      Eigen::Vector3d x = Eigen::Vector3d::Zero();
+      const Eigen::LLT<Eigen::Matrix3d> llt(AtA);
+      if (llt.info() == Eigen::Success && llt.rcond() > 1e-8) {
+        x = llt.solve(Atb);
+      } else if (!AtA.isZero(0.0)) {
+        Eigen::CompleteOrthogonalDecomposition<Eigen::Matrix3d> cod;
+        cod.setThreshold(1e-12);
+        cod.compute(AtA);
+        x = cod.solve(Atb);
+      }
+      r[f] = std::fabs(contrast[f] - x.dot(nc.row(f).transpose()));
+    }
+  }
+  return r;
+}
+
+}  // namespace jndmesh

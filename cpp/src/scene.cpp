@@ -1,0 +1,76 @@
+#include "jndmesh/scene.hpp"
+
+#include <cmath>
+#include <string>
+
+#include "jndmesh/errors.hpp"
+#include "jndmesh/mesh.hpp"
+
+namespace jndmesh {
+
+namespace {
+void require(bool ok, const std::string& what) {
+  if (!ok) throw InvalidInput("invalid scene: " + what);
+}
+bool finite3(const Eigen::Vector3d& v) { return v.allFinite(); }
+}  // namespace
+
+void validate(const Scene& s) {
+  const Display& d = s.display;
+  require(d.width_px > 0 && d.height_px > 0, "display resolution must be positive");
+  require(std::isfinite(d.diagonal_in) && d.diagonal_in > 0, "display diagonal must be positive");
+  require(std::isfinite(d.peak_luminance) && d.peak_luminance > 0, "display peak luminance must be positive");
+  require(std::isfinite(d.black_luminance) && d.black_luminance >= 0 && d.black_luminance < d.peak_luminance,
+          "display black luminance must be in [0, peak luminance)");
+  require(std::isfinite(s.viewer.distance_cm) && s.viewer.distance_cm > 0, "viewer distance must be positive");
+  require(std::isfinite(s.camera.fov_deg) && s.camera.fov_deg > 0 && s.camera.fov_deg < 180,
+          "camera fov must be in (0, 180) degrees");
+  if (s.camera.position) require(finite3(*s.camera.position), "camera position must be finite");
+  if (s.camera.viewport_height_px) require(*s.camera.viewport_height_px > 0, "viewport height must be positive");
+  if (const auto* dl = std::get_if<DirectionalLight>(&s.light)) {
+    require(finite3(dl->direction) && dl->direction.norm() > 0, "light direction must be a non-zero finite vector");
+    require(std::isfinite(dl->energy) && dl->energy > 0, "light energy must be positive");
+  } else {
+    const auto& pl = std::get<PointLight>(s.light);
+    require(finite3(pl.position), "point light position must be finite");
+    require(std::isfinite(pl.energy) && pl.energy > 0, "light energy must be positive");
+  }
+  require(s.cell_bands >= 1, "cell_bands must be >= 1");
+  require(std::isfinite(s.f_min) && s.f_min > 0, "f_min must be positive");
+  require(std::isfinite(s.regularity_frequency) && s.regularity_frequency > 0, "regularity_frequency must be positive");
+  require(s.psychometric.exponent > 0, "psychometric exponent must be positive");
+  require(s.masking.b > 0 && s.flat_masking.b > 0, "masking exponent b must be positive");
+}
+
+ViewGeometry view_geometry(const Scene& s, const Mesh& mesh) {
+  ViewGeometry g;
+  const BoundingBox& box = mesh.bounding_box();
+  g.camera_position = s.camera.position ? *s.camera.position
+                                        : Eigen::Vector3d(box.center() + Eigen::Vector3d(0, 0, box.diagonal()));
+  g.tan_half_fov = std::tan(0.5 * s.camera.fov_deg * M_PI / 180.0);
+  g.viewport_height_px = s.camera.viewport_height_px ? *s.camera.viewport_height_px : s.display.height_px;
+  const double w = s.display.width_px, h = s.display.height_px;
+  g.ppcm = std::sqrt(w * w + h * h) / (s.display.diagonal_in * 2.54);
+  g.d_1deg = s.viewer.distance_cm * std::tan(M_PI / 180.0);  // exactly tan, not the paper's d π/180
+  g.ppd = g.d_1deg * g.ppcm;
+  g.f_nyquist = g.ppd / 2.0;
+  g.f_min = s.f_min;
+  return g;
+}
+
+double effective_energy(const Scene& s, const Mesh& mesh, bool* capped) {
+  double E = 0.0;
+  if (const auto* dl = std::get_if<DirectionalLight>(&s.light)) {
+    E = dl->energy;
+  } else {
+    const auto& pl = std::get<PointLight>(s.light);
+    const BoundingBox& box = mesh.bounding_box();
+    const double d = (pl.position - box.center()).norm();
+    const double D = box.diagonal();
+    E = d > 0 ? pl.energy * (D / d) * (D / d) : 1.0;
+  }
+  if (capped) *capped = E > 1.0;
+  return std::min(E, 1.0);  // a display cannot exceed its peak
+}
+
+}  // namespace jndmesh

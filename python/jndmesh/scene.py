@@ -1,0 +1,273 @@
+"""Viewing conditions and model parameters as small dataclasses.
+
+Every default is read from the C++ structs (``jndmesh._core.scene_defaults()``) and every check is
+the C++ ``validate``: this module adds keyword construction, readable reprs and saving a study's
+setup to JSON or TOML, not a second copy of the model's constants.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import os
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Optional, Union
+
+from . import _core
+
+_D = _core.scene_defaults()
+
+
+def _check(section: str, values: dict) -> None:
+    """Validate one section with the C++ validator (the other sections take their defaults)."""
+    _core.validate_scene({section: values})
+
+
+def _vec3(value, what: str) -> tuple:
+    try:
+        v = tuple(float(x) for x in value)
+    except TypeError:
+        raise _core.InputError(f"{what} must be 3 numbers, got {value!r}") from None
+    if len(v) != 3:
+        raise _core.InputError(f"{what} must have 3 components, got {len(v)}")
+    return v
+
+
+class _Section:
+    _section = ""
+
+    def __post_init__(self):
+        _check(self._section, self.to_dict())
+
+    def to_dict(self) -> dict:
+        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+
+
+@dataclass
+class Display(_Section):
+    """The monitor: resolution (px), diagonal (inches), peak and black luminance (cd/m²)."""
+
+    width_px: int = _D["display"]["width_px"]
+    height_px: int = _D["display"]["height_px"]
+    diagonal_in: float = _D["display"]["diagonal_in"]
+    peak_luminance: float = _D["display"]["peak_luminance"]
+    black_luminance: float = _D["display"]["black_luminance"]
+    _section = "display"
+
+
+@dataclass
+class Viewer(_Section):
+    """The observer: eye-to-display distance (cm)."""
+
+    distance_cm: float = _D["viewer"]["distance_cm"]
+    _section = "viewer"
+
+
+@dataclass
+class Camera(_Section):
+    """The virtual camera. ``position=None`` fits it to the mesh (MODEL_NOTES §3);
+    ``viewport_height_px=None`` uses the display height."""
+
+    position: Optional[tuple] = None
+    fov_deg: float = _D["camera"]["fov_deg"]
+    viewport_height_px: Optional[int] = None
+    _section = "camera"
+
+    def __post_init__(self):
+        if self.position is not None:
+            self.position = _vec3(self.position, "camera position")
+        super().__post_init__()
+
+
+@dataclass
+class DirectionalLight(_Section):
+    """A directional light; ``direction`` points from the surface towards the light (normalized)."""
+
+    direction: tuple = tuple(_D["light"]["direction"])
+    energy: float = _D["light"]["energy"]
+    _section = "light"
+
+    def __post_init__(self):
+        d = _vec3(self.direction, "light direction")
+        n = math.sqrt(sum(x * x for x in d))
+        if not math.isfinite(n) or n == 0:
+            raise _core.InputError(f"light direction must be a non-zero finite vector, got {self.direction!r}")
+        self.direction = tuple(x / n for x in d)
+        super().__post_init__()
+
+    def to_dict(self) -> dict:
+        return {"type": "directional", "direction": list(self.direction), "energy": self.energy}
+
+
+@dataclass
+class PointLight(_Section):
+    """A point light at ``position``; its effective energy is energy · (D / d)², capped at 1."""
+
+    position: tuple = (0.0, 0.0, 0.0)
+    energy: float = 1.0
+    _section = "light"
+
+    def __post_init__(self):
+        self.position = _vec3(self.position, "point light position")
+        super().__post_init__()
+
+    def to_dict(self) -> dict:
+        return {"type": "point", "position": list(self.position), "energy": self.energy}
+
+
+def _params(name: str, section: str, doc: str):
+    """A dataclass of model constants whose fields and defaults are the C++ struct's."""
+    defaults = _D[section]
+    cls = dataclasses.make_dataclass(
+        name,
+        [(k, type(v), field(default=v)) for k, v in defaults.items()],
+        bases=(_Section,),
+        namespace={"_section": section, "__doc__": doc},
+    )
+    cls.__module__ = __name__
+    return cls
+
+
+BartenCSF = _params("BartenCSF", "csf", "Barten's CSF as fitted by the paper (Eq. 9).")
+Masking = _params("Masking", "masking", "Contrast masking with regularity (Eq. 13); log_base 'e' or '10'.")
+Psychometric = _params("Psychometric", "psychometric", "Detection probability exponent (Eq. 15).")
+SakrisonCSF = _params("SakrisonCSF", "flat_csf", "The flat-shaded predecessor's CSF (MODEL_NOTES §8).")
+DalyMasking = _params("DalyMasking", "flat_masking", "The flat-shaded predecessor's masking (MODEL_NOTES §8).")
+
+Light = Union[DirectionalLight, PointLight]
+_SECTIONS = {
+    "display": Display,
+    "viewer": Viewer,
+    "camera": Camera,
+    "csf": BartenCSF,
+    "masking": Masking,
+    "psychometric": Psychometric,
+    "flat_csf": SakrisonCSF,
+    "flat_masking": DalyMasking,
+}
+
+
+@dataclass
+class Scene:
+    """Everything the model needs besides the mesh (defaults: the paper's experiments).
+
+    shading: "smooth" (default), "flat" (the predecessor's per-edge model) or "cell" (``cell_bands``
+    bands); method: "exact" (default) or "gnomonic" (the paper's Eq. 3-4).
+    """
+
+    display: Display = field(default_factory=Display)
+    viewer: Viewer = field(default_factory=Viewer)
+    camera: Camera = field(default_factory=Camera)
+    light: Any = field(default_factory=DirectionalLight)
+    shading: str = _D["shading"]
+    cell_bands: int = _D["cell_bands"]
+    method: str = _D["method"]
+    f_min: float = _D["f_min"]
+    regularity_frequency: float = _D["regularity_frequency"]
+    csf: Any = field(default_factory=BartenCSF)
+    masking: Any = field(default_factory=Masking)
+    psychometric: Any = field(default_factory=Psychometric)
+    flat_csf: Any = field(default_factory=SakrisonCSF)
+    flat_masking: Any = field(default_factory=DalyMasking)
+
+    def __post_init__(self):
+        _core.validate_scene(self.to_dict())
+
+    def to_dict(self) -> dict:
+        """A plain dict (JSON/TOML-ready; None values are kept)."""
+        out = {}
+        for f in dataclasses.fields(self):
+            v = getattr(self, f.name)
+            out[f.name] = v.to_dict() if hasattr(v, "to_dict") else v
+        return out
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "Scene":
+        """Build from a (possibly partial) dict, as written by to_dict or a study file."""
+        full = _core.validate_scene(dict(d))  # defaults filled in, unknown keys rejected
+        kw = {}
+        for name, value in full.items():
+            if name in _SECTIONS:
+                kw[name] = _SECTIONS[name](**value)
+            elif name == "light":
+                value = dict(value)
+                kind = value.pop("type")
+                kw[name] = DirectionalLight(**value) if kind == "directional" else PointLight(**value)
+            else:
+                kw[name] = value
+        return cls(**kw)
+
+    # ---- files ------------------------------------------------------------------------------
+
+    def to_json(self) -> str:
+        return json.dumps(self.to_dict(), indent=2)
+
+    @classmethod
+    def from_json(cls, text: str) -> "Scene":
+        return cls.from_dict(json.loads(text))
+
+    def to_toml(self) -> str:
+        import tomli_w
+
+        return tomli_w.dumps(_drop_none(self.to_dict()))
+
+    @classmethod
+    def from_toml(cls, text: str) -> "Scene":
+        try:
+            import tomllib
+        except ModuleNotFoundError:  # Python < 3.11
+            import tomli as tomllib
+        return cls.from_dict(tomllib.loads(text))
+
+    def save(self, path: Union[str, os.PathLike]) -> None:
+        """Write the scene to a .json or .toml file (atomically)."""
+        path = Path(path)
+        text = {".json": self.to_json, ".toml": self.to_toml}.get(path.suffix.lower())
+        if text is None:
+            raise _core.MeshIOError(f"'{path}': scene files are .json or .toml")
+        fd, tmp = tempfile.mkstemp(dir=path.parent or ".", prefix=".jndmesh-tmp-", suffix=path.suffix)
+        try:
+            with os.fdopen(fd, "w") as fh:
+                fh.write(text())
+            os.replace(tmp, path)
+        except BaseException:
+            os.unlink(tmp)
+            raise
+
+    @classmethod
+    def load(cls, path: Union[str, os.PathLike]) -> "Scene":
+        """Read a scene from a .json or .toml file."""
+        path = Path(path)
+        suffix = path.suffix.lower()
+        if suffix not in (".json", ".toml"):
+            raise _core.MeshIOError(f"'{path}': scene files are .json or .toml")
+        try:
+            text = path.read_text()
+        except OSError as exc:
+            raise _core.MeshIOError(f"'{path}': {exc.strerror or exc}") from exc
+        try:
+            return cls.from_json(text) if suffix == ".json" else cls.from_toml(text)
+        except ValueError as exc:
+            if isinstance(exc, _core.Error):
+                raise
+            raise _core.MeshIOError(f"'{path}': not a valid scene file: {exc}") from exc
+
+
+def _drop_none(d):
+    if isinstance(d, dict):
+        return {k: _drop_none(v) for k, v in d.items() if v is not None}
+    return d
+
+
+def as_scene_dict(scene: Optional[Union[Scene, dict]]) -> Optional[dict]:
+    """What the compiled functions take: None (defaults), or a dict."""
+    if scene is None:
+        return None
+    if isinstance(scene, Scene):
+        return scene.to_dict()
+    if isinstance(scene, dict):
+        return scene
+    raise TypeError(f"scene must be a jndmesh.Scene or a dict, got {type(scene).__name__}")
