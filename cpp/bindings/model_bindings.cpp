@@ -240,6 +240,7 @@ void bind_model(py::module_& m) {
     .def_readonly("effective_energy", &FaceAnalysis::effective_energy)
     .def_readonly("energy_capped", &FaceAnalysis::energy_capped)
     .def_readonly("n_degenerate", &FaceAnalysis::n_degenerate)
+    .def_readonly("seconds", &FaceAnalysis::seconds, "Wall time of the C++ computation.")
     .def("__len__", [](const FaceAnalysis& a) { return a.contrast.size(); })
     .def("__repr__", [](const FaceAnalysis& a) {
       return "<jndmesh.FaceAnalysis: " + std::to_string(a.contrast.size()) + " faces, l = " +
@@ -262,6 +263,7 @@ void bind_model(py::module_& m) {
     .def_readonly("global_luminance", &EdgeAnalysis::global_luminance)
     .def_readonly("effective_energy", &EdgeAnalysis::effective_energy)
     .def_readonly("energy_capped", &EdgeAnalysis::energy_capped)
+    .def_readonly("seconds", &EdgeAnalysis::seconds, "Wall time of the C++ computation.")
     .def("__len__", [](const EdgeAnalysis& a) { return a.contrast.size(); })
     .def("__repr__", [](const EdgeAnalysis& a) { return "<jndmesh.EdgeAnalysis: " + std::to_string(a.contrast.size()) + " edges>"; });
 

@@ -1,5 +1,6 @@
 #include "jndmesh/analyze.hpp"
 
+#include <chrono>
 #include <cmath>
 #include <limits>
 
@@ -35,6 +36,7 @@ FaceExtremes face_extremes(const Mesh& mesh, const Scene& scene, Eigen::Index f)
 }
 
 FaceAnalysis analyze(const Mesh& mesh, const Scene& scene) {
+  const auto start = std::chrono::steady_clock::now();
   validate(scene);
   if (scene.shading == Shading::Flat) throw InvalidInput("analyze: flat shading is analyzed per edge (analyze_flat)");
   const ViewGeometry view = view_geometry(scene, mesh);
@@ -91,10 +93,12 @@ FaceAnalysis analyze(const Mesh& mesh, const Scene& scene) {
     out.threshold[f] = c > 0.0 ? threshold(c, out.frequency[f], l, out.regularity[f], scene.csf, scene.masking) : kNaN;
   }
   for (Eigen::Index f = 0; f < nf; ++f) out.n_degenerate += out.degenerate[f];
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return out;
 }
 
 EdgeAnalysis analyze_flat(const Mesh& mesh, const Scene& scene) {
+  const auto start = std::chrono::steady_clock::now();
   validate(scene);
   const ViewGeometry view = view_geometry(scene, mesh);
   EdgeAnalysis out;
@@ -150,6 +154,7 @@ EdgeAnalysis analyze_flat(const Mesh& mesh, const Scene& scene) {
       out.threshold[e] = kNaN;
     }
   }
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return out;
 }
 

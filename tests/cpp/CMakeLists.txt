@@ -5,6 +5,7 @@ add_executable(jndmesh_tests
   main.cpp
   test_mesh.cpp
   test_io.cpp
+  test_model.cpp
 )
 target_link_libraries(jndmesh_tests PRIVATE jndmesh::jndmesh Catch2::Catch2)
 # Real meshes: JNDMESH_MESHES at test time, else ../shared/meshes beside the source tree.

@@ -34,6 +34,7 @@ struct FaceAnalysis {
   double effective_energy = 0.0;        ///< E (MODEL_NOTES §4)
   bool energy_capped = false;           ///< E was capped at 1
   std::size_t n_degenerate = 0;
+  double seconds = 0.0;                 ///< wall time of the C++ computation
 };
 
 /// Results per interior edge for the flat-shaded model (MODEL_NOTES §8).
@@ -47,6 +48,7 @@ struct EdgeAnalysis {
   double global_luminance = 0.0;
   double effective_energy = 0.0;
   bool energy_capped = false;
+  double seconds = 0.0;  ///< wall time of the C++ computation
 };
 
 /// Analyzes every face (smooth or cell shading). Throws InvalidInput for an invalid scene or for
