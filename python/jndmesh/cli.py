@@ -11,8 +11,12 @@ import json
 import sys
 from pathlib import Path
 
+import numpy as np
+
 from . import Error, Mesh, __version__, num_threads
 from .data import sample_mesh_path
+from .model import analyze
+from .scene import Scene
 
 
 def _load(path: str | None) -> tuple[Path, Mesh]:
@@ -57,6 +61,49 @@ def cmd_info(args: argparse.Namespace) -> int:
     return 0
 
 
+def _summary(values: np.ndarray) -> dict:
+    v = np.asarray(values, dtype=float)
+    v = v[np.isfinite(v)]
+    if v.size == 0:
+        return {"count": 0}
+    q = np.percentile(v, [5, 50, 95])
+    return {"count": int(v.size), "mean": float(v.mean()), "p5": float(q[0]), "median": float(q[1]), "p95": float(q[2]),
+            "max": float(v.max())}
+
+
+def cmd_analyze(args: argparse.Namespace) -> int:
+    path, mesh = _load(args.mesh)
+    scene = Scene.load(args.config) if args.config else Scene()
+    result = analyze(mesh, scene)
+    per_face = getattr(result, "regularity", None) is not None
+    fields = ["contrast", "frequency", "normalized_contrast", "threshold"] + (["regularity"] if per_face else [])
+    info = {
+        "mesh": str(path),
+        "elements": "faces" if per_face else "edges",
+        "count": len(result),
+        "global_luminance": result.global_luminance,
+        "seconds": result.seconds,
+        "visible": int(np.count_nonzero(np.asarray(result.normalized_contrast) > 1.0)),
+        **{name: _summary(getattr(result, name)) for name in fields},
+    }
+    if per_face:
+        info["degenerate"] = result.n_degenerate
+    if args.json:
+        print(json.dumps(info))
+        return 0
+    print(f"{path}: {info['count']:,} {info['elements']}, global luminance {result.global_luminance:.4g} cd/m², "
+          f"{result.seconds * 1e3:.1f} ms")
+    print(f"{info['visible']:,} {info['elements']} with visible contrast (c · csf > 1)")
+    print(f"{'':<20}{'mean':>11}{'median':>11}{'p95':>11}{'max':>11}")
+    for name in fields:
+        st = info[name]
+        if st["count"] == 0:
+            print(f"{name:<20}{'-':>11}")
+            continue
+        print(f"{name:<20}{st['mean']:>11.4g}{st['median']:>11.4g}{st['p95']:>11.4g}{st['max']:>11.4g}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="jndmesh", description="Visibility of geometric changes on 3D meshes.")
     parser.add_argument("--version", action="version", version=f"jndmesh {__version__}")
@@ -66,6 +113,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("mesh", nargs="?", help="mesh file (default: the bundled sample mesh)")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     p.set_defaults(func=cmd_info)
+    p = sub.add_parser("analyze", help="per-face contrast, frequency, regularity and threshold (paper §3-4)")
+    p.add_argument("mesh", nargs="?", help="mesh file (default: the bundled sample mesh)")
+    p.add_argument("--config", help="scene file (.toml or .json, see jndmesh.Scene.save)")
+    p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    p.set_defaults(func=cmd_analyze)
     return parser
 
 

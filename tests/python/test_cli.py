@@ -167,3 +167,41 @@ def test_main_function_in_process(capsys, sample_mesh):
     assert main(["info", "/nonexistent/mesh.ply"]) == 1
     captured = capsys.readouterr()
     assert captured.out == "" and "no such file" in captured.err
+
+
+def test_analyze_json_matches_the_python_api(tmp_path, sample_mesh):
+    proc = run_module("analyze", "--json", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stderr == ""
+    info = json.loads(proc.stdout)
+    result = jndmesh.analyze(sample_mesh)
+    assert info["count"] == sample_mesh.n_faces
+    assert info["elements"] == "faces"
+    assert info["global_luminance"] == 300.0
+    assert info["visible"] == int(np.count_nonzero(result.normalized_contrast > 1))
+    assert info["contrast"]["mean"] == pytest.approx(float(np.mean(result.contrast)), rel=1e-12)
+    finite = result.threshold[np.isfinite(result.threshold)]
+    assert info["threshold"]["count"] == finite.size
+    assert info["threshold"]["median"] == pytest.approx(float(np.median(finite)), rel=1e-12)
+
+
+def test_analyze_reads_a_scene_file(tmp_path, sample_mesh):
+    scene = jndmesh.Scene(viewer=jndmesh.Viewer(distance_cm=100), shading="flat")
+    scene.save(tmp_path / "study.toml")
+    proc = run_module("analyze", "--config", str(tmp_path / "study.toml"), "--json", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    info = json.loads(proc.stdout)
+    assert info["elements"] == "edges"
+    assert info["count"] == len(jndmesh.analyze(sample_mesh, scene))
+
+
+def test_analyze_table_and_bad_config(tmp_path):
+    proc = run_module("analyze", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    assert "faces with visible contrast" in proc.stdout
+    assert "threshold" in proc.stdout
+    (tmp_path / "bad.toml").write_text("[viewer]\ndistance_cm = -3\n")
+    proc = run_module("analyze", "--config", str(tmp_path / "bad.toml"), cwd=tmp_path)
+    assert proc.returncode == 1
+    assert "viewer distance must be positive" in proc.stderr
+    assert "Traceback" not in proc.stderr
