@@ -74,6 +74,7 @@ case "${1:-}" in
   demo)
     setup
     "$VENV/bin/jndmesh" info
+    "$VENV/bin/jndmesh" analyze
     ;;
   test)
     setup
