@@ -76,7 +76,8 @@ FaceAnalysis analyze(const Mesh& mesh, const Scene& scene) {
     out.darkest.row(f) = x_min.transpose();
     out.luminance_max[f] = scene.display.black_luminance + l * y_max;
     out.luminance_min[f] = scene.display.black_luminance + l * y_min;
-    out.degenerate[f] = e.degenerate ? 1 : 0;
+    // Counted as degenerate: extremes found by the sampling fallback, and zero-area faces (MODEL_NOTES §2).
+    out.degenerate[f] = (e.degenerate || mesh.face_areas()[f] == 0.0) ? 1 : 0;
     if (c > 0.0) {
       const double freq = spatial_frequency(x_min, x_max, view);
       out.frequency[f] = freq;

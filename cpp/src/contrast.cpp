@@ -20,10 +20,19 @@ double cosine(const Eigen::Vector3d& n, const Eigen::Vector3d& l) {
   return n.dot(l) / (nn * ll);
 }
 
-// The normals lie in an open hemisphere around their sum: the interpolated normal never vanishes.
+// The normals lie in an open hemisphere (some u has u · n_i > 0 for all i), so that the interpolated
+// normal N b never vanishes on the face. Linearly independent normals always do (u solves
+// N^T u = 1); coplanar ones do when one of a few candidate directions separates them.
 bool in_open_hemisphere(const Eigen::Matrix3d& N) {
-  const Eigen::Vector3d t = N.rowwise().sum();
-  return t.norm() > 0 && N.col(0).dot(t) > 0 && N.col(1).dot(t) > 0 && N.col(2).dot(t) > 0;
+  for (int i = 0; i < 3; ++i)
+    if (!(N.col(i).squaredNorm() > 0)) return false;
+  const double det = N.col(0).dot(N.col(1).cross(N.col(2)));
+  if (std::fabs(det) > 1e-12) return true;
+  const Eigen::Vector3d candidates[] = {N.rowwise().sum(), N.col(0) + N.col(1), N.col(1) + N.col(2),
+                                        N.col(0) + N.col(2), N.col(0), N.col(1), N.col(2)};
+  for (const Eigen::Vector3d& u : candidates)
+    if (N.col(0).dot(u) > 0 && N.col(1).dot(u) > 0 && N.col(2).dot(u) > 0) return true;
+  return false;
 }
 
 // A function of the face's barycentric coordinates, to be searched.
@@ -98,33 +107,41 @@ double search_max(const FaceFn& g, double sign, Eigen::Vector3d& best_b) {
     golden_max(h, std::max(0.0, double(k_best - 1) / kEdgeSamples), std::min(1.0, double(k_best + 1) / kEdgeSamples), t);
     consider((1 - t) * p + t * q);
   }
-  // Interior: seed from a small grid, then Newton.
+  // Interior: damped Newton (central-difference derivatives) from the best point of a grid and from
+  // the best boundary point moved inwards; a step that would leave the face is halved.
   auto f = [&](double a, double b) { return sign * g(Eigen::Vector3d(a, b, 1 - a - b)); };
-  double a = 1.0 / 3, b = 1.0 / 3, v0 = f(a, b);
-  constexpr int kGrid = 6;
+  constexpr int kGrid = 8;
+  double ga = 1.0 / 3, gb = 1.0 / 3, gv = f(ga, gb);
   for (int i = 1; i < kGrid; ++i)
     for (int j = 1; i + j < kGrid; ++j) {
       const double v = f(double(i) / kGrid, double(j) / kGrid);
-      if (v > v0) v0 = v, a = double(i) / kGrid, b = double(j) / kGrid;
+      if (v > gv) gv = v, ga = double(i) / kGrid, gb = double(j) / kGrid;
     }
+  const Eigen::Vector3d inward = 0.9 * best_b + Eigen::Vector3d::Constant(0.1 / 3);
+  const double seeds[2][2] = {{ga, gb}, {inward[0], inward[1]}};
   const double h = 1e-5;
-  for (int it = 0; it < 20; ++it) {
-    const double fc = f(a, b);
-    const double fa = f(a + h, b), fA = f(a - h, b), fb = f(a, b + h), fB = f(a, b - h);
-    const Eigen::Vector2d grad((fa - fA) / (2 * h), (fb - fB) / (2 * h));
-    Eigen::Matrix2d H;
-    H(0, 0) = (fa - 2 * fc + fA) / (h * h);
-    H(1, 1) = (fb - 2 * fc + fB) / (h * h);
-    H(0, 1) = H(1, 0) = (f(a + h, b + h) - f(a + h, b - h) - f(a - h, b + h) + f(a - h, b - h)) / (4 * h * h);
-    // A maximum needs a negative definite Hessian; otherwise the interior has no maximum here.
-    if (!(H(0, 0) < 0 && H.determinant() > 0)) break;
-    const Eigen::Vector2d step = -H.ldlt().solve(grad);
-    a += step[0];
-    b += step[1];
-    if (a < 0 || b < 0 || a + b > 1) break;  // left the face: the boundary searches cover it
-    if (step.norm() < 1e-12) break;
+  for (const auto& seed : seeds) {
+    double a = seed[0], b = seed[1];
+    for (int it = 0; it < 30; ++it) {
+      const double fc = f(a, b);
+      const double fa = f(a + h, b), fA = f(a - h, b), fb = f(a, b + h), fB = f(a, b - h);
+      const Eigen::Vector2d grad((fa - fA) / (2 * h), (fb - fB) / (2 * h));
+      Eigen::Matrix2d H;
+      H(0, 0) = (fa - 2 * fc + fA) / (h * h);
+      H(1, 1) = (fb - 2 * fc + fB) / (h * h);
+      H(0, 1) = H(1, 0) = (f(a + h, b + h) - f(a + h, b - h) - f(a - h, b + h) + f(a - h, b - h)) / (4 * h * h);
+      // A maximum needs a negative definite Hessian; otherwise there is none nearby in the interior.
+      if (!(H(0, 0) < 0 && H.determinant() > 0)) break;
+      Eigen::Vector2d step = -H.ldlt().solve(grad);
+      int halvings = 0;
+      while ((a + step[0] < 0 || b + step[1] < 0 || a + b + step.sum() > 1) && halvings < 30) step *= 0.5, ++halvings;
+      if (halvings == 30) break;
+      a += step[0];
+      b += step[1];
+      if (step.norm() < 1e-13) break;
+    }
+    if (a >= 0 && b >= 0 && a + b <= 1) consider(Eigen::Vector3d(a, b, 1 - a - b));
   }
-  if (a >= 0 && b >= 0 && a + b <= 1) consider(Eigen::Vector3d(a, b, 1 - a - b));
   return sign * best;
 }
 
@@ -183,12 +200,15 @@ FaceExtremes extremes_exact(const Eigen::Matrix3d& N, const Eigen::Vector3d& l) 
     if (!(det > 1e-14 * G(0, 0) * G(1, 1))) continue;  // parallel normals: the vertices cover it
     const Eigen::Vector2d ab = G.inverse() * Eigen::Vector2d(vc[static_cast<std::size_t>(i)], vc[static_cast<std::size_t>(j)]);
     if (ab[0] < 0 || ab[1] < 0 || ab.sum() <= 0) continue;
-    const double c = (ab[0] * ni + ab[1] * nj).norm();  // = cosine to l of the normalized projection
+    Eigen::Vector3d b = Eigen::Vector3d::Zero();
+    b[i] = ab[0] / ab.sum();
+    b[j] = ab[1] / ab.sum();
+    // The cosine of the normalized projection is its length; evaluated at the point instead, so that
+    // y_max is always attained (the 2x2 system is ill-conditioned for nearly parallel normals).
+    const double c = cosine(N * b, l);
     if (c > e.y_max) {
       e.y_max = c;
-      e.b_max = Eigen::Vector3d::Zero();
-      e.b_max[i] = ab[0] / ab.sum();
-      e.b_max[j] = ab[1] / ab.sum();
+      e.b_max = b;
     }
   }
   finish(e, vc);
@@ -196,10 +216,12 @@ FaceExtremes extremes_exact(const Eigen::Matrix3d& N, const Eigen::Vector3d& l) 
 }
 
 FaceExtremes extremes_gnomonic(const Eigen::Matrix3d& N, const Eigen::Vector3d& l) {
-  if (!in_open_hemisphere(N)) return extremes_exact(N, l);
-  const Eigen::Vector3d t = N.rowwise().sum().normalized();  // tangent point: the spherical centroid
+  const Eigen::Vector3d sum = N.rowwise().sum();
+  const Eigen::Vector3d t = sum.norm() > 0 ? Eigen::Vector3d(sum.normalized()) : Eigen::Vector3d::Zero();
+  // The projection needs every normal and the light in the open hemisphere around the tangent point
+  // (the spherical centroid); elsewhere the exact method answers.
   const double lt = l.dot(t);
-  if (!(lt > 1e-9)) return extremes_exact(N, l);
+  if (!(N.col(0).dot(t) > 0 && N.col(1).dot(t) > 0 && N.col(2).dot(t) > 0) || !(lt > 1e-9)) return extremes_exact(N, l);
   const std::array<double, 3> vc = {N.col(0).dot(l), N.col(1).dot(l), N.col(2).dot(l)};
   // Gnomonic projections onto the plane x · t = 1.
   Eigen::Matrix3d Q;

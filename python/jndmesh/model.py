@@ -3,6 +3,7 @@ NumPy arrays. The computation is in C++; these functions only route the scene to
 
 from __future__ import annotations
 
+import warnings
 from typing import Optional, Union
 
 import numpy as np
@@ -23,9 +24,15 @@ def analyze(mesh: _core.Mesh, scene: SceneLike = None):
     """
     d = as_scene_dict(scene)
     shading = (d or {}).get("shading", "smooth")
-    if shading == "flat":
-        return _core.analyze_edges(mesh, d)
-    return _core.analyze_faces(mesh, d)
+    result = _core.analyze_edges(mesh, d) if shading == "flat" else _core.analyze_faces(mesh, d)
+    if result.energy_capped:
+        warnings.warn(
+            "the light's effective energy exceeds 1 and was capped at 1: a display cannot exceed its peak "
+            "luminance (MODEL_NOTES §4)",
+            RuntimeWarning,
+            stacklevel=2,
+        )
+    return result
 
 
 def csf(f, l, scene: SceneLike = None) -> np.ndarray:

@@ -29,7 +29,7 @@ struct FaceAnalysis {
   Eigen::VectorXd regularity;           ///< r (Eq. 12)
   Eigen::VectorXd normalized_contrast;  ///< c · csf(f, l)
   Eigen::VectorXd threshold;            ///< T (Eq. 14; NaN where c = 0)
-  Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 1> degenerate;  ///< extremes found by the sampling fallback
+  Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 1> degenerate;  ///< zero area, or extremes found by the sampling fallback
   double global_luminance = 0.0;        ///< l = L_peak · E, cd/m²
   double effective_energy = 0.0;        ///< E (MODEL_NOTES §4)
   bool energy_capped = false;           ///< E was capped at 1
