@@ -59,6 +59,8 @@ FaceAnalysis analyze(const Mesh& mesh, const Scene& scene) {
   out.degenerate.resize(nf);
   const auto& F = mesh.faces();
   const auto V = mesh.vertices();
+  const BartenAtLuminance sensitivity(l, scene.csf);
+  Eigen::VectorXd S(nf);  // csf(f, l) of each face, reused by the threshold
 
 #pragma omp parallel for schedule(static) num_threads(num_threads())
   for (Eigen::Index f = 0; f < nf; ++f) {
@@ -81,9 +83,11 @@ FaceAnalysis analyze(const Mesh& mesh, const Scene& scene) {
     if (c > 0.0) {
       const double freq = spatial_frequency(x_min, x_max, view);
       out.frequency[f] = freq;
-      out.normalized_contrast[f] = c * csf(freq, l, scene.csf);
+      S[f] = sensitivity(freq);
+      out.normalized_contrast[f] = c * S[f];
     } else {
       out.frequency[f] = kNaN;
+      S[f] = kNaN;
       out.normalized_contrast[f] = 0.0;
     }
   }
@@ -91,7 +95,8 @@ FaceAnalysis analyze(const Mesh& mesh, const Scene& scene) {
 #pragma omp parallel for schedule(static) num_threads(num_threads())
   for (Eigen::Index f = 0; f < nf; ++f) {
     const double c = out.contrast[f];
-    out.threshold[f] = c > 0.0 ? threshold(c, out.frequency[f], l, out.regularity[f], scene.csf, scene.masking) : kNaN;
+    // T = dis(c · csf, r) / csf (Eq. 14), with the face's csf from the first pass.
+    out.threshold[f] = c > 0.0 ? discrimination(out.normalized_contrast[f], out.regularity[f], scene.masking) / S[f] : kNaN;
   }
   for (Eigen::Index f = 0; f < nf; ++f) out.n_degenerate += out.degenerate[f];
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -4,11 +4,15 @@
 
 namespace jndmesh {
 
-double csf(double f, double l, const BartenCSF& p) {
-  const double A = p.a0 * std::pow(1.0 + 0.7 / l, -p.a1);
-  const double B = p.b0 * std::pow(1.0 + 100.0 / l, p.b1);
-  return A * f * std::exp(-B * f) * std::sqrt(1.0 + p.c * std::exp(B * f));
+BartenAtLuminance::BartenAtLuminance(double l, const BartenCSF& p)
+    : A(p.a0 * std::pow(1.0 + 0.7 / l, -p.a1)), B(p.b0 * std::pow(1.0 + 100.0 / l, p.b1)), c(p.c) {}
+
+double BartenAtLuminance::operator()(double f) const {
+  const double e = std::exp(B * f);
+  return A * f * std::sqrt(1.0 + c * e) / e;  // A f exp(-B f) sqrt(1 + c exp(B f))
 }
+
+double csf(double f, double l, const BartenCSF& p) { return BartenAtLuminance(l, p)(f); }
 
 double csf_flat(double f, const SakrisonCSF& p) { return (1.0 - p.a + f / p.f0) * std::exp(-std::pow(f, p.p)); }
 

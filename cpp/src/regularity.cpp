@@ -57,6 +57,18 @@ void for_each_in_neighborhood(const Mesh& mesh, const Centroids& C, Eigen::Index
     for (const std::int32_t g : mesh.vertex_faces()[static_cast<std::size_t>(F(f, k))]) take(g);
 }
 
+// Adjugate of a symmetric 3x3 matrix (its inverse times its determinant).
+Eigen::Matrix3d adjugate_symmetric(const Eigen::Matrix3d& M) {
+  Eigen::Matrix3d a;
+  a(0, 0) = M(1, 1) * M(2, 2) - M(1, 2) * M(1, 2);
+  a(0, 1) = a(1, 0) = M(0, 2) * M(1, 2) - M(0, 1) * M(2, 2);
+  a(0, 2) = a(2, 0) = M(0, 1) * M(1, 2) - M(0, 2) * M(1, 1);
+  a(1, 1) = M(0, 0) * M(2, 2) - M(0, 2) * M(0, 2);
+  a(1, 2) = a(2, 1) = M(0, 1) * M(0, 2) - M(0, 0) * M(1, 2);
+  a(2, 2) = M(0, 0) * M(1, 1) - M(0, 1) * M(0, 1);
+  return a;
+}
+
 double face_radius(const Centroids& C, Eigen::Index f, const ViewGeometry& view, double frequency) {
   const double depth = (view.camera_position - C.row(f).transpose()).norm();
   return cycle_length(frequency, depth, view);
@@ -96,26 +108,40 @@ Eigen::VectorXd regularity(const Mesh& mesh, const Eigen::VectorXd& contrast, co
   {
     std::vector<std::int32_t> mark(static_cast<std::size_t>(nf), -1);
     std::vector<std::int32_t> queue;
-#pragma omp for schedule(static)
+    // Dynamic: the cost per face varies (dark faces are free); each r[f] is computed by one
+    // iteration on its own, so the result does not depend on the schedule.
+#pragma omp for schedule(dynamic, 1024)
     for (Eigen::Index f = 0; f < nf; ++f) {
+      // With all three neighbour contrasts 0 (a dark region, e.g. the unlit half of the mesh) the
+      // prediction x · (c1, c2, c3) is 0 whatever the fit: r = |c| without solving it.
+      if (nc.row(f).isZero(0.0)) {
+        r[f] = std::fabs(contrast[f]);
+        continue;
+      }
       // Normal equations of the least-squares fit (Eq. 11), accumulated over the neighbourhood in
-      // breadth-first order (fixed, so the sums do not depend on the thread count).
-      Eigen::Matrix3d AtA = Eigen::Matrix3d::Zero();
-      Eigen::Vector3d Atb = Eigen::Vector3d::Zero();
-      for_each_in_neighborhood(mesh, C, f, face_radius(C, f, view, scene.regularity_frequency), mark,
-                               static_cast<std::int32_t>(f), queue,
+      // breadth-first order (fixed, so the sums do not depend on the thread count): the six distinct
+      // entries of A^T A and the three of A^T b.
+      double s[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
+      for_each_in_neighborhood(mesh, C, f, face_radius(C, f, view, scene.regularity_frequency), mark, f, queue,
                                [&](std::int32_t g) {
-                                 const Eigen::Vector3d a = nc.row(g).transpose();
-                                 AtA.noalias() += a * a.transpose();
-                                 Atb += contrast[g] * a;
+                                 const double a0 = nc(g, 0), a1 = nc(g, 1), a2 = nc(g, 2), c = contrast[g];
+                                 s[0] += a0 * a0, s[1] += a0 * a1, s[2] += a0 * a2;
+                                 s[3] += a1 * a1, s[4] += a1 * a2, s[5] += a2 * a2;
+                                 s[6] += c * a0, s[7] += c * a1, s[8] += c * a2;
                                });
-      // Full rank and well conditioned (the common case): Cholesky. Otherwise the minimum-norm
-      // solution: the normal equations share A's null space, and the complete orthogonal
-      // decomposition returns the minimum-norm solution of a rank-deficient system.
+      Eigen::Matrix3d AtA;
+      AtA << s[0], s[1], s[2], s[1], s[3], s[4], s[2], s[4], s[5];
+      const Eigen::Vector3d Atb(s[6], s[7], s[8]);
+      // Well conditioned (the common case): Cramer's rule on the symmetric 3x3 system. The ratio of
+      // the determinant to (trace / 3)^3 is 1 for a multiple of the identity and 0 when singular.
+      // Otherwise the minimum-norm solution: the normal equations share A's null space, and the
+      // complete orthogonal decomposition returns the minimum-norm solution of a rank-deficient system.
       Eigen::Vector3d x = Eigen::Vector3d::Zero();
-      const Eigen::LLT<Eigen::Matrix3d> llt(AtA);
-      if (llt.info() == Eigen::Success && llt.rcond() > 1e-8) {
-        x = llt.solve(Atb);
+      const Eigen::Matrix3d adj = adjugate_symmetric(AtA);
+      const double det = AtA.row(0).dot(adj.col(0));
+      const double tr3 = AtA.trace() / 3.0;
+      if (tr3 > 0 && det > 1e-9 * tr3 * tr3 * tr3) {
+        x = adj * Atb / det;
       } else if (!AtA.isZero(0.0)) {
         Eigen::CompleteOrthogonalDecomposition<Eigen::Matrix3d> cod;
         cod.setThreshold(1e-12);

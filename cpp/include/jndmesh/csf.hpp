@@ -12,6 +12,14 @@ namespace jndmesh {
 /// Barten CSF (Eq. 9): sensitivity (1 / threshold contrast) at frequency f (cpd), luminance l (cd/m²).
 double csf(double f, double l, const BartenCSF& p = {});
 
+/// The Barten CSF at one fixed luminance: A(l) and B(l) computed once (a scene has one global
+/// luminance, so analyze evaluates the CSF of every face with the same A and B).
+struct BartenAtLuminance {
+  double A, B, c;
+  BartenAtLuminance(double l, const BartenCSF& p = {});
+  double operator()(double f) const;
+};
+
 /// The flat-shaded predecessor's CSF (MODEL_NOTES §8).
 double csf_flat(double f, const SakrisonCSF& p = {});
 
