@@ -17,6 +17,23 @@ namespace jndmesh {
 namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
+// The scene's luminance levels (MODEL_NOTES §1, §4): effective energy E, global luminance
+// l = L_peak E, and the relative black level b = L_black / l of the Michelson contrast.
+struct Lighting {
+  double energy;
+  bool capped;
+  double global_luminance;
+  double black;
+};
+
+Lighting lighting(const Scene& scene, const Mesh& mesh) {
+  Lighting L{};
+  L.energy = effective_energy(scene, mesh, &L.capped);
+  L.global_luminance = scene.display.peak_luminance * L.energy;
+  L.black = scene.display.black_luminance / L.global_luminance;
+  return L;
+}
+
 Eigen::Matrix3d corner_matrix(const Eigen::Map<const RowMatrixX3d>& A, const RowMatrixX3i& F, Eigen::Index f) {
   Eigen::Matrix3d M;
   for (int k = 0; k < 3; ++k) M.col(k) = A.row(F(f, k)).transpose();
@@ -41,11 +58,11 @@ FaceAnalysis analyze(const Mesh& mesh, const Scene& scene) {
   if (scene.shading == Shading::Flat) throw InvalidInput("analyze: flat shading is analyzed per edge (analyze_flat)");
   const ViewGeometry view = view_geometry(scene, mesh);
   FaceAnalysis out;
-  out.effective_energy = effective_energy(scene, mesh, &out.energy_capped);
-  const double E = out.effective_energy;
-  const double l = scene.display.peak_luminance * E;  // global luminance
-  out.global_luminance = l;
-  const double b_black = scene.display.black_luminance / l;
+  const Lighting L = lighting(scene, mesh);
+  out.effective_energy = L.energy;
+  out.energy_capped = L.capped;
+  out.global_luminance = L.global_luminance;
+  const double l = L.global_luminance, b_black = L.black;
 
   const auto nf = static_cast<Eigen::Index>(mesh.n_faces());
   out.contrast.resize(nf);
@@ -108,10 +125,11 @@ EdgeAnalysis analyze_flat(const Mesh& mesh, const Scene& scene) {
   validate(scene);
   const ViewGeometry view = view_geometry(scene, mesh);
   EdgeAnalysis out;
-  out.effective_energy = effective_energy(scene, mesh, &out.energy_capped);
-  const double l = scene.display.peak_luminance * out.effective_energy;
-  out.global_luminance = l;
-  const double b_black = scene.display.black_luminance / l;
+  const Lighting L = lighting(scene, mesh);
+  out.effective_energy = L.energy;
+  out.energy_capped = L.capped;
+  out.global_luminance = L.global_luminance;
+  const double b_black = L.black;
   const auto& F = mesh.faces();
   const auto& A = mesh.face_adjacency();
   const auto V = mesh.vertices();
@@ -147,8 +165,7 @@ EdgeAnalysis analyze_flat(const Mesh& mesh, const Scene& scene) {
     out.faces.row(e) << f, g;
     const double y1 = std::max(0.0, FN.row(f).dot(light_dir(f).transpose()));
     const double y2 = std::max(0.0, FN.row(g).dot(light_dir(g).transpose()));
-    const double c = std::abs(y1 - y2) / std::max(y1 + y2 + 2.0 * b_black, std::numeric_limits<double>::min());
-    out.contrast[e] = (y1 + y2 + 2.0 * b_black) > 0 ? c : 0.0;
+    out.contrast[e] = michelson(std::max(y1, y2), std::min(y1, y2), b_black);
     if (out.contrast[e] > 0.0) {
       const double freq = spatial_frequency(V.row(opp_f).transpose(), V.row(opp_g).transpose(), view);
       out.frequency[e] = freq;
