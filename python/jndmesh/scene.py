@@ -81,6 +81,12 @@ class Camera(_Section):
             self.position = _vec3(self.position, "camera position")
         super().__post_init__()
 
+    def fit(self, mesh) -> "Camera":
+        """This camera placed as MODEL_NOTES §3 fits it to ``mesh``: on the +z axis of the
+        bounding-box centre at one diagonal from it, looking along -z (computed by the C++ core)."""
+        position = _core.view_geometry(mesh, {"camera": {**self.to_dict(), "position": None}})["camera_position"]
+        return dataclasses.replace(self, position=tuple(position))
+
 
 @dataclass
 class DirectionalLight(_Section):

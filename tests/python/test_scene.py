@@ -278,3 +278,16 @@ def test_capping_the_energy_warns(sample_mesh):
     with pytest.warns(Warning):
         a = jndmesh.analyze(sample_mesh, Scene(light=DirectionalLight(energy=2.0)))
     assert a.energy_capped
+
+
+def test_camera_fit_places_the_camera_one_diagonal_above_the_centre(sample_mesh):
+    cam = jndmesh.Camera(fov_deg=45).fit(sample_mesh)
+    lo, hi = sample_mesh.bounds
+    centre = (lo + hi) / 2
+    assert cam.fov_deg == 45
+    np.testing.assert_allclose(cam.position, centre + [0, 0, np.linalg.norm(hi - lo)], rtol=0, atol=1e-12)
+    # An explicit camera at the fitted position gives the same analysis as the default fit.
+    a = jndmesh.analyze(sample_mesh, jndmesh.Scene(camera=cam))
+    b = jndmesh.analyze(sample_mesh, jndmesh.Scene(camera=jndmesh.Camera(fov_deg=45)))
+    np.testing.assert_array_equal(a.contrast, b.contrast)
+    np.testing.assert_array_equal(np.nan_to_num(a.frequency), np.nan_to_num(b.frequency))
