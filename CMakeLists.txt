@@ -44,6 +44,7 @@ add_library(jndmesh
   cpp/src/scene.cpp
   cpp/src/errors.cpp
   cpp/src/io.cpp
+  cpp/src/jnd.cpp
   cpp/src/mesh.cpp
   cpp/src/normals.cpp
   cpp/src/parallel.cpp
@@ -71,7 +72,7 @@ if(JNDMESH_BUILD_PYTHON)
   find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
   find_package(pybind11 CONFIG REQUIRED)
   pybind11_add_module(_core MODULE cpp/bindings/module.cpp cpp/bindings/mesh_bindings.cpp
-                    cpp/bindings/model_bindings.cpp)
+                    cpp/bindings/model_bindings.cpp cpp/bindings/jnd_bindings.cpp)
   target_link_libraries(_core PRIVATE jndmesh::jndmesh)
   target_compile_definitions(_core PRIVATE JNDMESH_VERSION_INFO=${PROJECT_VERSION})
   install(TARGETS _core LIBRARY DESTINATION jndmesh COMPONENT python)

@@ -7,6 +7,8 @@
 #include <cstddef>
 #include <vector>
 
+#include <jndmesh/scene.hpp>
+
 namespace jndmesh_bindings {
 
 namespace py = pybind11;
@@ -34,5 +36,9 @@ py::array readonly_vector(const T* data, std::size_t n, py::handle owner) {
 
 void bind_mesh(py::module_& m);
 void bind_model(py::module_& m);
+void bind_jnd(py::module_& m);
+
+/// The scene dict conversion of model_bindings.cpp (None: the default scene).
+jndmesh::Scene scene_or_default(const py::object& scene);
 
 }  // namespace jndmesh_bindings

@@ -184,7 +184,6 @@ py::dict scene_to_dict(const Scene& s) {
   return d;
 }
 
-Scene scene_or_default(const py::object& d) { return d.is_none() ? Scene{} : scene_from_dict(d.cast<py::dict>()); }
 
 template <class T>
 void vector_property(py::class_<T>& c, const char* name, Eigen::VectorXd T::*member, const char* doc) {
@@ -198,6 +197,8 @@ void vector_property(py::class_<T>& c, const char* name, Eigen::VectorXd T::*mem
 }
 
 }  // namespace
+
+Scene scene_or_default(const py::object& d) { return d.is_none() ? Scene{} : scene_from_dict(d.cast<py::dict>()); }
 
 void bind_model(py::module_& m) {
   m.def("scene_defaults", []() { return scene_to_dict(Scene{}); },

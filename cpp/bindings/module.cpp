@@ -60,4 +60,5 @@ PYBIND11_MODULE(_core, m) {
 
   jndmesh_bindings::bind_mesh(m);
   jndmesh_bindings::bind_model(m);
+  jndmesh_bindings::bind_jnd(m);
 }

@@ -7,6 +7,8 @@ Python conveniences; the computation lives in the compiled module ``jndmesh._cor
 
 from ._core import (
     Adjacency,
+    Cancelled,
+    JndResult,
     EdgeAnalysis,
     FaceAnalysis,
     Error,
@@ -21,6 +23,7 @@ from ._core import (
     supported_extensions,
 )
 from . import data
+from .jnd import jnd
 from .model import (
     analyze,
     csf,
@@ -47,6 +50,9 @@ from .scene import (
 
 __all__ = [
     "Adjacency",
+    "Cancelled",
+    "JndResult",
+    "jnd",
     "BartenCSF",
     "Camera",
     "DalyMasking",

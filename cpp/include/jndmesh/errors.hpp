@@ -34,4 +34,11 @@ class IOError : public Error {
   using Error::Error;
 };
 
+/// A long computation stopped because its progress callback asked it to.
+/// Python: jndmesh.Cancelled (or the KeyboardInterrupt that caused it).
+class Cancelled : public Error {
+ public:
+  using Error::Error;
+};
+
 }  // namespace jndmesh

@@ -9,6 +9,7 @@
 #include "jndmesh/errors.hpp"
 #include "jndmesh/frequency.hpp"
 #include "jndmesh/io.hpp"
+#include "jndmesh/jnd.hpp"
 #include "jndmesh/masking.hpp"
 #include "jndmesh/mesh.hpp"
 #include "jndmesh/normals.hpp"

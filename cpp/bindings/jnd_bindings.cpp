@@ -1,0 +1,110 @@
+// Python bindings of the JND profile: the C++ entry point with progress and Ctrl-C cancellation, and
+// the result as zero-copy views.
+#include <pybind11/eigen.h>
+#include <pybind11/functional.h>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+
+#include <jndmesh/jndmesh.hpp>
+
+#include "bindings.hpp"
+
+namespace jndmesh_bindings {
+
+using namespace jndmesh;
+
+void bind_jnd(py::module_& m) {
+  static PyObject* cancelled = PyErr_NewExceptionWithDoc("jndmesh.Cancelled", "A long computation was cancelled.",
+                                                         m.attr("Error").ptr(), nullptr);
+  m.add_object("Cancelled", py::handle(cancelled));
+
+  py::class_<JndResult>(m, "JndResult", "Per-vertex JND thresholds; arrays are read-only views.")
+      .def_property_readonly("threshold", [](py::object self) {
+        const auto& r = self.cast<const JndResult&>();
+        return readonly_vector(r.threshold.data(), static_cast<std::size_t>(r.threshold.size()), self);
+      }, "Smallest visible displacement per vertex, in scene units.")
+      .def_property_readonly("saturated", [](py::object self) {
+        const auto& r = self.cast<const JndResult&>();
+        return readonly_vector(r.saturated.data(), static_cast<std::size_t>(r.saturated.size()), self).attr("view")("bool");
+      }, "True where no displacement up to 0.1 D reached tau (threshold = 0.1 D).")
+      .def_property_readonly("deciding_face", [](py::object self) {
+        const auto& r = self.cast<const JndResult&>();
+        return readonly_vector(r.deciding_face.data(), static_cast<std::size_t>(r.deciding_face.size()), self);
+      }, "The face whose probability crossed tau (-1 when saturated).")
+      .def_property_readonly("decided_by_dark_face", [](py::object self) {
+        const auto& r = self.cast<const JndResult&>();
+        return readonly_vector(r.decided_by_dark_face.data(), static_cast<std::size_t>(r.decided_by_dark_face.size()), self)
+            .attr("view")("bool");
+      }, "True where the deciding face was fully unlit before the move (MODEL_NOTES §7).")
+      .def_readonly("tau", &JndResult::tau)
+      .def_readonly("seconds", &JndResult::seconds)
+      .def("__len__", [](const JndResult& r) { return r.threshold.size(); })
+      .def("__repr__", [](const JndResult& r) {
+        return "<jndmesh.JndResult: " + std::to_string(r.threshold.size()) + " vertices, tau = " + std::to_string(r.tau) + ">";
+      });
+
+  m.def(
+      "jnd_reference",
+      [](const Mesh& mesh, const py::object& scene, const py::object& directions, double tau, const std::string& dark_faces,
+         const py::object& progress) {
+        const Scene s = scene_or_default(scene);
+        JndOptions opt;
+        opt.tau = tau;
+        if (dark_faces == "count") opt.dark_faces = DarkFaces::Count;
+        else if (dark_faces == "ignore") opt.dark_faces = DarkFaces::Ignore;
+        else throw InvalidInput("dark_faces must be 'count' or 'ignore', got '" + dark_faces + "'");
+        RowMatrixX3d dirs;
+        if (!directions.is_none()) {
+          const auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(directions);
+          if (!a || a.ndim() != 2 || a.shape(1) != 3 || static_cast<std::size_t>(a.shape(0)) != mesh.n_vertices())
+            throw InvalidInput("directions must be an (N, 3) array with one row per vertex");
+          dirs = Eigen::Map<const RowMatrixX3d>(a.data(), a.shape(0), 3);
+        }
+        // Progress and Ctrl-C: the callback takes the GIL, calls the user's function and checks for
+        // signals; a pending KeyboardInterrupt cancels the C++ loop and is raised afterwards.
+        std::unique_ptr<py::error_already_set> pending;
+        opt.progress = [&](std::size_t done, std::size_t total) {
+          py::gil_scoped_acquire gil;
+          try {
+            if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+            if (!progress.is_none()) {
+              const py::object keep_going = progress(done, total);
+              if (!keep_going.is_none() && !keep_going.cast<bool>()) return false;
+            }
+          } catch (py::error_already_set& e) {
+            pending = std::make_unique<py::error_already_set>(std::move(e));
+            return false;
+          }
+          return true;
+        };
+        try {
+          py::gil_scoped_release release;
+          return std::make_unique<JndResult>(jnd(mesh, s, directions.is_none() ? nullptr : &dirs, opt));
+        } catch (const Cancelled& e) {
+          if (pending) throw std::move(*pending);
+          PyErr_SetString(cancelled, e.what());
+          throw py::error_already_set();
+        }
+      },
+      py::arg("mesh"), py::arg("scene") = py::none(), py::arg("directions") = py::none(), py::arg("tau") = 0.95,
+      py::arg("dark_faces") = "count", py::arg("progress") = py::none(),
+      "JND profile by the reference search of MODEL_NOTES §7 (the scene's light).");
+
+  m.def(
+      "displacement_probability",
+      [](const Mesh& mesh, std::int32_t v, const Eigen::Vector3d& u, double t, const py::object& scene,
+         const std::string& dark_faces) {
+        const Scene s = scene_or_default(scene);
+        JndOptions opt;
+        opt.dark_faces = dark_faces == "ignore" ? DarkFaces::Ignore : DarkFaces::Count;
+        const FaceAnalysis base = analyze(mesh, s);
+        std::int32_t face = -1;
+        const double p = displacement_probability(mesh, s, base, v, u.normalized(), t, opt, &face);
+        return py::make_tuple(p, face);
+      },
+      py::arg("mesh"), py::arg("vertex"), py::arg("direction"), py::arg("t"), py::arg("scene") = py::none(),
+      py::arg("dark_faces") = "count",
+      "(p, face): detection probability of moving one vertex by t along direction, and the deciding face.");
+}
+
+}  // namespace jndmesh_bindings

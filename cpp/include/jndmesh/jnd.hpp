@@ -1,0 +1,65 @@
+// The JND profile (paper §5.1, MODEL_NOTES §7): for every vertex, the smallest displacement along a
+// direction that a human observer detects with probability tau.
+//
+// Moving vertex v changes the normals of its incident faces, hence the vertex normals of v and of its
+// one-ring, hence the smooth-shaded contrast of its two-ring faces. Each affected face keeps its
+// initial contrast c0, regularity r0 and the global luminance; its frequency is taken both before
+// (f0) and after (f(d)) the move, and the larger detection probability counts:
+//   p_f(d) = max(p(|c_f(d) - c0|; T(c0, f0, l, r0)), p(|c_f(d) - c0|; T(c0, f(d), l, r0))),
+// with only the defined one when a frequency is undefined (zero contrast), and 0 when neither is.
+// The vertex's probability is the maximum over its affected faces; the threshold is found by the
+// search of MODEL_NOTES §7 (a doubling scan from 1e-6 D, then bisection to 1e-4 relative).
+//
+// This is the reference mode: every search step recomputes the affected normals and contrasts from
+// scratch. It handles the scene's own light (directional or point) and smooth or cell shading.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+
+#include <Eigen/Core>
+
+#include "jndmesh/analyze.hpp"
+#include "jndmesh/errors.hpp"
+#include "jndmesh/mesh.hpp"
+#include "jndmesh/scene.hpp"
+
+namespace jndmesh {
+
+/// Faces fully unlit before the move (Ymax = 0): counted as any other face (the paper's model), or
+/// ignored (they contribute p = 0). MODEL_NOTES §7.
+enum class DarkFaces { Count, Ignore };
+
+struct JndOptions {
+  double tau = 0.95;                    ///< detection probability the threshold reaches
+  DarkFaces dark_faces = DarkFaces::Count;
+  double scan_start = 1e-6;             ///< first scanned displacement, relative to the diagonal D
+  double scan_end = 0.1;                ///< largest displacement, relative to D (saturation)
+  double bisection_tolerance = 1e-4;    ///< bracket width relative to its upper end
+  /// Called now and then with (vertices done, total); returning false cancels the computation, which
+  /// then throws Cancelled. Called from one thread at a time.
+  std::function<bool(std::size_t, std::size_t)> progress;
+};
+
+struct JndResult {
+  Eigen::VectorXd threshold;                                 ///< per vertex, scene units
+  Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 1> saturated;  ///< the scan never reached tau: threshold = 0.1 D
+  Eigen::VectorXi deciding_face;  ///< the face whose probability crossed tau (-1 when saturated)
+  Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 1> decided_by_dark_face;  ///< that face had Ymax = 0 before the move
+  double tau = 0.95;
+  double seconds = 0.0;
+};
+
+/// Detection probability of displacing vertex v by t along unit direction u (MODEL_NOTES §7), given
+/// the mesh's analysis under the same scene. `face` (optional) receives the face with the largest p.
+double displacement_probability(const Mesh& mesh, const Scene& scene, const FaceAnalysis& base, std::int32_t v,
+                                const Eigen::Vector3d& u, double t, const JndOptions& options = {},
+                                std::int32_t* face = nullptr);
+
+/// Thresholds of every vertex along its vertex normal (directions == nullptr) or along the given unit
+/// directions (N x 3; normalized here; a zero row gives a saturated vertex).
+JndResult jnd(const Mesh& mesh, const Scene& scene, const RowMatrixX3d* directions = nullptr,
+              const JndOptions& options = {});
+
+}  // namespace jndmesh

@@ -1,0 +1,50 @@
+// JND profile, reference search (MODEL_NOTES §7): the threshold brackets the tau crossing, saturation,
+// determinism, cancellation.
+#include "helpers.hpp"
+
+using namespace jndmesh;
+
+TEST_CASE("jnd thresholds sit where the probability crosses tau", "[jnd]") {
+  const Mesh m = read_mesh(testing::sample_mesh());
+  const Scene s;
+  const JndResult r = jnd(m, s);
+  const FaceAnalysis base = analyze(m, s);
+  const double D = m.bounding_box().diagonal();
+  std::size_t checked = 0;
+  for (Eigen::Index v = 0; v < r.threshold.size(); v += 37) {
+    const Eigen::Vector3d n = m.vertex_normals().row(v).transpose();
+    const double t = r.threshold[v];
+    REQUIRE(t >= 1e-6 * D);
+    REQUIRE(t <= 0.1 * D);
+    if (r.saturated[v]) {
+      CHECK(t == 0.1 * D);
+      CHECK(displacement_probability(m, s, base, static_cast<std::int32_t>(v), n, t) < 0.95);
+      continue;
+    }
+    std::int32_t face = -1;
+    CHECK(displacement_probability(m, s, base, static_cast<std::int32_t>(v), n, t, {}, &face) >= 0.95);
+    CHECK(face == r.deciding_face[v]);
+    if (t > 1e-6 * D) CHECK(displacement_probability(m, s, base, static_cast<std::int32_t>(v), n, t * (1 - 1e-4)) < 0.95);
+    ++checked;
+  }
+  CHECK(checked > 40);
+}
+
+TEST_CASE("jnd is deterministic across thread counts and can be cancelled", "[jnd]") {
+  const Mesh m = read_mesh(testing::sample_mesh());
+  set_num_threads(1);
+  const JndResult a = jnd(m, Scene{});
+  set_num_threads(2);
+  const JndResult b = jnd(m, Scene{});
+  set_num_threads(0);
+  CHECK(a.threshold == b.threshold);
+  CHECK(a.deciding_face == b.deciding_face);
+  JndOptions stop;
+  std::size_t calls = 0;
+  stop.progress = [&](std::size_t, std::size_t) { return ++calls < 2; };
+  CHECK_THROWS_AS(jnd(m, Scene{}, nullptr, stop), Cancelled);
+  CHECK(calls == 2);
+  JndOptions bad;
+  bad.tau = 1.0;
+  CHECK_THROWS_AS(jnd(m, Scene{}, nullptr, bad), InvalidInput);
+}

@@ -1,0 +1,165 @@
+"""JND profile, reference search (MODEL_NOTES §7).
+
+The thresholds are checked against an independent evaluation of the detection probability: move the
+vertex, rebuild the mesh, re-run the whole per-face analysis from scratch, and combine the affected
+faces' probabilities in NumPy. It shares the model with the library, not the search."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import jndmesh
+
+
+def fixed_camera_scene(mesh, **kw) -> jndmesh.Scene:
+    """The default scene with the camera pinned where it is fitted to the undisplaced mesh (moving a
+    vertex can change the bounding box, which must not move the camera)."""
+    return jndmesh.Scene(camera=jndmesh.Camera().fit(mesh), **kw)
+
+
+def two_ring(mesh, v) -> np.ndarray:
+    F = np.asarray(mesh.faces)
+    ring = np.unique(F[np.any(F == v, axis=1)])
+    return np.flatnonzero(np.isin(F, ring).any(axis=1))
+
+
+def independent_probability(mesh, scene, base, v, u, t, dark_faces="count") -> float:
+    V = np.array(mesh.vertices)
+    V[v] += t * u
+    moved = jndmesh.analyze(jndmesh.Mesh(V, mesh.faces), scene)
+    faces = two_ring(mesh, v)
+    c0, r0, f0 = base.contrast[faces], base.regularity[faces], base.frequency[faces]
+    c, f = moved.contrast[faces], moved.frequency[faces]
+    dc = np.abs(c - c0)
+    l = base.global_luminance
+    p = np.zeros(len(faces))
+    for freq in (f0, f):
+        ok = np.isfinite(freq) & (dc > 0)
+        T = jndmesh.threshold(c0[ok], freq[ok], l, r0[ok], scene)
+        p[ok] = np.maximum(p[ok], jndmesh.detection_probability(dc[ok], T, scene))
+    if dark_faces == "ignore":
+        p[base.luminance_max[faces] == scene.display.black_luminance] = 0
+    return float(p.max(initial=0.0))
+
+
+@pytest.mark.parametrize("name", ["bimba_2502.ply", "lion_vase_2502.ply"])
+@pytest.mark.parametrize("dark_faces", ["count", "ignore"])
+def test_threshold_is_where_probability_crosses_tau(real_mesh, name, dark_faces):
+    mesh = real_mesh(name)
+    scene = fixed_camera_scene(mesh)
+    result = jndmesh.jnd(mesh, scene, dark_faces=dark_faces)
+    base = jndmesh.analyze(mesh, scene)
+    normals = np.asarray(mesh.vertex_normals)
+    rng = np.random.default_rng(0)
+    candidates = np.flatnonzero(~result.saturated)
+    assert len(candidates) > len(mesh.vertices) // 2
+    for v in rng.choice(candidates, size=12, replace=False):
+        t = result.threshold[v]
+        at = independent_probability(mesh, scene, base, v, normals[v], t, dark_faces)
+        below = independent_probability(mesh, scene, base, v, normals[v], t * (1 - 1e-4), dark_faces)
+        assert at >= 0.95 - 1e-9, (v, t, at)
+        assert below < 0.95, (v, t, below)
+
+
+def test_saturated_vertices_never_reach_tau(real_mesh):
+    mesh = real_mesh("bimba_2502.ply")
+    scene = fixed_camera_scene(mesh)
+    result = jndmesh.jnd(mesh, scene)
+    base = jndmesh.analyze(mesh, scene)
+    saturated = np.flatnonzero(result.saturated)
+    assert len(saturated) > 0  # vertices on the unlit back
+    np.testing.assert_allclose(result.threshold[saturated], 0.1 * mesh.diagonal, rtol=1e-15)
+    assert np.all(result.deciding_face[saturated] == -1)
+    normals = np.asarray(mesh.vertex_normals)
+    for v in saturated[:5]:
+        assert independent_probability(mesh, scene, base, v, normals[v], 0.1 * mesh.diagonal) < 0.95
+
+
+def test_thresholds_are_positive_finite_and_below_the_cap(sample_mesh):
+    r = jndmesh.jnd(sample_mesh)
+    assert np.all(np.isfinite(r.threshold))
+    assert np.all(r.threshold >= 1e-6 * sample_mesh.diagonal)
+    assert np.all(r.threshold <= 0.1 * sample_mesh.diagonal)
+    assert r.threshold.base is not None and not r.threshold.flags.writeable
+
+
+def test_given_directions_and_the_negative_normal(sample_mesh):
+    n = np.asarray(sample_mesh.vertex_normals)
+    along_normal = jndmesh.jnd(sample_mesh)
+    given = jndmesh.jnd(sample_mesh, direction=n * 3.0)  # normalized internally
+    np.testing.assert_array_equal(along_normal.threshold, given.threshold)
+    inward = jndmesh.jnd(sample_mesh, direction=-n)
+    assert not np.array_equal(inward.threshold, along_normal.threshold)  # thresholds along ±n differ
+
+
+def test_brighter_light_or_display_does_not_raise_thresholds(sample_mesh):
+    """With the paper's contrast (no black level) every vertex's threshold falls or stays when the light
+    energy or the display's peak luminance grows: the CSF is more sensitive at higher luminance.
+
+    With the default 0.3 cd/m² black level this holds for 85 % of the lit vertices only (median 0.0064 at
+    E = 1 against 0.0063 at E = 0.3): a dimmer scene raises the relative black level, lowering the base
+    contrast and with it the masking threshold (s < 1). Recorded for the JND issue."""
+    cam = jndmesh.Camera().fit(sample_mesh)
+    black0 = jndmesh.Display(black_luminance=0.0)
+
+    def run(energy=1.0, peak=300.0):
+        display = jndmesh.Display(black_luminance=0.0, peak_luminance=peak)
+        return jndmesh.jnd(sample_mesh, jndmesh.Scene(camera=cam, display=display,
+                                                      light=jndmesh.DirectionalLight(energy=energy)))
+
+    assert black0.black_luminance == 0.0
+    for dim, bright in ((run(energy=0.3), run(energy=1.0)), (run(peak=100.0), run(peak=300.0))):
+        lit = ~dim.saturated & ~bright.saturated
+        assert lit.mean() > 0.8
+        assert np.all(bright.threshold[lit] <= dim.threshold[lit] * (1 + 1e-9))
+        assert np.median(bright.threshold[lit]) < np.median(dim.threshold[lit])
+
+
+def test_deterministic_across_thread_counts(sample_mesh, restore_threads):
+    jndmesh.set_num_threads(1)
+    a = jndmesh.jnd(sample_mesh)
+    jndmesh.set_num_threads(2)
+    b = jndmesh.jnd(sample_mesh)
+    np.testing.assert_array_equal(a.threshold, b.threshold)
+    np.testing.assert_array_equal(a.deciding_face, b.deciding_face)
+
+
+def test_progress_and_cancellation(sample_mesh):
+    calls = []
+    jndmesh.jnd(sample_mesh, progress=lambda done, total: calls.append((done, total)))
+    assert calls and calls[-1] == (sample_mesh.n_vertices, sample_mesh.n_vertices)
+    assert all(d <= t for d, t in calls)
+    with pytest.raises(jndmesh.Cancelled):
+        jndmesh.jnd(sample_mesh, progress=lambda done, total: False)
+
+    def interrupt(done, total):
+        raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        jndmesh.jnd(sample_mesh, progress=interrupt)
+
+
+def test_bad_arguments(sample_mesh):
+    with pytest.raises(jndmesh.InputError, match="tau"):
+        jndmesh.jnd(sample_mesh, tau=1.5)
+    with pytest.raises(jndmesh.InputError, match="shape"):
+        jndmesh.jnd(sample_mesh, direction=np.zeros((3, 3)))
+    with pytest.raises(jndmesh.InputError, match="non-finite"):
+        d = np.ones((sample_mesh.n_vertices, 3))
+        d[4, 1] = np.nan
+        jndmesh.jnd(sample_mesh, direction=d)
+    with pytest.raises(jndmesh.InputError, match="dark_faces"):
+        jndmesh.jnd(sample_mesh, dark_faces="maybe")
+    with pytest.raises(jndmesh.InputError, match="flat shading"):
+        jndmesh.jnd(sample_mesh, jndmesh.Scene(shading="flat"))
+
+
+def test_dark_face_share_is_reported(real_mesh):
+    mesh = real_mesh("bimba_2502.ply")
+    count = jndmesh.jnd(mesh, dark_faces="count")
+    ignore = jndmesh.jnd(mesh, dark_faces="ignore")
+    assert count.decided_by_dark_face.any()
+    assert not ignore.decided_by_dark_face.any()
+    # Ignoring dark faces can only remove candidates: thresholds do not fall.
+    assert np.all(ignore.threshold >= count.threshold * (1 - 1e-3))
