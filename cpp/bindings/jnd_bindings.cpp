@@ -91,6 +91,19 @@ void bind_jnd(py::module_& m) {
       "JND profile by the reference search of MODEL_NOTES §7 (the scene's light).");
 
   m.def(
+      "displacement_probabilities",
+      [](const Mesh& mesh, const Eigen::Ref<const RowMatrixX3d>& displacements, const py::object& scene,
+         const std::string& dark_faces) {
+        const Scene s = scene_or_default(scene);
+        JndOptions opt;
+        opt.dark_faces = dark_faces == "ignore" ? DarkFaces::Ignore : DarkFaces::Count;
+        const RowMatrixX3d d = displacements;
+        py::gil_scoped_release release;
+        return displacement_probabilities(mesh, s, d, opt);
+      },
+      py::arg("mesh"), py::arg("displacements"), py::arg("scene") = py::none(), py::arg("dark_faces") = "count",
+      "Per-vertex detection probability of each vertex's own displacement, moved alone.");
+  m.def(
       "displacement_probability",
       [](const Mesh& mesh, std::int32_t v, const Eigen::Vector3d& u, double t, const py::object& scene,
          const std::string& dark_faces) {

@@ -21,6 +21,7 @@ namespace {
 // ---- Scene <-> dict ---------------------------------------------------------------------------
 
 Eigen::Vector3d vec3(const py::handle& h, const char* what) {
+  if (py::isinstance<py::str>(h)) throw InvalidInput(std::string("invalid scene: ") + what + " must be 3 numbers");
   const auto v = h.cast<std::vector<double>>();
   if (v.size() != 3) throw InvalidInput(std::string("invalid scene: ") + what + " must have 3 components");
   return Eigen::Vector3d(v[0], v[1], v[2]);
@@ -30,14 +31,31 @@ py::list list3(const Eigen::Vector3d& v) { return py::cast(std::vector<double>{v
 
 // Reads the keys of `d` into the fields named in `fields`; unknown keys are an error (a typo must
 // not silently fall back to a default).
+// A scene section must be a dict (pybind11 would also turn a list of pairs into one).
+py::dict as_dict(const py::handle& h, const std::string& section) {
+  if (!py::isinstance<py::dict>(h))
+    throw InvalidInput("invalid scene: [" + section + "] must be a table (dict), got " +
+                       py::str(py::type::of(h).attr("__name__")).cast<std::string>());
+  return py::reinterpret_borrow<py::dict>(h);
+}
+
 template <class Setter>
-void read_section(const py::dict& d, const char* section, std::initializer_list<const char*> fields, Setter set) {
+void read_section(const py::handle& section_value, const char* section, std::initializer_list<const char*> fields,
+                  Setter set) {
+  const py::dict d = as_dict(section_value, section);
   for (const auto& item : d) {
     const std::string key = py::str(item.first);
     bool known = false;
     for (const char* f : fields) known = known || key == f;
     if (!known) throw InvalidInput(std::string("invalid scene: unknown key '") + key + "' in [" + section + "]");
-    if (!item.second.is_none()) set(key, item.second);
+    if (item.second.is_none()) continue;
+    // A value of the wrong type (a string for a number, 1600.5 for a pixel count) names its field.
+    try {
+      set(key, item.second);
+    } catch (const py::cast_error&) {
+      throw InvalidInput(std::string("invalid scene: ") + section + "." + key + " has the wrong type or range: " +
+                         py::repr(item.second).cast<std::string>());
+    }
   }
 }
 
@@ -59,7 +77,7 @@ Scene scene_from_dict(const py::dict& d) {
                 "regularity_frequency", "csf", "masking", "psychometric", "flat_csf", "flat_masking"},
                [&](const std::string& k, const py::handle& v) {
                  if (k == "display") {
-                   read_section(v.cast<py::dict>(), "display",
+                   read_section(v, "display",
                                 {"width_px", "height_px", "diagonal_in", "peak_luminance", "black_luminance"},
                                 [&](const std::string& f, const py::handle& x) {
                                   if (f == "width_px") s.display.width_px = x.cast<int>();
@@ -69,17 +87,17 @@ Scene scene_from_dict(const py::dict& d) {
                                   if (f == "black_luminance") s.display.black_luminance = x.cast<double>();
                                 });
                  } else if (k == "viewer") {
-                   read_section(v.cast<py::dict>(), "viewer", {"distance_cm"},
+                   read_section(v, "viewer", {"distance_cm"},
                                 [&](const std::string&, const py::handle& x) { s.viewer.distance_cm = x.cast<double>(); });
                  } else if (k == "camera") {
-                   read_section(v.cast<py::dict>(), "camera", {"position", "fov_deg", "viewport_height_px"},
+                   read_section(v, "camera", {"position", "fov_deg", "viewport_height_px"},
                                 [&](const std::string& f, const py::handle& x) {
                                   if (f == "position") s.camera.position = vec3(x, "camera position");
                                   if (f == "fov_deg") s.camera.fov_deg = x.cast<double>();
                                   if (f == "viewport_height_px") s.camera.viewport_height_px = x.cast<int>();
                                 });
                  } else if (k == "light") {
-                   const py::dict ld = v.cast<py::dict>();
+                   const py::dict ld = as_dict(v, "light");
                    const std::string type = ld.contains("type") ? py::str(ld["type"]).cast<std::string>() : "directional";
                    py::dict rest;
                    for (const auto& item : ld)
@@ -114,12 +132,12 @@ Scene scene_from_dict(const py::dict& d) {
                  } else if (k == "regularity_frequency") {
                    s.regularity_frequency = v.cast<double>();
                  } else if (k == "csf") {
-                   read_section(v.cast<py::dict>(), "csf", {"a0", "a1", "b0", "b1", "c"}, [&](const std::string& f, const py::handle& x) {
+                   read_section(v, "csf", {"a0", "a1", "b0", "b1", "c"}, [&](const std::string& f, const py::handle& x) {
                      double& t = f == "a0" ? s.csf.a0 : f == "a1" ? s.csf.a1 : f == "b0" ? s.csf.b0 : f == "b1" ? s.csf.b1 : s.csf.c;
                      t = x.cast<double>();
                    });
                  } else if (k == "masking") {
-                   read_section(v.cast<py::dict>(), "masking", {"k1", "k2", "b", "gamma", "delta", "beta", "epsilon", "log_base"},
+                   read_section(v, "masking", {"k1", "k2", "b", "gamma", "delta", "beta", "epsilon", "log_base"},
                                 [&](const std::string& f, const py::handle& x) {
                                   Masking& m = s.masking;
                                   if (f == "log_base") {
@@ -131,15 +149,15 @@ Scene scene_from_dict(const py::dict& d) {
                                   t = x.cast<double>();
                                 });
                  } else if (k == "psychometric") {
-                   read_section(v.cast<py::dict>(), "psychometric", {"exponent"},
+                   read_section(v, "psychometric", {"exponent"},
                                 [&](const std::string&, const py::handle& x) { s.psychometric.exponent = x.cast<double>(); });
                  } else if (k == "flat_csf") {
-                   read_section(v.cast<py::dict>(), "flat_csf", {"a", "f0", "p"}, [&](const std::string& f, const py::handle& x) {
+                   read_section(v, "flat_csf", {"a", "f0", "p"}, [&](const std::string& f, const py::handle& x) {
                      double& t = f == "a" ? s.flat_csf.a : f == "f0" ? s.flat_csf.f0 : s.flat_csf.p;
                      t = x.cast<double>();
                    });
                  } else if (k == "flat_masking") {
-                   read_section(v.cast<py::dict>(), "flat_masking", {"k1", "k2", "s", "b"}, [&](const std::string& f, const py::handle& x) {
+                   read_section(v, "flat_masking", {"k1", "k2", "s", "b"}, [&](const std::string& f, const py::handle& x) {
                      DalyMasking& m = s.flat_masking;
                      double& t = f == "k1" ? m.k1 : f == "k2" ? m.k2 : f == "s" ? m.s : m.b;
                      t = x.cast<double>();
@@ -196,6 +214,21 @@ void vector_property(py::class_<T>& c, const char* name, Eigen::VectorXd T::*mem
       doc);
 }
 
+// Domain checks of the vectorized model functions: a typed error instead of NaN.
+void require_all(const py::array_t<double>& a, bool (*ok)(double), const char* what) {
+  const auto n = a.size();
+  const double* p = a.data();
+  for (py::ssize_t i = 0; i < n; ++i)
+    if (!ok(p[i])) throw InvalidInput(std::string(what) + ", got " + std::to_string(p[i]) + " at index " + std::to_string(i));
+}
+bool positive(double x) { return std::isfinite(x) && x > 0; }
+bool positive_or_inf(double x) { return x > 0; }  // false for NaN
+bool non_negative(double x) { return std::isfinite(x) && x >= 0; }
+bool finite(double x) { return std::isfinite(x); }
+py::array_t<double> dense(const py::array_t<double>& a) {
+  return py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(a);
+}
+
 }  // namespace
 
 Scene scene_or_default(const py::object& d) { return d.is_none() ? Scene{} : scene_from_dict(d.cast<py::dict>()); }
@@ -203,6 +236,10 @@ Scene scene_or_default(const py::object& d) { return d.is_none() ? Scene{} : sce
 void bind_model(py::module_& m) {
   m.def("scene_defaults", []() { return scene_to_dict(Scene{}); },
         "The default scene as a dict: the paper's setup, from the C++ structs (the one source of the defaults).");
+  m.def("point_light_defaults", []() {
+        const PointLight p;
+        return py::dict(py::arg("type") = "point", py::arg("position") = list3(p.position), py::arg("energy") = p.energy);
+      }, "The C++ PointLight's defaults.");
   m.def("validate_scene", [](const py::dict& d) { return scene_to_dict(scene_from_dict(d)); }, py::arg("scene"),
         "Complete a (partial) scene dict with the defaults and validate it; raises InputError.");
   m.def(
@@ -287,35 +324,57 @@ void bind_model(py::module_& m) {
 
   // Vectorized model functions (NumPy broadcasting), with the scene's parameters.
   m.def("csf", [](py::array_t<double> f, py::array_t<double> l, const py::object& scene) {
+        f = dense(f), l = dense(l);
+        require_all(f, non_negative, "csf: frequencies must be finite and >= 0");
+        require_all(l, positive, "csf: luminances must be finite and > 0");
         const BartenCSF p = scene_or_default(scene).csf;
         return py::vectorize([p](double f, double l) { return csf(f, l, p); })(f, l);
       }, py::arg("f"), py::arg("l"), py::arg("scene") = py::none());
   m.def("csf_flat", [](py::array_t<double> f, const py::object& scene) {
+        f = dense(f);
+        require_all(f, non_negative, "csf_flat: frequencies must be finite and >= 0");
         const SakrisonCSF p = scene_or_default(scene).flat_csf;
         return py::vectorize([p](double f) { return csf_flat(f, p); })(f);
       }, py::arg("f"), py::arg("scene") = py::none());
   m.def("csf_peak", [](double l, const py::object& scene) {
+        if (!positive(l)) throw InvalidInput("csf_peak: the luminance must be finite and > 0, got " + std::to_string(l));
         const CSFPeak p = csf_peak(l, scene_or_default(scene).csf);
         return py::make_tuple(p.frequency, p.sensitivity);
       }, py::arg("l"), py::arg("scene") = py::none());
   m.def("masking_slope", [](py::array_t<double> r, const py::object& scene) {
+        r = dense(r);
+        require_all(r, non_negative, "masking_slope: regularity must be finite and >= 0");
         const Masking p = scene_or_default(scene).masking;
         return py::vectorize([p](double r) { return masking_slope(r, p); })(r);
       }, py::arg("r"), py::arg("scene") = py::none());
   m.def("discrimination", [](py::array_t<double> c, py::array_t<double> r, const py::object& scene) {
+        c = dense(c), r = dense(r);
+        require_all(c, non_negative, "discrimination: normalized contrast must be finite and >= 0");
+        require_all(r, non_negative, "discrimination: regularity must be finite and >= 0");
         const Masking p = scene_or_default(scene).masking;
         return py::vectorize([p](double c, double r) { return discrimination(c, r, p); })(c, r);
       }, py::arg("c"), py::arg("r"), py::arg("scene") = py::none());
   m.def("threshold", [](py::array_t<double> c, py::array_t<double> f, py::array_t<double> l, py::array_t<double> r,
                         const py::object& scene) {
+        c = dense(c), f = dense(f), l = dense(l), r = dense(r);
+        require_all(c, non_negative, "threshold: contrast must be finite and >= 0");
+        require_all(f, positive, "threshold: frequencies must be finite and > 0");
+        require_all(l, positive, "threshold: luminances must be finite and > 0");
+        require_all(r, non_negative, "threshold: regularity must be finite and >= 0");
         const Scene s = scene_or_default(scene);
         return py::vectorize([s](double c, double f, double l, double r) { return threshold(c, f, l, r, s.csf, s.masking); })(c, f, l, r);
       }, py::arg("c"), py::arg("f"), py::arg("l"), py::arg("r"), py::arg("scene") = py::none());
   m.def("detection_probability", [](py::array_t<double> dc, py::array_t<double> T, const py::object& scene) {
+        dc = dense(dc), T = dense(T);
+        require_all(dc, finite, "detection_probability: contrast changes must be finite");
+        require_all(T, positive_or_inf, "detection_probability: thresholds must be > 0 (inf allowed)");
         const Psychometric p = scene_or_default(scene).psychometric;
         return py::vectorize([p](double dc, double T) { return detection_probability(dc, T, p); })(dc, T);
       }, py::arg("dc"), py::arg("T"), py::arg("scene") = py::none());
   m.def("threshold_flat", [](py::array_t<double> c, py::array_t<double> f, const py::object& scene) {
+        c = dense(c), f = dense(f);
+        require_all(c, non_negative, "threshold_flat: contrast must be finite and >= 0");
+        require_all(f, positive, "threshold_flat: frequencies must be finite and > 0");
         const Scene s = scene_or_default(scene);
         return py::vectorize([s](double c, double f) { return threshold_flat(c, f, s.flat_csf, s.flat_masking); })(c, f);
       }, py::arg("c"), py::arg("f"), py::arg("scene") = py::none());
@@ -329,10 +388,18 @@ void bind_model(py::module_& m) {
       }, py::arg("mesh"), py::arg("face"), py::arg("scene") = py::none(),
       "Cosines (max(0, n·l)) and barycentrics of the brightest and darkest points of one face.");
   m.def("extremes", [](const Eigen::Matrix3d& N, const Eigen::Vector3d& light, const std::string& kind, const py::object& P) {
+        if (!N.allFinite() || !light.allFinite()) throw InvalidInput("extremes: normals and light must be finite");
+        Eigen::Matrix3d Nu = N;
+        for (int k = 0; k < 3; ++k) {
+          if (!(N.col(k).norm() > 0)) throw InvalidInput("extremes: a vertex normal (column) is zero");
+          Nu.col(k).normalize();
+        }
+        if (kind == "point" && P.is_none()) throw InvalidInput("extremes: kind='point' needs the vertex positions");
+        const Eigen::Matrix3d& N_ = Nu;
         FaceExtremes e;
-        if (kind == "exact") e = extremes_exact(N, light.normalized());
-        else if (kind == "gnomonic") e = extremes_gnomonic(N, light.normalized());
-        else if (kind == "point") e = extremes_point(N, P.cast<Eigen::Matrix3d>(), light);
+        if (kind == "exact") e = extremes_exact(N_, light.normalized());
+        else if (kind == "gnomonic") e = extremes_gnomonic(N_, light.normalized());
+        else if (kind == "point") e = extremes_point(N_, P.cast<Eigen::Matrix3d>(), light);
         else throw InvalidInput("kind must be 'exact', 'gnomonic' or 'point'");
         return py::dict(py::arg("y_max") = e.y_max, py::arg("y_min") = e.y_min,
                         py::arg("b_max") = list3(e.b_max), py::arg("b_min") = list3(e.b_min), py::arg("degenerate") = e.degenerate);

@@ -5,6 +5,7 @@
 #include <array>
 #include <cmath>
 #include <functional>
+#include <vector>
 
 namespace jndmesh {
 
@@ -82,10 +83,55 @@ double golden_max(const std::function<double(double)>& h, double a, double b, do
   return std::max(f1, f2);
 }
 
+// Local ascent of f(α, β) inside the triangle α, β >= 0, α + β <= 1 from (a, b): Newton steps
+// (central-difference derivatives) where the Hessian is negative definite, gradient steps elsewhere;
+// a step that would leave the triangle is shortened, and one that does not improve f is halved.
+void ascend(const std::function<double(double, double)>& f, double& a, double& b) {
+  const double h = 1e-6;
+  double fc = f(a, b);
+  for (int it = 0; it < 60; ++it) {
+    const double fa = f(a + h, b), fA = f(a - h, b), fb = f(a, b + h), fB = f(a, b - h);
+    const Eigen::Vector2d grad((fa - fA) / (2 * h), (fb - fB) / (2 * h));
+    Eigen::Matrix2d H;
+    H(0, 0) = (fa - 2 * fc + fA) / (h * h);
+    H(1, 1) = (fb - 2 * fc + fB) / (h * h);
+    H(0, 1) = H(1, 0) = (f(a + h, b + h) - f(a + h, b - h) - f(a - h, b + h) + f(a - h, b - h)) / (4 * h * h);
+    Eigen::Vector2d step;
+    if (H(0, 0) < 0 && H.determinant() > 0) {
+      step = -H.ldlt().solve(grad);
+    } else {
+      const double g = grad.norm();
+      if (!(g > 0)) break;
+      step = (0.05 / g) * grad;  // a gradient step of 0.05 in barycentric units, shortened below
+    }
+    bool improved = false;
+    for (int k = 0; k < 40; ++k, step *= 0.5) {
+      // Keep the step inside the triangle: scale it to the boundary if it crosses it.
+      double s = 1.0;
+      if (a + step[0] < 0) s = std::min(s, -a / step[0]);
+      if (b + step[1] < 0) s = std::min(s, -b / step[1]);
+      if (a + b + step.sum() > 1) s = std::min(s, (1 - a - b) / step.sum());
+      const double na = a + s * step[0], nb = b + s * step[1];
+      const double fn = f(na, nb);
+      if (fn > fc) {
+        improved = true;
+        const double moved = std::hypot(na - a, nb - b);
+        a = std::max(0.0, na), b = std::max(0.0, nb), fc = fn;
+        if (a + b > 1) b = 1 - a;
+        if (moved < 1e-14) it = 60;
+        break;
+      }
+    }
+    if (!improved) break;
+  }
+}
+
 // Maximum of sign * g over the face: vertices, then each edge (sampled, then golden section around
-// the best sample), then the interior (Newton on (alpha, beta) from the best interior sample, with
-// central-difference derivatives). Returns the value of g (not sign * g) and its barycentrics.
-double search_max(const FaceFn& g, double sign, Eigen::Vector3d& best_b) {
+// the best sample), then the interior (local ascent from the best grid point, from the best boundary
+// point moved inwards and from the caller's seeds). Returns the value of g (not sign * g) and its
+// barycentrics.
+double search_max(const FaceFn& g, double sign, Eigen::Vector3d& best_b, int grid,
+                  const std::vector<Eigen::Vector3d>& seeds) {
   double best = -3.0;
   auto consider = [&](const Eigen::Vector3d& b) {
     const double v = sign * g(b);
@@ -107,40 +153,20 @@ double search_max(const FaceFn& g, double sign, Eigen::Vector3d& best_b) {
     golden_max(h, std::max(0.0, double(k_best - 1) / kEdgeSamples), std::min(1.0, double(k_best + 1) / kEdgeSamples), t);
     consider((1 - t) * p + t * q);
   }
-  // Interior: damped Newton (central-difference derivatives) from the best point of a grid and from
-  // the best boundary point moved inwards; a step that would leave the face is halved.
-  auto f = [&](double a, double b) { return sign * g(Eigen::Vector3d(a, b, 1 - a - b)); };
-  constexpr int kGrid = 8;
+  const std::function<double(double, double)> f = [&](double a, double b) { return sign * g(Eigen::Vector3d(a, b, 1 - a - b)); };
   double ga = 1.0 / 3, gb = 1.0 / 3, gv = f(ga, gb);
-  for (int i = 1; i < kGrid; ++i)
-    for (int j = 1; i + j < kGrid; ++j) {
-      const double v = f(double(i) / kGrid, double(j) / kGrid);
-      if (v > gv) gv = v, ga = double(i) / kGrid, gb = double(j) / kGrid;
+  for (int i = 1; i < grid; ++i)
+    for (int j = 1; i + j < grid; ++j) {
+      const double v = f(double(i) / grid, double(j) / grid);
+      if (v > gv) gv = v, ga = double(i) / grid, gb = double(j) / grid;
     }
-  const Eigen::Vector3d inward = 0.9 * best_b + Eigen::Vector3d::Constant(0.1 / 3);
-  const double seeds[2][2] = {{ga, gb}, {inward[0], inward[1]}};
-  const double h = 1e-5;
-  for (const auto& seed : seeds) {
-    double a = seed[0], b = seed[1];
-    for (int it = 0; it < 30; ++it) {
-      const double fc = f(a, b);
-      const double fa = f(a + h, b), fA = f(a - h, b), fb = f(a, b + h), fB = f(a, b - h);
-      const Eigen::Vector2d grad((fa - fA) / (2 * h), (fb - fB) / (2 * h));
-      Eigen::Matrix2d H;
-      H(0, 0) = (fa - 2 * fc + fA) / (h * h);
-      H(1, 1) = (fb - 2 * fc + fB) / (h * h);
-      H(0, 1) = H(1, 0) = (f(a + h, b + h) - f(a + h, b - h) - f(a - h, b + h) + f(a - h, b - h)) / (4 * h * h);
-      // A maximum needs a negative definite Hessian; otherwise there is none nearby in the interior.
-      if (!(H(0, 0) < 0 && H.determinant() > 0)) break;
-      Eigen::Vector2d step = -H.ldlt().solve(grad);
-      int halvings = 0;
-      while ((a + step[0] < 0 || b + step[1] < 0 || a + b + step.sum() > 1) && halvings < 30) step *= 0.5, ++halvings;
-      if (halvings == 30) break;
-      a += step[0];
-      b += step[1];
-      if (step.norm() < 1e-13) break;
-    }
-    if (a >= 0 && b >= 0 && a + b <= 1) consider(Eigen::Vector3d(a, b, 1 - a - b));
+  std::vector<Eigen::Vector3d> starts = {Eigen::Vector3d(ga, gb, 1 - ga - gb),
+                                         0.9 * best_b + Eigen::Vector3d::Constant(0.1 / 3)};
+  starts.insert(starts.end(), seeds.begin(), seeds.end());
+  for (const Eigen::Vector3d& s : starts) {
+    double a = s[0], b = s[1];
+    ascend(f, a, b);
+    consider(Eigen::Vector3d(a, b, std::max(0.0, 1 - a - b)));
   }
   return sign * best;
 }
@@ -275,9 +301,30 @@ FaceExtremes extremes_point(const Eigen::Matrix3d& N, const Eigen::Matrix3d& P, 
     finish(e, vc);
     return e;
   }
+  // Seeds for the brightest point: the light's foot on the face's plane (a close light makes a narrow
+  // bright spot there) and the exact solution for the light direction at the centroid.
+  const Eigen::Vector3d centroid = P.rowwise().mean();
+  const Eigen::Vector3d nf = (P.col(1) - P.col(0)).cross(P.col(2) - P.col(0));
+  std::vector<Eigen::Vector3d> seeds;
+  int grid = 8;
+  if (nf.norm() > 0) {
+    const Eigen::Vector3d n = nf.normalized();
+    const Eigen::Vector3d foot = light - (light - P.col(0)).dot(n) * n;
+    Eigen::Matrix<double, 4, 3> A;
+    A.topRows<3>() = P;
+    A.row(3).setOnes();
+    Eigen::Vector4d rhs;
+    rhs << foot, 1.0;
+    Eigen::Vector3d b = A.colPivHouseholderQr().solve(rhs).cwiseMax(0.0);
+    if (b.sum() > 0) seeds.push_back(b / b.sum());
+    // A light closer to the plane than twice the face's size: sample the interior more densely.
+    const double size = std::max({(P.col(1) - P.col(0)).norm(), (P.col(2) - P.col(1)).norm(), (P.col(0) - P.col(2)).norm()});
+    if (std::fabs((light - centroid).dot(n)) < 2.0 * size) grid = 24;
+  }
+  if ((light - centroid).norm() > 0) seeds.push_back(extremes_exact(N, (light - centroid).normalized()).b_max);
   FaceExtremes e;
-  e.y_max = search_max(g, +1.0, e.b_max);
-  e.y_min = search_max(g, -1.0, e.b_min);
+  e.y_max = search_max(g, +1.0, e.b_max, grid, seeds);
+  e.y_min = search_max(g, -1.0, e.b_min, grid, {});
   finish(e, vc);
   return e;
 }

@@ -8,8 +8,10 @@ BartenAtLuminance::BartenAtLuminance(double l, const BartenCSF& p)
     : A(p.a0 * std::pow(1.0 + 0.7 / l, -p.a1)), B(p.b0 * std::pow(1.0 + 100.0 / l, p.b1)), c(p.c) {}
 
 double BartenAtLuminance::operator()(double f) const {
-  const double e = std::exp(B * f);
-  return A * f * std::sqrt(1.0 + c * e) / e;  // A f exp(-B f) sqrt(1 + c exp(B f))
+  // A f exp(-B f) sqrt(1 + c exp(B f)), written with negative exponents only so that it falls
+  // smoothly to 0 at high frequency instead of overflowing (exp(B f) is inf beyond B f = 709).
+  const double e = std::exp(-B * f);
+  return A * f * std::sqrt(e * e + c * e);
 }
 
 double csf(double f, double l, const BartenCSF& p) { return BartenAtLuminance(l, p)(f); }

@@ -416,7 +416,21 @@ void check_stl(const std::string& path, std::uint64_t file_size) {
     std::string head_text(1024, '\0');
     in.read(&head_text[0], 1024);
     head_text.resize(static_cast<std::size_t>(in.gcount()));
-    if (head_text.find("facet") != std::string::npos || head_text.find("endsolid") != std::string::npos) return;
+    if (head_text.find("facet") != std::string::npos || head_text.find("endsolid") != std::string::npos) {
+      // Text STL: every "vertex x y z" must hold finite single-precision numbers (OpenMesh's reader
+      // drops a facet it cannot parse).
+      in.clear();
+      in.seekg(0);
+      std::string line;
+      std::size_t line_no = 0, vertex = 0;
+      while (std::getline(in, line)) {
+        ++line_no;
+        const auto first = line.find_first_not_of(" \t");
+        if (first != std::string::npos && line.compare(first, 7, "vertex ") == 0)
+          check_vertex_line(path, line, line_no, vertex++, 1, 3);
+      }
+      return;
+    }
   }
   if (!has_count) throw IOError(quoted(path) + ": not a valid STL file: shorter than a binary STL header");
   if (file_size < 84 + 50ull * n) {

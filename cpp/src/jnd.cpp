@@ -109,6 +109,23 @@ double displacement_probability(const Mesh& mesh, const Scene& scene, const Face
   return probability(ctx, v, u, t, face);
 }
 
+Eigen::VectorXd displacement_probabilities(const Mesh& mesh, const Scene& scene, const RowMatrixX3d& displacements,
+                                           const JndOptions& options) {
+  const auto nv = static_cast<Eigen::Index>(mesh.n_vertices());
+  if (displacements.rows() != nv || !displacements.allFinite())
+    throw InvalidInput("displacement_probabilities: displacements must be a finite (N, 3) array, one row per vertex");
+  const FaceAnalysis base = analyze(mesh, scene);
+  const Context ctx(mesh, scene, base, options);
+  Eigen::VectorXd p(nv);
+#pragma omp parallel for schedule(dynamic, 64) num_threads(num_threads())
+  for (Eigen::Index i = 0; i < nv; ++i) {
+    const Eigen::Vector3d d = displacements.row(i).transpose();
+    const double t = d.norm();
+    p[i] = t > 0 ? probability(ctx, static_cast<std::int32_t>(i), d / t, t, nullptr) : 0.0;
+  }
+  return p;
+}
+
 JndResult jnd(const Mesh& mesh, const Scene& scene, const RowMatrixX3d* directions, const JndOptions& options) {
   const auto start = std::chrono::steady_clock::now();
   if (!(options.tau > 0.0 && options.tau < 1.0)) throw InvalidInput("jnd: tau must be in (0, 1)");

@@ -15,6 +15,11 @@ namespace jndmesh {
 static_assert(sizeof(OpenMesh::Vec3d) == 3 * sizeof(double), "the views assume packed OpenMesh points");
 
 namespace {
+constexpr double kMaxCoordinate = 1e150;  // squares stay finite
+constexpr double kMinDiagonal = 1e-150;   // squares of edge lengths stay normal
+}  // namespace
+
+namespace {
 
 std::string shape_string(const ArrayView2D& a) {
   return "(" + std::to_string(a.rows) + ", " + std::to_string(a.cols) + ")";
@@ -156,6 +161,13 @@ void Mesh::build_openmesh(const ArrayView2D& V) {
       msg << "vertex " << i << " has a non-finite coordinate (" << p[0] << ", " << p[1] << ", " << p[2] << ")";
       throw InvalidInput(msg.str());
     }
+    // Cross products square the coordinates: beyond 1e150 they overflow to inf (and normals to NaN).
+    if (std::fabs(p[0]) > kMaxCoordinate || std::fabs(p[1]) > kMaxCoordinate || std::fabs(p[2]) > kMaxCoordinate) {
+      std::ostringstream msg;
+      msg << "vertex " << i << " has a coordinate beyond 1e150 in magnitude (" << p[0] << ", " << p[1] << ", " << p[2]
+          << "); rescale the mesh";
+      throw InvalidInput(msg.str());
+    }
     om_->add_vertex(p);
   }
 }
@@ -292,6 +304,8 @@ void Mesh::compute_geometry() {
   compute_vertex_normals(V, faces_, vertex_faces_, vn);
   bbox_.min = V.colwise().minCoeff().transpose();
   bbox_.max = V.colwise().maxCoeff().transpose();
+  if (!(bbox_.diagonal() > kMinDiagonal))
+    throw InvalidInput("the mesh spans less than 1e-150 (all vertices coincide, or nearly): rescale it");
 }
 
 Eigen::Map<const RowMatrixX3d> Mesh::vertices() const {

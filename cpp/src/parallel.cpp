@@ -1,5 +1,6 @@
 #include "jndmesh/parallel.hpp"
 
+#include <algorithm>
 #include <atomic>
 #include <string>
 
@@ -27,6 +28,13 @@ int num_threads() {
 
 void set_num_threads(int n) {
   if (n < 0) throw InvalidInput("set_num_threads: the thread count must be >= 0, got " + std::to_string(n));
+#ifdef JNDMESH_WITH_OPENMP
+  // Far more threads than cores only costs memory; a huge count makes the OpenMP runtime abort.
+  const int cap = 64 * std::max(1, omp_get_num_procs());
+  if (n > cap)
+    throw InvalidInput("set_num_threads: " + std::to_string(n) + " threads is more than " + std::to_string(cap) +
+                       " (64 per core)");
+#endif
   requested_threads.store(n, std::memory_order_relaxed);
 }
 

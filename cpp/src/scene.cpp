@@ -1,6 +1,7 @@
 #include "jndmesh/scene.hpp"
 
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "jndmesh/errors.hpp"
@@ -38,8 +39,23 @@ void validate(const Scene& s) {
   require(s.cell_bands >= 1, "cell_bands must be >= 1");
   require(std::isfinite(s.f_min) && s.f_min > 0, "f_min must be positive");
   require(std::isfinite(s.regularity_frequency) && s.regularity_frequency > 0, "regularity_frequency must be positive");
-  require(s.psychometric.exponent > 0, "psychometric exponent must be positive");
-  require(s.masking.b > 0 && s.flat_masking.b > 0, "masking exponent b must be positive");
+  auto all_finite = [](std::initializer_list<double> xs) {
+    for (const double x : xs)
+      if (!std::isfinite(x)) return false;
+    return true;
+  };
+  const BartenCSF& c = s.csf;
+  require(all_finite({c.a0, c.a1, c.b0, c.b1, c.c}) && c.a0 > 0 && c.b0 > 0 && c.c >= 0,
+          "csf parameters must be finite, with a0 > 0, b0 > 0, c >= 0");
+  const Masking& m = s.masking;
+  require(all_finite({m.k1, m.k2, m.b, m.gamma, m.delta, m.beta, m.epsilon}) && m.k1 > 0 && m.k2 > 0 && m.b > 0,
+          "masking parameters must be finite, with k1, k2, b > 0");
+  require(std::isfinite(s.psychometric.exponent) && s.psychometric.exponent > 0, "psychometric exponent must be positive");
+  const SakrisonCSF& fc = s.flat_csf;
+  require(all_finite({fc.a, fc.f0, fc.p}) && fc.f0 > 0 && fc.p > 0, "flat_csf parameters must be finite, with f0, p > 0");
+  const DalyMasking& fm = s.flat_masking;
+  require(all_finite({fm.k1, fm.k2, fm.s, fm.b}) && fm.k1 > 0 && fm.k2 > 0 && fm.s > 0 && fm.b > 0,
+          "flat_masking parameters must be finite and positive");
 }
 
 ViewGeometry view_geometry(const Scene& s, const Mesh& mesh) {
@@ -67,7 +83,7 @@ double effective_energy(const Scene& s, const Mesh& mesh, bool* capped) {
     const BoundingBox& box = mesh.bounding_box();
     const double d = (pl.position - box.center()).norm();
     const double D = box.diagonal();
-    E = d > 0 ? pl.energy * (D / d) * (D / d) : 1.0;
+    E = d > 0 ? pl.energy * (D / d) * (D / d) : std::numeric_limits<double>::infinity();  // capped below
   }
   if (capped) *capped = E > 1.0;
   return std::min(E, 1.0);  // a display cannot exceed its peak

@@ -24,6 +24,7 @@ from ._core import (
 )
 from . import data
 from .jnd import jnd
+from .visibility import Visibility, visibility
 from .model import (
     analyze,
     csf,
@@ -53,6 +54,8 @@ __all__ = [
     "Cancelled",
     "JndResult",
     "jnd",
+    "Visibility",
+    "visibility",
     "BartenCSF",
     "Camera",
     "DalyMasking",

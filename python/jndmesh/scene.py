@@ -112,8 +112,8 @@ class DirectionalLight(_Section):
 class PointLight(_Section):
     """A point light at ``position``; its effective energy is energy · (D / d)², capped at 1."""
 
-    position: tuple = (0.0, 0.0, 0.0)
-    energy: float = 1.0
+    position: tuple = tuple(_core.point_light_defaults()["position"])
+    energy: float = _core.point_light_defaults()["energy"]
     _section = "light"
 
     def __post_init__(self):
@@ -234,10 +234,13 @@ class Scene:
         text = {".json": self.to_json, ".toml": self.to_toml}.get(path.suffix.lower())
         if text is None:
             raise _core.MeshIOError(f"'{path}': scene files are .json or .toml")
-        fd, tmp = tempfile.mkstemp(dir=path.parent or ".", prefix=".jndmesh-tmp-", suffix=path.suffix)
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".jndmesh-tmp-", suffix=path.suffix)
         try:
             with os.fdopen(fd, "w") as fh:
                 fh.write(text())
+            umask = os.umask(0)
+            os.umask(umask)
+            os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; a saved study is an ordinary file
             os.replace(tmp, path)
         except BaseException:
             os.unlink(tmp)

@@ -57,6 +57,11 @@ double displacement_probability(const Mesh& mesh, const Scene& scene, const Face
                                 const Eigen::Vector3d& u, double t, const JndOptions& options = {},
                                 std::int32_t* face = nullptr);
 
+/// Detection probability of each vertex's own displacement (row i of `displacements`, N x 3), each
+/// vertex moved alone (MODEL_NOTES §9: the probabilities that go with the visibility ϑ). Zero rows give 0.
+Eigen::VectorXd displacement_probabilities(const Mesh& mesh, const Scene& scene, const RowMatrixX3d& displacements,
+                                           const JndOptions& options = {});
+
 /// Thresholds of every vertex along its vertex normal (directions == nullptr) or along the given unit
 /// directions (N x 3; normalized here; a zero row gives a saturated vertex).
 JndResult jnd(const Mesh& mesh, const Scene& scene, const RowMatrixX3d* directions = nullptr,

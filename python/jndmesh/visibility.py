@@ -1,0 +1,71 @@
+"""Visibility of a distortion (paper Eqs. 18-19, MODEL_NOTES §9): each vertex's displacement divided by
+its JND along the direction it actually moved, pooled by a Minkowski mean."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Optional, Union
+
+import numpy as np
+
+from . import _core
+from .jnd import jnd
+from .model import SceneLike
+from .scene import as_scene_dict
+
+
+@dataclass(frozen=True)
+class Visibility:
+    """theta: per-vertex ϑ = |v' - v| / jnd(v; direction of v' - v) (0 for an unmoved vertex);
+    score: S = (mean ϑ^p)^(1/p), S <= 1 meaning invisible; probability: each vertex's detection
+    probability, moved alone; threshold: the JND along each vertex's displacement; displaced: v'."""
+
+    theta: np.ndarray
+    score: float
+    probability: np.ndarray
+    threshold: np.ndarray
+    displaced: np.ndarray
+    p: float
+
+    @property
+    def visible(self) -> bool:
+        return self.score > 1.0
+
+
+def visibility(
+    mesh: _core.Mesh,
+    distorted: Union[np.ndarray, _core.Mesh],
+    scene: SceneLike = None,
+    p: float = 2.0,
+    tau: float = 0.95,
+    dark_faces: str = "count",
+) -> Visibility:
+    """How visible the change from ``mesh`` to ``distorted`` is.
+
+    ``distorted`` is either the displaced vertex array (same connectivity, (N, 3)) or another mesh
+    with any connectivity, in which case each reference vertex's closest point on its surface (libigl)
+    stands for v'.
+    """
+    V = np.asarray(mesh.vertices)
+    if isinstance(distorted, _core.Mesh):
+        import igl
+
+        _, _, closest = igl.point_mesh_squared_distance(V, np.asarray(distorted.vertices), np.asarray(distorted.faces))
+        displaced = np.asarray(closest, dtype=np.float64)
+    else:
+        displaced = np.asarray(distorted, dtype=np.float64)
+        if displaced.shape != V.shape:
+            raise _core.InputError(f"displaced vertices must have shape {V.shape}, got {displaced.shape}")
+        if not np.all(np.isfinite(displaced)):
+            raise _core.InputError("displaced vertices contain non-finite values")
+    if not (p > 0 and np.isfinite(p)):
+        raise _core.InputError(f"the Minkowski exponent p must be positive, got {p}")
+    d = displaced - V
+    mag = np.linalg.norm(d, axis=1)
+    moved = mag > 0
+    direction = np.where(moved[:, None], d / np.where(moved, mag, 1.0)[:, None], np.asarray(mesh.vertex_normals))
+    thresholds = np.array(jnd(mesh, scene, direction=direction, tau=tau, dark_faces=dark_faces).threshold)
+    theta = np.where(moved, mag / thresholds, 0.0)
+    score = float(np.mean(theta**p) ** (1.0 / p))
+    prob = np.asarray(_core.displacement_probabilities(mesh, d, as_scene_dict(scene), dark_faces))
+    return Visibility(theta=theta, score=score, probability=prob, threshold=thresholds, displaced=displaced, p=p)
