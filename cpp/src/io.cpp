@@ -221,6 +221,32 @@ void check_vertex_line(const std::string& path, const std::string& line, std::si
                        " has " + std::to_string(numbers) + " coordinates (3 are needed)");
 }
 
+// A face line of a text OFF or PLY file: a corner count n, then n integer vertex indices (and, when
+// `exact`, nothing else). OpenMesh's readers take a short line's missing indices from the next line
+// or from garbage, which later shows as a misleading "repeats a vertex" or "non-manifold" error.
+void check_face_line(const std::string& path, const std::string& line, std::size_t line_no, std::size_t face, bool exact) {
+  std::istringstream ls(line);
+  std::vector<std::string> tok;
+  for (std::string t; ls >> t && t[0] != '#';) tok.push_back(t);
+  auto is_int = [](const std::string& t) {
+    char* end = nullptr;
+    std::strtoll(t.c_str(), &end, 10);
+    return end != t.c_str() && *end == '\0';
+  };
+  const std::string where = quoted(path) + ": line " + std::to_string(line_no) + ": face " + std::to_string(face);
+  if (tok.empty() || !is_int(tok[0])) throw IOError(where + " does not start with its corner count (corrupt file)");
+  const long long n = std::strtoll(tok[0].c_str(), nullptr, 10);
+  if (n < 1 || static_cast<std::size_t>(n) > tok.size() - 1)
+    throw IOError(where + " declares " + tok[0] + " corners but gives " + std::to_string(tok.size() - 1) +
+                  " (truncated or corrupt file)");
+  for (long long k = 1; k <= n; ++k)
+    if (!is_int(tok[static_cast<std::size_t>(k)]))
+      throw InvalidInput(where + " has the vertex index '" + tok[static_cast<std::size_t>(k)] + "', not an integer");
+  if (exact && tok.size() - 1 > static_cast<std::size_t>(n))
+    throw IOError(where + " has " + std::to_string(tok.size() - 1 - static_cast<std::size_t>(n)) +
+                  " values after its " + tok[0] + " corners (corrupt file)");
+}
+
 // 1-based number of the line that starts at byte `pos` of the file.
 std::size_t line_number_at(const std::string& path, std::streamoff pos) {
   std::ifstream in(path, std::ios::binary);
@@ -249,7 +275,11 @@ std::pair<std::size_t, std::size_t> check_obj(const std::string& path) {
       std::string tok;
       corners.clear();
       while (ls >> tok && tok[0] != '#') {
-        long long k = std::strtoll(tok.c_str(), nullptr, 10);  // "7/3/2" -> 7
+        char* end = nullptr;
+        long long k = std::strtoll(tok.c_str(), &end, 10);  // "7/3/2" -> 7
+        if (end == tok.c_str() || (*end != '\0' && *end != '/'))
+          throw InvalidInput(quoted(path) + ": line " + std::to_string(line_no) + ": face " + std::to_string(nf) +
+                             " has the vertex reference '" + tok + "', not an integer");
         if (k < 0) k += static_cast<long long>(nv) + 1;          // relative index
         corners.push_back(k - 1);
       }
@@ -274,8 +304,10 @@ void check_ply_header(const std::string& path, std::uint64_t file_size) {
   if (!std::getline(in, line) || (line != "ply" && line != "ply\r")) fail("it does not start with 'ply'");
   bool binary = false, have_format = false;
   std::uint64_t min_bytes = 0, min_record = 0, count = 0;
-  std::string first_element;
-  std::uint64_t first_count = 0;
+  std::string first_element, second_element;
+  std::uint64_t first_count = 0, second_count = 0;
+  int elements = 0, second_properties = 0;
+  bool second_is_list = false;
   auto close_element = [&]() {
     // Lower bound of an element's size: binary, its fixed-size properties plus the count of each
     // list; ASCII, two characters ("0 ") per scalar.
@@ -309,13 +341,13 @@ void check_ply_header(const std::string& path, std::uint64_t file_size) {
       if (name.empty() || c.empty() || c.find_first_not_of("0123456789") != std::string::npos || c.size() > 19)
         fail("bad element line '" + line + "'");
       count = std::stoull(c);
-      if (first_element.empty()) {
-        first_element = name;
-        first_count = count;
-      }
+      ++elements;
+      if (elements == 1) first_element = name, first_count = count;
+      if (elements == 2) second_element = name, second_count = count;
     } else if (key == "property") {
       std::string t, a, b;
       ls >> t >> a >> b;
+      if (elements == 2) ++second_properties, second_is_list = (t == "list");
       if (t == "list") {
         if (ply_type_size(a) == 0 || ply_type_size(b) == 0 || ls.fail()) fail("bad property line '" + line + "'");
         min_record += binary ? ply_type_size(a) : 2;
@@ -337,8 +369,17 @@ void check_ply_header(const std::string& path, std::uint64_t file_size) {
   }
   if (!binary && first_element == "vertex") {
     std::size_t line_no = line_number_at(path, static_cast<std::streamoff>(header_end));
-    for (std::uint64_t v = 0; v < first_count && std::getline(in, line); ++v, ++line_no)
+    for (std::uint64_t v = 0; v < first_count; ++v, ++line_no) {
+      if (!std::getline(in, line)) throw IOError(quoted(path) + ": truncated: vertex " + std::to_string(v) + " is missing");
       check_vertex_line(path, line, line_no, v, 0, 3);
+    }
+    // The common layout, faces right after the vertices with a single list property: check each line.
+    if (second_element == "face" && second_properties == 1 && second_is_list) {
+      for (std::uint64_t f = 0; f < second_count; ++f, ++line_no) {
+        if (!std::getline(in, line)) throw IOError(quoted(path) + ": truncated: face " + std::to_string(f) + " is missing");
+        check_face_line(path, line, line_no, f, true);
+      }
+    }
   }
 }
 
@@ -389,10 +430,22 @@ void check_off_header(const std::string& path, std::uint64_t file_size) {
     in.seekg(counts_end);
     std::size_t line_no = line_number_at(path, counts_end) + 1;
     std::string line;
-    for (std::int64_t v = 0; v < nv && std::getline(in, line); ++line_no) {
-      if (line.find_first_not_of(" \t\r") == std::string::npos || line[line.find_first_not_of(" \t")] == '#') continue;
+    auto blank = [](const std::string& l) {
+      const auto first = l.find_first_not_of(" \t\r");
+      return first == std::string::npos || l[first] == '#';
+    };
+    for (std::int64_t v = 0; v < nv; ++line_no) {
+      if (!std::getline(in, line)) throw IOError(quoted(path) + ": truncated: vertex " + std::to_string(v) + " is missing");
+      if (blank(line)) continue;
       check_vertex_line(path, line, line_no, static_cast<std::size_t>(v), 0, 3);
       ++v;
+    }
+    // Face lines may carry a colour after their indices (COFF), so extra values are allowed.
+    for (std::int64_t f = 0; f < nf; ++line_no) {
+      if (!std::getline(in, line)) throw IOError(quoted(path) + ": truncated: face " + std::to_string(f) + " is missing");
+      if (blank(line)) continue;
+      check_face_line(path, line, line_no, static_cast<std::size_t>(f), false);
+      ++f;
     }
   }
 }

@@ -154,3 +154,24 @@ def test_point_light_defaults_come_from_the_core():
     d = jndmesh._core.point_light_defaults()
     assert jndmesh.PointLight().position == tuple(d["position"])
     assert jndmesh.PointLight().energy == d["energy"]
+
+
+TEXT_FACE_CASES = {
+    "cut.off": ("OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2\n",
+                jndmesh.MeshIOError, "face 3 declares 3 corners but gives 2"),
+    "missing.off": ("OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n",
+                    jndmesh.MeshIOError, "truncated: face 3 is missing"),
+    "float.off": ("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2.5\n", jndmesh.InputError, "'2.5', not an integer"),
+    "cut.ply": ("ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+                "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1\n",
+                jndmesh.MeshIOError, "face 0 declares 3 corners but gives 2"),
+    "junk.obj": ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3 extra\n", jndmesh.InputError, "'extra', not an integer"),
+}
+
+
+@pytest.mark.parametrize("name", TEXT_FACE_CASES)
+def test_cut_or_malformed_face_lines_are_reported(tmp_path, name):
+    text, exc, message = TEXT_FACE_CASES[name]
+    (tmp_path / name).write_text(text)
+    with pytest.raises(exc, match=message):
+        jndmesh.Mesh.load(tmp_path / name)
