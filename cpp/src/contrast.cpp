@@ -1,5 +1,7 @@
 #include "jndmesh/contrast.hpp"
 
+#include "golden_section.hpp"
+
 #include <Eigen/Dense>
 #include <algorithm>
 #include <array>
@@ -65,22 +67,6 @@ void finish(FaceExtremes& e, const std::array<double, 3>& vertex_cos) {
   }
   e.y_max = std::max(0.0, e.y_max);
   e.y_min = std::max(0.0, e.y_min);
-}
-
-// Golden-section search of sign * h(t) for its maximum on [a, b].
-double golden_max(const std::function<double(double)>& h, double a, double b, double& best_t) {
-  const double r = (std::sqrt(5.0) - 1.0) / 2.0;
-  double x1 = b - r * (b - a), x2 = a + r * (b - a);
-  double f1 = h(x1), f2 = h(x2);
-  for (int it = 0; it < 60 && b - a > 1e-12; ++it) {
-    if (f1 < f2) {
-      a = x1, x1 = x2, f1 = f2, x2 = a + r * (b - a), f2 = h(x2);
-    } else {
-      b = x2, x2 = x1, f2 = f1, x1 = b - r * (b - a), f1 = h(x1);
-    }
-  }
-  best_t = f1 > f2 ? x1 : x2;
-  return std::max(f1, f2);
 }
 
 // Local ascent of f(α, β) inside the triangle α, β >= 0, α + β <= 1 from (a, b): Newton steps
@@ -150,7 +136,8 @@ double search_max(const FaceFn& g, double sign, Eigen::Vector3d& best_b, int gri
       if (v > v_best) v_best = v, k_best = k;
     }
     double t = 0.0;
-    golden_max(h, std::max(0.0, double(k_best - 1) / kEdgeSamples), std::min(1.0, double(k_best + 1) / kEdgeSamples), t);
+    detail::golden_max(h, std::max(0.0, double(k_best - 1) / kEdgeSamples),
+                       std::min(1.0, double(k_best + 1) / kEdgeSamples), 1e-12, t);
     consider((1 - t) * p + t * q);
   }
   const std::function<double(double, double)> f = [&](double a, double b) { return sign * g(Eigen::Vector3d(a, b, 1 - a - b)); };

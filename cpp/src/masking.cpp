@@ -6,6 +6,13 @@
 
 namespace jndmesh {
 
+namespace {
+// The masking function shared by both models: (1 + (k1 (k2 ĉ)^s)^b)^(1/b) (Eq. 13, MODEL_NOTES §8).
+double masked(double c_normalized, double s, double k1, double k2, double b) {
+  return std::pow(1.0 + std::pow(k1 * std::pow(k2 * c_normalized, s), b), 1.0 / b);
+}
+}  // namespace
+
 double masking_slope(double r, const Masking& m) {
   if (r <= 0.0) return m.gamma;  // the limit r -> 0: exp(-10^(+inf)) = 0
   const double neg_log_r = m.log_base == LogBase::Natural ? -std::log(r) : -std::log10(r);
@@ -13,8 +20,7 @@ double masking_slope(double r, const Masking& m) {
 }
 
 double discrimination(double c_normalized, double r, const Masking& m) {
-  const double s = masking_slope(r, m);
-  return std::pow(1.0 + std::pow(m.k1 * std::pow(m.k2 * c_normalized, s), m.b), 1.0 / m.b);
+  return masked(c_normalized, masking_slope(r, m), m.k1, m.k2, m.b);
 }
 
 double threshold(double c, double f, double l, double r, const BartenCSF& csf_params, const Masking& m) {
@@ -27,7 +33,7 @@ double detection_probability(double dc, double T, const Psychometric& p) {
 }
 
 double discrimination_flat(double c_normalized, const DalyMasking& m) {
-  return std::pow(1.0 + std::pow(m.k1 * std::pow(m.k2 * c_normalized, m.s), m.b), 1.0 / m.b);
+  return masked(c_normalized, m.s, m.k1, m.k2, m.b);
 }
 
 double threshold_flat(double c, double f, const SakrisonCSF& csf_params, const DalyMasking& m) {

@@ -225,27 +225,21 @@ void Mesh::check_manifold() const {
       return (it != wedge.end() && it->first == from) ? static_cast<std::ptrdiff_t>(it - wedge.begin()) : -1;
     };
     used.assign(wedge.size(), 0);
+    auto walk = [&](std::size_t start) {  // marks the fan through wedge `start`
+      for (std::ptrdiff_t i = static_cast<std::ptrdiff_t>(start); i >= 0 && !used[static_cast<std::size_t>(i)];
+           i = find_from(wedge[static_cast<std::size_t>(i)].second))
+        used[static_cast<std::size_t>(i)] = 1;
+    };
     std::size_t fans = 0;
     bool closed = false;
-    // Open fans first: they start at a wedge whose start is no wedge's end.
+    // Open fans first: they start at a wedge whose start is no wedge's end. What is left is closed.
     std::vector<std::int32_t> ends;
     for (const auto& w : wedge) ends.push_back(w.second);
     std::sort(ends.begin(), ends.end());
-    for (std::size_t start = 0; start < wedge.size(); ++start) {
-      if (std::binary_search(ends.begin(), ends.end(), wedge[start].first)) continue;
-      ++fans;
-      for (std::ptrdiff_t i = static_cast<std::ptrdiff_t>(start); i >= 0 && !used[static_cast<std::size_t>(i)];
-           i = find_from(wedge[static_cast<std::size_t>(i)].second))
-        used[static_cast<std::size_t>(i)] = 1;
-    }
-    for (std::size_t start = 0; start < wedge.size(); ++start) {
-      if (used[start]) continue;
-      ++fans;
-      closed = true;
-      for (std::ptrdiff_t i = static_cast<std::ptrdiff_t>(start); i >= 0 && !used[static_cast<std::size_t>(i)];
-           i = find_from(wedge[static_cast<std::size_t>(i)].second))
-        used[static_cast<std::size_t>(i)] = 1;
-    }
+    for (std::size_t start = 0; start < wedge.size(); ++start)
+      if (!std::binary_search(ends.begin(), ends.end(), wedge[start].first)) ++fans, walk(start);
+    for (std::size_t start = 0; start < wedge.size(); ++start)
+      if (!used[start]) ++fans, closed = true, walk(start);
     if (closed && fans > 1) {
       throw InvalidInput("vertex " + std::to_string(v) + " is non-manifold: its faces form " + std::to_string(fans) +
                          " fans, one of them closed (e.g. two closed surfaces touching at a single vertex)");
