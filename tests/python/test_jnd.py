@@ -163,3 +163,36 @@ def test_dark_face_share_is_reported(real_mesh):
     assert not ignore.decided_by_dark_face.any()
     # Ignoring dark faces can only remove candidates: thresholds do not fall.
     assert np.all(ignore.threshold >= count.threshold * (1 - 1e-3))
+
+
+@pytest.mark.parametrize("scale, visible", [(0.5, False), (2.0, True)])
+def test_noise_at_half_and_twice_the_jnd(real_mesh, scale, visible):
+    """Noise along the normals with random signs, each vertex moved by `scale` times its JND along the
+    direction it actually moves (thresholds along -n and +n differ): S < 1 at 0.5x, S > 1 at 2x."""
+    mesh = real_mesh("bimba_2502.ply")
+    n = np.asarray(mesh.vertex_normals)
+    sign = np.random.default_rng(5).choice([-1.0, 1.0], size=mesh.n_vertices)
+    direction = sign[:, None] * n
+    t = jndmesh.jnd(mesh, direction=direction).threshold
+    vis = jndmesh.visibility(mesh, mesh.vertices + (scale * t)[:, None] * direction)
+    np.testing.assert_allclose(vis.threshold, t, rtol=1e-12)
+    np.testing.assert_allclose(vis.theta, scale, rtol=1e-9)
+    assert (vis.score > 1.0) == visible
+    assert vis.visible == visible
+    # Each vertex moved alone: at half its JND it is (almost always) detected with p < tau, at twice
+    # it with p >= tau. "Almost": p need not be monotone in t (MODEL_NOTES §7), so a few vertices
+    # already reach tau between scan points below their threshold; measured 0.09 % and 99.9 %.
+    ok = ~jndmesh.jnd(mesh, direction=direction).saturated
+    detected = np.mean(vis.probability[ok] >= 0.95)
+    assert (detected > 0.99) if visible else (detected < 0.01)
+
+
+def test_visibility_of_an_unchanged_mesh_and_of_a_remeshed_copy(sample_mesh):
+    same = jndmesh.visibility(sample_mesh, np.asarray(sample_mesh.vertices))
+    assert same.score == 0.0 and np.all(same.theta == 0) and np.all(same.probability == 0)
+    # The same surface with other connectivity (every quad split the other way would do; here the
+    # mesh itself): closest points are the vertices themselves.
+    other = jndmesh.visibility(sample_mesh, jndmesh.Mesh(sample_mesh.vertices, sample_mesh.faces[:, ::-1].copy()))
+    assert other.score < 1e-9
+    with pytest.raises(jndmesh.InputError, match="shape"):
+        jndmesh.visibility(sample_mesh, np.zeros((4, 3)))
