@@ -1,0 +1,52 @@
+"""JND profile benchmark (reference search, the scene's fixed light, smooth shading, normal direction)
+on the shared real meshes, with 1 and 2 threads.
+
+    python benchmarks/bench_jnd.py [--repeat 1] [--meshes DIR] [--max-vertices 60000]
+
+Prints vertices per second. The fast mode and the light-independent settings (band and hemisphere
+light sets) of the JND issue are not implemented yet; their rows will join this table.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import time
+from pathlib import Path
+
+import jndmesh
+
+DEFAULT_MESHES = Path(__file__).resolve().parents[1].parent / "shared" / "meshes"
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeat", type=int, default=1)
+    ap.add_argument("--meshes", type=Path, default=Path(os.environ.get("JNDMESH_MESHES", DEFAULT_MESHES)))
+    ap.add_argument("--max-vertices", type=int, default=60000)
+    args = ap.parse_args()
+    paths = sorted(args.meshes.glob("*.ply"), key=lambda p: p.stat().st_size)
+    print(f"jndmesh {jndmesh.__version__}, reference search, fixed front light, best of {args.repeat}")
+    head = f"{'mesh':<22}{'vertices':>10}{'thr':>4}{'seconds':>10}{'vertices/s':>12}{'saturated':>11}{'median t/D':>12}"
+    print(head)
+    print("-" * len(head))
+    for path in paths:
+        mesh = jndmesh.Mesh.load(path)
+        if mesh.n_vertices > args.max_vertices:
+            continue
+        for n in (1, 2):
+            jndmesh.set_num_threads(n)
+            best, result = float("inf"), None
+            for _ in range(args.repeat):
+                t0 = time.perf_counter()
+                result = jndmesh.jnd(mesh)
+                best = min(best, time.perf_counter() - t0)
+            lit = ~result.saturated
+            median = float(sorted(result.threshold[lit])[lit.sum() // 2]) / mesh.diagonal if lit.any() else float("nan")
+            print(f"{path.name:<22}{mesh.n_vertices:>10,}{n:>4}{best:>10.2f}{mesh.n_vertices / best:>12,.0f}"
+                  f"{result.saturated.mean():>10.1%}{median:>12.2e}")
+    jndmesh.set_num_threads(0)
+
+
+if __name__ == "__main__":
+    main()
