@@ -48,7 +48,10 @@ def visibility(
     """
     V = np.asarray(mesh.vertices)
     if isinstance(distorted, _core.Mesh):
-        import igl
+        try:
+            import igl
+        except ImportError as exc:  # pragma: no cover - the test environment has it
+            raise ImportError("visibility() against another mesh needs libigl: pip install 'jndmesh[geometry]'") from exc
 
         _, _, closest = igl.point_mesh_squared_distance(V, np.asarray(distorted.vertices), np.asarray(distorted.faces))
         displaced = np.asarray(closest, dtype=np.float64)
