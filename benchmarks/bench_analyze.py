@@ -10,30 +10,22 @@ and faces per second.
 
 from __future__ import annotations
 
-import argparse
-import os
 import time
-from pathlib import Path
 
 import jndmesh
-
-DEFAULT_MESHES = Path(__file__).resolve().parents[1].parent / "shared" / "meshes"
+from _common import mesh_paths, parser, print_header
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--repeat", type=int, default=5)
-    ap.add_argument("--meshes", type=Path, default=Path(os.environ.get("JNDMESH_MESHES", DEFAULT_MESHES)))
+    ap = parser(__doc__, repeat=5)
     ap.add_argument("--light", choices=["directional", "point"], default="directional")
     ap.add_argument("--only", default=None, help="substring of the mesh names to run")
     args = ap.parse_args()
-    paths = sorted(args.meshes.glob("*.ply"), key=lambda p: p.stat().st_size)
+    paths = mesh_paths(args.meshes)
     if args.only:
         paths = [p for p in paths if args.only in p.name]
     print(f"jndmesh {jndmesh.__version__}, light {args.light}, best of {args.repeat}")
-    head = f"{'mesh':<22}{'faces':>9}{'thr':>4}{'python ms':>11}{'C++ ms':>9}{'overhead':>10}{'Mfaces/s':>10}"
-    print(head)
-    print("-" * len(head))
+    print_header(f"{'mesh':<22}{'faces':>9}{'thr':>4}{'python ms':>11}{'C++ ms':>9}{'overhead':>10}{'Mfaces/s':>10}")
     for path in paths:
         mesh = jndmesh.Mesh.load(path)
         scene = jndmesh.Scene()

@@ -9,27 +9,19 @@ light sets) of the JND issue are not implemented yet; their rows will join this 
 
 from __future__ import annotations
 
-import argparse
-import os
 import time
-from pathlib import Path
 
 import jndmesh
-
-DEFAULT_MESHES = Path(__file__).resolve().parents[1].parent / "shared" / "meshes"
+from _common import mesh_paths, parser, print_header
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--repeat", type=int, default=1)
-    ap.add_argument("--meshes", type=Path, default=Path(os.environ.get("JNDMESH_MESHES", DEFAULT_MESHES)))
+    ap = parser(__doc__, repeat=1)
     ap.add_argument("--max-vertices", type=int, default=60000)
     args = ap.parse_args()
-    paths = sorted(args.meshes.glob("*.ply"), key=lambda p: p.stat().st_size)
+    paths = mesh_paths(args.meshes)
     print(f"jndmesh {jndmesh.__version__}, reference search, fixed front light, best of {args.repeat}")
-    head = f"{'mesh':<22}{'vertices':>10}{'thr':>4}{'seconds':>10}{'vertices/s':>12}{'saturated':>11}{'median t/D':>12}"
-    print(head)
-    print("-" * len(head))
+    print_header(f"{'mesh':<22}{'vertices':>10}{'thr':>4}{'seconds':>10}{'vertices/s':>12}{'saturated':>11}{'median t/D':>12}")
     for path in paths:
         mesh = jndmesh.Mesh.load(path)
         if mesh.n_vertices > args.max_vertices:

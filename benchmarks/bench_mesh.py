@@ -9,16 +9,12 @@ Prints a table; the time is the best of --repeat runs.
 
 from __future__ import annotations
 
-import argparse
-import os
 import time
-from pathlib import Path
 
 import numpy as np
 
 import jndmesh
-
-DEFAULT_MESHES = Path(__file__).resolve().parents[1].parent / "shared" / "meshes"
+from _common import mesh_paths, parser, print_header
 
 
 def best_of(repeat: int, fn) -> float:
@@ -31,15 +27,11 @@ def best_of(repeat: int, fn) -> float:
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--repeat", type=int, default=5)
-    ap.add_argument("--meshes", type=Path, default=Path(os.environ.get("JNDMESH_MESHES", DEFAULT_MESHES)))
+    ap = parser(__doc__, repeat=5)
     args = ap.parse_args()
-    paths = sorted(args.meshes.glob("*.ply"), key=lambda p: p.stat().st_size)
+    paths = mesh_paths(args.meshes)
     print(f"jndmesh {jndmesh.__version__}, OpenMP {jndmesh.has_openmp()}, best of {args.repeat}")
-    header = f"{'mesh':<22}{'faces':>9}{'load ms':>10}{'build 1T ms':>13}{'build 2T ms':>13}{'speed-up':>10}{'Mfaces/s 2T':>13}"
-    print(header)
-    print("-" * len(header))
+    print_header(f"{'mesh':<22}{'faces':>9}{'load ms':>10}{'build 1T ms':>13}{'build 2T ms':>13}{'speed-up':>10}{'Mfaces/s 2T':>13}")
     for path in paths:
         mesh = jndmesh.Mesh.load(path)
         V = np.array(mesh.vertices)
