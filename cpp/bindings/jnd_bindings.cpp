@@ -13,6 +13,33 @@ namespace jndmesh_bindings {
 
 using namespace jndmesh;
 
+namespace {
+// None: the scene's light; {"type": "band", "n", "lo", "hi"} or {"type": "hemisphere", "n"}.
+LightSet light_set(const py::object& o) {
+  if (o.is_none()) return std::monostate{};
+  if (!py::isinstance<py::dict>(o)) throw InvalidInput("lights must be None, GrazingBandLights or HemisphereLights");
+  const py::dict d = o.cast<py::dict>();
+  const std::string type = d.contains("type") ? py::str(d["type"]).cast<std::string>() : "";
+  try {
+    if (type == "band") {
+      GrazingBandLights b;
+      if (d.contains("n")) b.n = d["n"].cast<int>();
+      if (d.contains("lo")) b.lo = d["lo"].cast<double>();
+      if (d.contains("hi")) b.hi = d["hi"].cast<double>();
+      return b;
+    }
+    if (type == "hemisphere") {
+      HemisphereLights h;
+      if (d.contains("n")) h.n = d["n"].cast<int>();
+      return h;
+    }
+  } catch (const py::cast_error&) {
+    throw InvalidInput("lights: n must be an integer and lo, hi numbers");
+  }
+  throw InvalidInput("lights: type must be 'band' or 'hemisphere', got '" + type + "'");
+}
+}  // namespace
+
 void bind_jnd(py::module_& m) {
   static PyObject* cancelled = PyErr_NewExceptionWithDoc("jndmesh.Cancelled", "A long computation was cancelled.",
                                                          m.attr("Error").ptr(), nullptr);
@@ -36,6 +63,10 @@ void bind_jnd(py::module_& m) {
         return readonly_vector(r.decided_by_dark_face.data(), static_cast<std::size_t>(r.decided_by_dark_face.size()), self)
             .attr("view")("bool");
       }, "True where the deciding face was fully unlit before the move (MODEL_NOTES §7).")
+      .def_property_readonly("light_index", [](py::object self) {
+        const auto& r = self.cast<const JndResult&>();
+        return readonly_vector(r.light_index.data(), static_cast<std::size_t>(r.light_index.size()), self);
+      }, "Index in the light set of the light that gave the minimum (0: the scene's light; -1 if saturated).")
       .def_readonly("tau", &JndResult::tau)
       .def_readonly("seconds", &JndResult::seconds)
       .def("__len__", [](const JndResult& r) { return r.threshold.size(); })
@@ -46,10 +77,11 @@ void bind_jnd(py::module_& m) {
   m.def(
       "jnd_reference",
       [](const Mesh& mesh, const py::object& scene, const py::object& directions, double tau, const std::string& dark_faces,
-         const py::object& progress) {
+         const py::object& progress, const py::object& lights) {
         const Scene s = scene_or_default(scene);
         JndOptions opt;
         opt.tau = tau;
+        opt.lights = light_set(lights);
         if (dark_faces == "count") opt.dark_faces = DarkFaces::Count;
         else if (dark_faces == "ignore") opt.dark_faces = DarkFaces::Ignore;
         else throw InvalidInput("dark_faces must be 'count' or 'ignore', got '" + dark_faces + "'");
@@ -87,8 +119,18 @@ void bind_jnd(py::module_& m) {
         }
       },
       py::arg("mesh"), py::arg("scene") = py::none(), py::arg("directions") = py::none(), py::arg("tau") = 0.95,
-      py::arg("dark_faces") = "count", py::arg("progress") = py::none(),
-      "JND profile by the reference search of MODEL_NOTES §7 (the scene's light).");
+      py::arg("dark_faces") = "count", py::arg("progress") = py::none(), py::arg("lights") = py::none(),
+      "JND profile by the reference search of MODEL_NOTES §7 (the scene's light, or the minimum over a light set).");
+  m.def(
+      "light_directions",
+      [](const py::object& lights, const Eigen::Vector3d& normal, double mean_angle) {
+        std::vector<Eigen::Vector3d> dirs = light_directions(light_set(lights), normal.normalized(), mean_angle);
+        RowMatrixX3d out(static_cast<Eigen::Index>(dirs.size()), 3);
+        for (std::size_t i = 0; i < dirs.size(); ++i) out.row(static_cast<Eigen::Index>(i)) = dirs[i].transpose();
+        return out;
+      },
+      py::arg("lights"), py::arg("normal"), py::arg("mean_face_angle") = 0.0,
+      "The light set's directions around a unit normal (rows).");
 
   m.def(
       "displacement_probabilities",

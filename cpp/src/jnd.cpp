@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <vector>
 
 #include "jndmesh/contrast.hpp"
@@ -12,6 +13,7 @@
 #include "jndmesh/frequency.hpp"
 #include "jndmesh/masking.hpp"
 #include "jndmesh/parallel.hpp"
+#include "jndmesh/regularity.hpp"
 
 namespace jndmesh {
 
@@ -21,24 +23,52 @@ namespace {
 struct Context {
   const Mesh& mesh;
   const Scene& scene;
-  const FaceAnalysis& base;
   const JndOptions& options;
   ViewGeometry view;
+  double global_luminance;
   BartenAtLuminance sensitivity;
   double black;  // L_black / l
-  Context(const Mesh& m, const Scene& s, const FaceAnalysis& b, const JndOptions& o)
-      : mesh(m), scene(s), base(b), options(o), view(view_geometry(s, m)), sensitivity(b.global_luminance, s.csf),
-        black(s.display.black_luminance / b.global_luminance) {}
+  Context(const Mesh& m, const Scene& s, const JndOptions& o)
+      : mesh(m), scene(s), options(o), view(view_geometry(s, m)),
+        global_luminance(s.display.peak_luminance * effective_energy(s, m)), sensitivity(global_luminance, s.csf),
+        black(s.display.black_luminance / global_luminance) {}
 };
 
-// p of face g for a contrast change dc, with threshold T(c0, f, l, r0) at frequency f (Eq. 14-15).
-double face_probability(const Context& ctx, std::int32_t g, double dc, double f) {
+// The state of an affected face before the move, under the light being searched.
+struct FaceBase {
+  std::int32_t face;
+  double c0, f0, r0;  // f0 NaN where c0 = 0
+  bool dark;          // Ymax = 0
+};
+
+// Extremes of face g with the given vertex normals and positions under `light` (a directional light
+// as a direction, or the scene's point light).
+FaceExtremes extremes_under(const Scene& scene, const Light& light, const Eigen::Matrix3d& N, const Eigen::Matrix3d& P) {
+  if (const auto* dl = std::get_if<DirectionalLight>(&light)) {
+    const Eigen::Vector3d l = dl->direction.normalized();
+    return scene.method == ContrastMethod::Exact ? extremes_exact(N, l) : extremes_gnomonic(N, l);
+  }
+  return extremes_point(N, P, std::get<PointLight>(light).position);
+}
+
+double contrast_of(const Context& ctx, const FaceExtremes& e) {
+  double y_max = e.y_max, y_min = e.y_min;
+  if (ctx.scene.shading == Shading::Cell) {
+    y_max = cell_quantize(y_max, ctx.scene.cell_bands);
+    y_min = cell_quantize(y_min, ctx.scene.cell_bands);
+  }
+  return michelson(y_max, y_min, ctx.black);
+}
+
+// p of a face for a contrast change dc, with threshold T(c0, f, l, r0) at frequency f (Eq. 14-15).
+double face_probability(const Context& ctx, const FaceBase& b, double dc, double f) {
   const double S = ctx.sensitivity(f);
-  const double T = discrimination(ctx.base.contrast[g] * S, ctx.base.regularity[g], ctx.scene.masking) / S;
+  const double T = discrimination(b.c0 * S, b.r0, ctx.scene.masking) / S;
   return detection_probability(dc, T, ctx.scene.psychometric);
 }
 
-double probability(const Context& ctx, std::int32_t v, const Eigen::Vector3d& u, double t, std::int32_t* face) {
+double probability(const Context& ctx, const Light& light, const std::vector<FaceBase>& base, std::int32_t v,
+                   const Eigen::Vector3d& u, double t, std::int32_t* face) {
   const Mesh& mesh = ctx.mesh;
   const auto V = mesh.vertices();
   const auto VN = mesh.vertex_normals();
@@ -66,47 +96,127 @@ double probability(const Context& ctx, std::int32_t v, const Eigen::Vector3d& u,
 
   double p_max = 0.0;
   std::int32_t arg = -1;
-  const Scene& scene = ctx.scene;
-  for (const std::int32_t g : mesh.two_ring_faces()[static_cast<std::size_t>(v)]) {
+  for (const FaceBase& b : base) {
     // Faces dark before the move (Ymax = 0) may be ignored (MODEL_NOTES §7).
-    if (ctx.options.dark_faces == DarkFaces::Ignore && ctx.base.luminance_max[g] == scene.display.black_luminance) continue;
+    if (ctx.options.dark_faces == DarkFaces::Ignore && b.dark) continue;
+    const std::int32_t g = b.face;
     Eigen::Matrix3d N, P;
     for (int k = 0; k < 3; ++k) {
       N.col(k) = normal(F(g, k));
       P.col(k) = position(F(g, k));
     }
-    FaceExtremes e;
-    if (const auto* dl = std::get_if<DirectionalLight>(&scene.light)) {
-      const Eigen::Vector3d l = dl->direction.normalized();
-      e = scene.method == ContrastMethod::Exact ? extremes_exact(N, l) : extremes_gnomonic(N, l);
-    } else {
-      e = extremes_point(N, P, std::get<PointLight>(scene.light).position);
-    }
-    double y_max = e.y_max, y_min = e.y_min;
-    if (scene.shading == Shading::Cell) {
-      y_max = cell_quantize(y_max, scene.cell_bands);
-      y_min = cell_quantize(y_min, scene.cell_bands);
-    }
-    const double c = michelson(y_max, y_min, ctx.black);
-    const double dc = std::fabs(c - ctx.base.contrast[g]);
+    const FaceExtremes e = extremes_under(ctx.scene, light, N, P);
+    const double c = contrast_of(ctx, e);
+    const double dc = std::fabs(c - b.c0);
     if (dc == 0.0) continue;
     double p = 0.0;
-    const double f0 = ctx.base.frequency[g];
-    if (std::isfinite(f0)) p = face_probability(ctx, g, dc, f0);
-    if (c > 0.0) p = std::max(p, face_probability(ctx, g, dc, spatial_frequency(P * e.b_min, P * e.b_max, ctx.view)));
+    if (std::isfinite(b.f0)) p = face_probability(ctx, b, dc, b.f0);
+    if (c > 0.0) p = std::max(p, face_probability(ctx, b, dc, spatial_frequency(P * e.b_min, P * e.b_max, ctx.view)));
     if (p > p_max) p_max = p, arg = g;
   }
   if (face) *face = arg;
   return p_max;
 }
 
+// The affected faces' initial state from the mesh's analysis under the scene's own light.
+std::vector<FaceBase> base_from_analysis(const Mesh& mesh, const FaceAnalysis& a, double black_luminance, std::int32_t v) {
+  std::vector<FaceBase> base;
+  for (const std::int32_t g : mesh.two_ring_faces()[static_cast<std::size_t>(v)])
+    base.push_back({g, a.contrast[g], a.frequency[g], a.regularity[g], a.luminance_max[g] == black_luminance});
+  return base;
+}
+
+// The affected faces' initial state under another (directional) light: contrast and frequency of each
+// face, and its regularity from the contrasts of its neighbourhood under that light, all evaluated
+// locally (a per-thread cache holds the contrasts computed for this vertex and light).
+struct LocalBaseBuilder {
+  const Context& ctx;
+  LocalRegularity regularity;
+  std::vector<double> cache;
+  std::vector<std::uint32_t> stamp;
+  std::uint32_t current = 0;
+  LocalBaseBuilder(const Context& c)
+      : ctx(c), regularity(c.mesh, c.scene), cache(c.mesh.n_faces()), stamp(c.mesh.n_faces(), 0) {}
+
+  std::vector<FaceBase> operator()(std::int32_t v, const Light& light) {
+    if (++current == 0) std::fill(stamp.begin(), stamp.end(), 0), current = 1;
+    const Mesh& mesh = ctx.mesh;
+    const auto& F = mesh.faces();
+    auto corners = [&](std::int32_t g, Eigen::Matrix3d& N, Eigen::Matrix3d& P) {
+      for (int k = 0; k < 3; ++k) {
+        N.col(k) = mesh.vertex_normals().row(F(g, k)).transpose();
+        P.col(k) = mesh.vertices().row(F(g, k)).transpose();
+      }
+    };
+    const std::function<double(std::int32_t)> contrast = [&](std::int32_t g) {
+      if (stamp[static_cast<std::size_t>(g)] != current) {
+        Eigen::Matrix3d N, P;
+        corners(g, N, P);
+        cache[static_cast<std::size_t>(g)] = contrast_of(ctx, extremes_under(ctx.scene, light, N, P));
+        stamp[static_cast<std::size_t>(g)] = current;
+      }
+      return cache[static_cast<std::size_t>(g)];
+    };
+    std::vector<FaceBase> base;
+    for (const std::int32_t g : mesh.two_ring_faces()[static_cast<std::size_t>(v)]) {
+      Eigen::Matrix3d N, P;
+      corners(g, N, P);
+      const FaceExtremes e = extremes_under(ctx.scene, light, N, P);
+      const double c0 = contrast(g);
+      const double f0 = c0 > 0 ? spatial_frequency(P * e.b_min, P * e.b_max, ctx.view) : std::numeric_limits<double>::quiet_NaN();
+      base.push_back({g, c0, f0, regularity(g, contrast), e.y_max == 0.0});
+    }
+    return base;
+  }
+};
+
+// Mean angle between the vertex normal and its incident face normals (for the grazing band).
+double mean_face_angle(const Mesh& mesh, std::int32_t v) {
+  const Eigen::Vector3d n = mesh.vertex_normals().row(v).transpose();
+  double sum = 0.0;
+  std::size_t k = 0;
+  for (const std::int32_t g : mesh.vertex_faces()[static_cast<std::size_t>(v)]) {
+    const Eigen::Vector3d fn = mesh.face_normals().row(g).transpose();
+    if (fn.squaredNorm() == 0) continue;
+    sum += std::acos(std::clamp(n.dot(fn), -1.0, 1.0));
+    ++k;
+  }
+  return k ? sum / static_cast<double>(k) : 0.0;
+}
+
 }  // namespace
+
+std::vector<Eigen::Vector3d> light_directions(const LightSet& lights, const Eigen::Vector3d& n, double mean_angle) {
+  std::vector<Eigen::Vector3d> out;
+  if (std::holds_alternative<std::monostate>(lights)) return out;
+  // A tangent frame from the axis least aligned with n (deterministic).
+  int k = 0;
+  for (int i = 1; i < 3; ++i)
+    if (std::fabs(n[i]) < std::fabs(n[k])) k = i;
+  const Eigen::Vector3d t1 = n.cross(Eigen::Vector3d::Unit(k)).normalized();
+  const Eigen::Vector3d t2 = n.cross(t1);
+  const double golden = M_PI * (3.0 - std::sqrt(5.0));  // golden angle
+  auto direction = [&](double polar, double azimuth) {
+    return Eigen::Vector3d(std::cos(polar) * n + std::sin(polar) * (std::cos(azimuth) * t1 + std::sin(azimuth) * t2));
+  };
+  if (const auto* band = std::get_if<GrazingBandLights>(&lights)) {
+    const double phi_max = M_PI / 2 - mean_angle;
+    for (int i = 0; i < band->n; ++i) {
+      const double polar = phi_max * (band->lo + (band->hi - band->lo) * (i + 0.5) / band->n);
+      out.push_back(direction(polar, golden * i));
+    }
+  } else {
+    const int count = std::get<HemisphereLights>(lights).n;
+    for (int i = 0; i < count; ++i) out.push_back(direction(std::acos(1.0 - (i + 0.5) / count), golden * i));
+  }
+  return out;
+}
 
 double displacement_probability(const Mesh& mesh, const Scene& scene, const FaceAnalysis& base, std::int32_t v,
                                 const Eigen::Vector3d& u, double t, const JndOptions& options, std::int32_t* face) {
   if (v < 0 || static_cast<std::size_t>(v) >= mesh.n_vertices()) throw IndexOutOfRange("vertex index out of range");
-  const Context ctx(mesh, scene, base, options);
-  return probability(ctx, v, u, t, face);
+  const Context ctx(mesh, scene, options);
+  return probability(ctx, scene.light, base_from_analysis(mesh, base, scene.display.black_luminance, v), v, u, t, face);
 }
 
 Eigen::VectorXd displacement_probabilities(const Mesh& mesh, const Scene& scene, const RowMatrixX3d& displacements,
@@ -115,13 +225,16 @@ Eigen::VectorXd displacement_probabilities(const Mesh& mesh, const Scene& scene,
   if (displacements.rows() != nv || !displacements.allFinite())
     throw InvalidInput("displacement_probabilities: displacements must be a finite (N, 3) array, one row per vertex");
   const FaceAnalysis base = analyze(mesh, scene);
-  const Context ctx(mesh, scene, base, options);
+  const Context ctx(mesh, scene, options);
   Eigen::VectorXd p(nv);
 #pragma omp parallel for schedule(dynamic, 64) num_threads(num_threads())
   for (Eigen::Index i = 0; i < nv; ++i) {
     const Eigen::Vector3d d = displacements.row(i).transpose();
     const double t = d.norm();
-    p[i] = t > 0 ? probability(ctx, static_cast<std::int32_t>(i), d / t, t, nullptr) : 0.0;
+    const auto v = static_cast<std::int32_t>(i);
+    p[i] = t > 0 ? probability(ctx, scene.light, base_from_analysis(mesh, base, scene.display.black_luminance, v), v,
+                               d / t, t, nullptr)
+                 : 0.0;
   }
   return p;
 }
@@ -134,14 +247,23 @@ JndResult jnd(const Mesh& mesh, const Scene& scene, const RowMatrixX3d* directio
   if (!(options.bisection_tolerance > 0 && options.bisection_tolerance < 1))
     throw InvalidInput("jnd: bisection_tolerance must be in (0, 1)");
   if (scene.shading == Shading::Flat) throw InvalidInput("jnd: flat shading is not implemented yet");
+  if (const auto* b = std::get_if<GrazingBandLights>(&options.lights)) {
+    if (b->n < 1 || !(0 < b->lo && b->lo <= b->hi && b->hi < 1)) throw InvalidInput("jnd: GrazingBandLights needs n >= 1, 0 < lo <= hi < 1");
+  } else if (const auto* h = std::get_if<HemisphereLights>(&options.lights)) {
+    if (h->n < 1) throw InvalidInput("jnd: HemisphereLights needs n >= 1");
+  }
   const auto nv = static_cast<Eigen::Index>(mesh.n_vertices());
   if (directions && (directions->rows() != nv || !directions->allFinite()))
     throw InvalidInput("jnd: directions must be a finite (N, 3) array with one row per vertex");
 
-  const FaceAnalysis base = analyze(mesh, scene);
-  const Context ctx(mesh, scene, base, options);
+  validate(scene);
+  const bool fixed_light = std::holds_alternative<std::monostate>(options.lights);
+  const FaceAnalysis base = fixed_light ? analyze(mesh, scene) : FaceAnalysis{};
+  const Context ctx(mesh, scene, options);
   const double D = mesh.bounding_box().diagonal();
   const double t_first = options.scan_start * D, t_last = options.scan_end * D;
+  // The light set's lights carry the scene light's effective energy.
+  const double energy = effective_energy(scene, mesh);
 
   JndResult out;
   out.tau = options.tau;
@@ -149,57 +271,80 @@ JndResult jnd(const Mesh& mesh, const Scene& scene, const RowMatrixX3d* directio
   out.saturated.resize(nv);
   out.deciding_face.resize(nv);
   out.decided_by_dark_face.resize(nv);
+  out.light_index.resize(nv);
   std::atomic<std::size_t> done{0};
   std::atomic<bool> cancelled{false};
 
-#pragma omp parallel for schedule(dynamic, 64) num_threads(num_threads())
-  for (Eigen::Index i = 0; i < nv; ++i) {
-    if (cancelled.load(std::memory_order_relaxed)) continue;
-    const auto v = static_cast<std::int32_t>(i);
-    Eigen::Vector3d u = directions ? Eigen::Vector3d(directions->row(i).transpose()) : Eigen::Vector3d(mesh.vertex_normals().row(i).transpose());
-    const double un = u.norm();
-    double threshold = t_last;
-    bool saturated = true;
-    std::int32_t face = -1;
-    if (un > 0 && !mesh.vertex_faces()[static_cast<std::size_t>(i)].empty()) {
-      u /= un;
-      auto reaches = [&](double t, std::int32_t* g) { return probability(ctx, v, u, t, g) >= options.tau; };
-      // Scan t_k = t_first 2^k while below t_last, then t_last itself (MODEL_NOTES §7).
-      double lo = 0.0, hi = -1.0;
-      for (double t = t_first;; t *= 2.0) {
-        const double tk = std::min(t, t_last);
-        if (reaches(tk, &face)) {
-          hi = tk;
-          break;
+#pragma omp parallel num_threads(num_threads())
+  {
+    std::unique_ptr<LocalBaseBuilder> local;
+    if (!fixed_light) local = std::make_unique<LocalBaseBuilder>(ctx);
+#pragma omp for schedule(dynamic, 16)
+    for (Eigen::Index i = 0; i < nv; ++i) {
+      if (cancelled.load(std::memory_order_relaxed)) continue;
+      const auto v = static_cast<std::int32_t>(i);
+      Eigen::Vector3d u = directions ? Eigen::Vector3d(directions->row(i).transpose())
+                                     : Eigen::Vector3d(mesh.vertex_normals().row(i).transpose());
+      const double un = u.norm();
+      double best = t_last;
+      std::int32_t best_face = -1, best_light = -1;
+      bool best_dark = false;
+      if (un > 0 && !mesh.vertex_faces()[static_cast<std::size_t>(i)].empty()) {
+        u /= un;
+        std::vector<Light> lights;
+        if (fixed_light) {
+          lights.push_back(scene.light);
+        } else {
+          const Eigen::Vector3d n = mesh.vertex_normals().row(i).transpose();
+          for (const Eigen::Vector3d& l : light_directions(options.lights, n, mean_face_angle(mesh, v)))
+            lights.push_back(DirectionalLight{l, energy});
         }
-        if (tk >= t_last) break;
-        lo = tk;
-      }
-      if (hi > 0) {
-        saturated = false;
-        if (lo > 0) {  // bisect the bracket (lo, hi]; t_first itself needs no bisection
-          while (hi - lo > options.bisection_tolerance * hi) {
-            const double mid = 0.5 * (lo + hi);
-            std::int32_t g = -1;
-            if (reaches(mid, &g)) hi = mid, face = g;
-            else lo = mid;
+        for (std::size_t j = 0; j < lights.size(); ++j) {
+          const std::vector<FaceBase> fb = fixed_light ? base_from_analysis(mesh, base, scene.display.black_luminance, v)
+                                                       : (*local)(v, lights[j]);
+          std::int32_t face = -1;
+          auto reaches = [&](double t, std::int32_t* g) { return probability(ctx, lights[j], fb, v, u, t, g) >= options.tau; };
+          // Scan t_k = t_first 2^k while below t_last, then t_last itself (MODEL_NOTES §7); a light
+          // only matters if it crosses below the best threshold so far.
+          double lo = 0.0, hi = -1.0;
+          for (double t = t_first;; t *= 2.0) {
+            const double tk = std::min(t, t_last);
+            if (reaches(tk, &face)) {
+              hi = tk;
+              break;
+            }
+            if (tk >= t_last) break;
+            lo = tk;
+          }
+          if (hi < 0) continue;
+          if (lo > 0) {  // bisect the bracket (lo, hi]
+            while (hi - lo > options.bisection_tolerance * hi) {
+              const double mid = 0.5 * (lo + hi);
+              std::int32_t g = -1;
+              if (reaches(mid, &g)) hi = mid, face = g;
+              else lo = mid;
+            }
+          }
+          if (best_light < 0 || hi < best) {
+            best = hi;
+            best_face = face;
+            best_light = static_cast<std::int32_t>(j);
+            for (const FaceBase& b : fb)
+              if (b.face == face) best_dark = b.dark;
           }
         }
-        threshold = hi;
-      } else {
-        face = -1;
       }
-    }
-    out.threshold[i] = threshold;
-    out.saturated[i] = saturated ? 1 : 0;
-    out.deciding_face[i] = face;
-    out.decided_by_dark_face[i] =
-        (face >= 0 && base.luminance_max[face] == scene.display.black_luminance) ? 1 : 0;
-    const std::size_t n_done = ++done;
-    if (options.progress && (n_done % 256 == 0 || n_done == static_cast<std::size_t>(nv))) {
+      out.threshold[i] = best;
+      out.saturated[i] = best_light < 0 ? 1 : 0;
+      out.deciding_face[i] = best_face;
+      out.light_index[i] = best_light;
+      out.decided_by_dark_face[i] = best_dark ? 1 : 0;
+      const std::size_t n_done = ++done;
+      if (options.progress && (n_done % 64 == 0 || n_done == static_cast<std::size_t>(nv))) {
 #pragma omp critical(jndmesh_progress)
-      {
-        if (!cancelled && !options.progress(n_done, static_cast<std::size_t>(nv))) cancelled = true;
+        {
+          if (!cancelled && !options.progress(n_done, static_cast<std::size_t>(nv))) cancelled = true;
+        }
       }
     }
   }

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <vector>
 
 #include "jndmesh/frequency.hpp"
@@ -69,6 +70,37 @@ Eigen::Matrix3d adjugate_symmetric(const Eigen::Matrix3d& M) {
   return a;
 }
 
+// Solves the least-squares fit from its accumulated normal equations s (the six distinct entries of
+// A^T A, then A^T b) and returns r = |c - x · a| for the face's own row a and contrast c.
+double residual(const double s[9], double c, const Eigen::Vector3d& a) {
+  Eigen::Matrix3d AtA;
+  AtA << s[0], s[1], s[2], s[1], s[3], s[4], s[2], s[4], s[5];
+  const Eigen::Vector3d Atb(s[6], s[7], s[8]);
+  // Well conditioned (the common case): Cramer's rule on the symmetric 3x3 system. The ratio of
+  // the determinant to (trace / 3)^3 is 1 for a multiple of the identity and 0 when singular.
+  // Otherwise the minimum-norm solution: the normal equations share A's null space, and the
+  // complete orthogonal decomposition returns the minimum-norm solution of a rank-deficient system.
+  Eigen::Vector3d x = Eigen::Vector3d::Zero();
+  const Eigen::Matrix3d adj = adjugate_symmetric(AtA);
+  const double det = AtA.row(0).dot(adj.col(0));
+  const double tr3 = AtA.trace() / 3.0;
+  if (tr3 > 0 && det > 1e-9 * tr3 * tr3 * tr3) {
+    x = adj * Atb / det;
+  } else if (!AtA.isZero(0.0)) {
+    Eigen::CompleteOrthogonalDecomposition<Eigen::Matrix3d> cod;
+    cod.setThreshold(1e-12);
+    cod.compute(AtA);
+    x = cod.solve(Atb);
+  }
+  return std::fabs(c - x.dot(a));
+}
+
+void accumulate(double s[9], const Eigen::Vector3d& a, double c) {
+  s[0] += a[0] * a[0], s[1] += a[0] * a[1], s[2] += a[0] * a[2];
+  s[3] += a[1] * a[1], s[4] += a[1] * a[2], s[5] += a[2] * a[2];
+  s[6] += c * a[0], s[7] += c * a[1], s[8] += c * a[2];
+}
+
 double face_radius(const Centroids& C, Eigen::Index f, const ViewGeometry& view, double frequency) {
   const double depth = (view.camera_position - C.row(f).transpose()).norm();
   return cycle_length(frequency, depth, view);
@@ -92,6 +124,34 @@ std::vector<std::int32_t> regularity_neighborhood(const Mesh& mesh, const Centro
   for_each_in_neighborhood(mesh, C, f, radius, mark, 0, queue, [&](std::int32_t g) { out.push_back(g); });
   std::sort(out.begin(), out.end());
   return out;
+}
+
+LocalRegularity::LocalRegularity(const Mesh& mesh, const Scene& scene)
+    : mesh_(mesh), view_(view_geometry(scene, mesh)), frequency_(scene.regularity_frequency),
+      centroids_(face_centroids(mesh)), mark_(mesh.n_faces(), -1) {}
+
+double LocalRegularity::operator()(Eigen::Index f, const std::function<double(std::int32_t)>& contrast_of) {
+  auto row = [&](std::int32_t g) {
+    Eigen::Vector3d c;
+    for (int k = 0; k < 3; ++k) {
+      const std::int32_t h = mesh_.face_adjacency()(g, k);
+      c[k] = h >= 0 ? contrast_of(h) : 0.0;
+    }
+    std::sort(c.data(), c.data() + 3, std::greater<double>());
+    return c;
+  };
+  const Eigen::Vector3d a = row(static_cast<std::int32_t>(f));
+  const double c = contrast_of(static_cast<std::int32_t>(f));
+  if (a.isZero(0.0)) return std::fabs(c);
+  // A fresh stamp per call: the mark array is reused without clearing.
+  if (++stamp_ == std::numeric_limits<std::int32_t>::max()) {
+    std::fill(mark_.begin(), mark_.end(), -1);
+    stamp_ = 0;
+  }
+  double s[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
+  for_each_in_neighborhood(mesh_, centroids_, f, face_radius(centroids_, f, view_, frequency_), mark_, stamp_, queue_,
+                           [&](std::int32_t g) { accumulate(s, row(g), contrast_of(g)); });
+  return residual(s, c, a);
 }
 
 Eigen::VectorXd regularity(const Mesh& mesh, const Eigen::VectorXd& contrast, const Scene& scene) {
@@ -123,32 +183,8 @@ Eigen::VectorXd regularity(const Mesh& mesh, const Eigen::VectorXd& contrast, co
       // entries of A^T A and the three of A^T b.
       double s[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
       for_each_in_neighborhood(mesh, C, f, face_radius(C, f, view, scene.regularity_frequency), mark, f, queue,
-                               [&](std::int32_t g) {
-                                 const double a0 = nc(g, 0), a1 = nc(g, 1), a2 = nc(g, 2), c = contrast[g];
-                                 s[0] += a0 * a0, s[1] += a0 * a1, s[2] += a0 * a2;
-                                 s[3] += a1 * a1, s[4] += a1 * a2, s[5] += a2 * a2;
-                                 s[6] += c * a0, s[7] += c * a1, s[8] += c * a2;
-                               });
-      Eigen::Matrix3d AtA;
-      AtA << s[0], s[1], s[2], s[1], s[3], s[4], s[2], s[4], s[5];
-      const Eigen::Vector3d Atb(s[6], s[7], s[8]);
-      // Well conditioned (the common case): Cramer's rule on the symmetric 3x3 system. The ratio of
-      // the determinant to (trace / 3)^3 is 1 for a multiple of the identity and 0 when singular.
-      // Otherwise the minimum-norm solution: the normal equations share A's null space, and the
-      // complete orthogonal decomposition returns the minimum-norm solution of a rank-deficient system.
-      Eigen::Vector3d x = Eigen::Vector3d::Zero();
-      const Eigen::Matrix3d adj = adjugate_symmetric(AtA);
-      const double det = AtA.row(0).dot(adj.col(0));
-      const double tr3 = AtA.trace() / 3.0;
-      if (tr3 > 0 && det > 1e-9 * tr3 * tr3 * tr3) {
-        x = adj * Atb / det;
-      } else if (!AtA.isZero(0.0)) {
-        Eigen::CompleteOrthogonalDecomposition<Eigen::Matrix3d> cod;
-        cod.setThreshold(1e-12);
-        cod.compute(AtA);
-        x = cod.solve(Atb);
-      }
-      r[f] = std::fabs(contrast[f] - x.dot(nc.row(f).transpose()));
+                               [&](std::int32_t g) { accumulate(s, nc.row(g).transpose(), contrast[g]); });
+      r[f] = residual(s, contrast[f], nc.row(f).transpose());
     }
   }
   return r;

@@ -23,7 +23,7 @@ from ._core import (
     supported_extensions,
 )
 from . import data
-from .jnd import jnd
+from .jnd import GrazingBandLights, HemisphereLights, jnd
 from .visibility import Visibility, visibility
 from .model import (
     analyze,
@@ -54,6 +54,8 @@ __all__ = [
     "Cancelled",
     "JndResult",
     "jnd",
+    "GrazingBandLights",
+    "HemisphereLights",
     "Visibility",
     "visibility",
     "BartenCSF",

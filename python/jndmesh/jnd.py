@@ -1,11 +1,12 @@
 """The JND profile (paper §5.1, MODEL_NOTES §7): per-vertex visibility thresholds of displacements.
 
-This first version is the reference search with the scene's own light; the fast mode, light-
-independent thresholds (light sets) and distortion visibility come next (see the issue tracker).
+This version is the reference search, with the scene's own light or light-independent (the minimum
+over a deterministic set of lights around each vertex normal); the fast mode comes next.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Callable, Optional, Union
 
 import numpy as np
@@ -15,6 +16,30 @@ from .model import SceneLike
 from .scene import as_scene_dict
 
 
+@dataclass(frozen=True)
+class GrazingBandLights:
+    """n directional lights in a near-grazing band around each vertex normal: polar angle in
+    [lo, hi] x phi_max (phi_max = pi/2 - the mean angle between the vertex normal and its face
+    normals), stratified; golden-angle azimuths (MODEL_NOTES §7, the predecessor's practical choice)."""
+
+    n: int = 64
+    lo: float = 0.80
+    hi: float = 0.85
+
+    def to_dict(self) -> dict:
+        return {"type": "band", "n": self.n, "lo": self.lo, "hi": self.hi}
+
+
+@dataclass(frozen=True)
+class HemisphereLights:
+    """n directional lights on a stratified (spherical Fibonacci) hemisphere around each vertex normal."""
+
+    n: int = 64
+
+    def to_dict(self) -> dict:
+        return {"type": "hemisphere", "n": self.n}
+
+
 def jnd(
     mesh: _core.Mesh,
     scene: SceneLike = None,
@@ -22,11 +47,15 @@ def jnd(
     tau: float = 0.95,
     dark_faces: str = "count",
     progress: Optional[Callable[[int, int], Optional[bool]]] = None,
+    lights: Optional[Union[GrazingBandLights, HemisphereLights]] = None,
 ) -> _core.JndResult:
     """Per-vertex threshold: the smallest displacement along ``direction`` (each vertex's normal, or
     an (N, 3) array of directions) detected with probability ``tau``, in scene units.
 
     ``dark_faces``: "count" (the paper's model) or "ignore" faces fully unlit before the move.
+    ``lights``: None (the scene's light), or GrazingBandLights(n) / HemisphereLights(n) for the
+    light-independent threshold, the minimum over the set (their energy is the scene light's);
+    ``result.light_index`` names the light that gave it.
     ``progress(done, total)`` is called now and then; returning False raises jndmesh.Cancelled.
     Ctrl-C stops the computation promptly (KeyboardInterrupt). The GIL is released meanwhile.
     """
@@ -42,4 +71,5 @@ def jnd(
             raise _core.InputError("direction has non-finite values")
     if not 0.0 < tau < 1.0:
         raise _core.InputError(f"tau must be in (0, 1), got {tau}")
-    return _core.jnd_reference(mesh, as_scene_dict(scene), directions, float(tau), dark_faces, progress)
+    light_set = None if lights is None else lights.to_dict()
+    return _core.jnd_reference(mesh, as_scene_dict(scene), directions, float(tau), dark_faces, progress, light_set)

@@ -3,6 +3,7 @@
 // flat-shaded model (§8), determinism.
 #include <cmath>
 #include <random>
+#include <functional>
 #include <set>
 
 #include "helpers.hpp"
@@ -237,4 +238,14 @@ TEST_CASE("invalid scenes are rejected with the field named", "[model][validatio
   s = Scene{};
   s.shading = Shading::Flat;
   CHECK_THROWS_AS(analyze(m, s), InvalidInput);
+}
+
+TEST_CASE("local regularity equals the mesh-wide one", "[model][regularity]") {
+  const Mesh m = read_mesh(testing::sample_mesh());
+  Scene s;
+  s.light = DirectionalLight{Eigen::Vector3d(0.3, 0.5, 0.8), 1.0};
+  const FaceAnalysis a = analyze(m, s);
+  LocalRegularity local(m, s);
+  const std::function<double(std::int32_t)> contrast = [&](std::int32_t g) { return a.contrast[g]; };
+  for (Eigen::Index f = 0; f < a.contrast.size(); f += 7) CHECK(local(f, contrast) == Approx(a.regularity[f]).margin(1e-15));
 }

@@ -196,3 +196,62 @@ def test_visibility_of_an_unchanged_mesh_and_of_a_remeshed_copy(sample_mesh):
     assert other.score < 1e-9
     with pytest.raises(jndmesh.InputError, match="shape"):
         jndmesh.visibility(sample_mesh, np.zeros((4, 3)))
+
+
+def mean_face_angle(mesh, v):
+    F = np.asarray(mesh.faces)
+    fn = np.asarray(mesh.face_normals)[np.any(F == v, axis=1)]
+    n = np.asarray(mesh.vertex_normals)[v]
+    return float(np.mean(np.arccos(np.clip(fn @ n, -1, 1))))
+
+
+def test_light_set_directions(sample_mesh):
+    n = np.asarray(sample_mesh.vertex_normals)[17]
+    a = mean_face_angle(sample_mesh, 17)
+    band = np.asarray(jndmesh._core.light_directions({"type": "band", "n": 16, "lo": 0.8, "hi": 0.85}, n, a))
+    polar = np.arccos(np.clip(band @ n, -1, 1))
+    phi_max = np.pi / 2 - a
+    assert band.shape == (16, 3)
+    np.testing.assert_allclose(np.linalg.norm(band, axis=1), 1, atol=1e-15)
+    assert np.all(polar >= 0.8 * phi_max - 1e-12) and np.all(polar <= 0.85 * phi_max + 1e-12)
+    # Stratified polar angles, golden-angle azimuths: no two lights alike.
+    assert len(np.unique(np.round(band, 12), axis=0)) == 16
+    hemi = np.asarray(jndmesh._core.light_directions({"type": "hemisphere", "n": 32}, n, a))
+    assert np.all(hemi @ n > 0)  # none behind the vertex
+    np.testing.assert_array_equal(hemi, jndmesh._core.light_directions({"type": "hemisphere", "n": 32}, n, a))
+
+
+@pytest.mark.parametrize("lights", [jndmesh.GrazingBandLights(n=4), jndmesh.HemisphereLights(n=4)])
+def test_light_independent_threshold_is_the_minimum_over_fixed_lights(sample_mesh, lights):
+    """Each light of a vertex's set, run as the scene's fixed light over the whole mesh (global
+    analysis and regularity), gives that light's threshold; the light set returns their minimum and its
+    index. This checks the local per-light contrast and regularity against the global ones."""
+    cam = jndmesh.Camera().fit(sample_mesh)
+    result = jndmesh.jnd(sample_mesh, jndmesh.Scene(camera=cam), lights=lights)
+    n = np.asarray(sample_mesh.vertex_normals)
+    for v in (11, 1200, 2501):
+        dirs = np.asarray(jndmesh._core.light_directions(lights.to_dict(), n[v], mean_face_angle(sample_mesh, v)))
+        per_light = []
+        for l in dirs:
+            scene = jndmesh.Scene(camera=cam, light=jndmesh.DirectionalLight(direction=tuple(l)))
+            per_light.append(jndmesh.jnd(sample_mesh, scene).threshold[v])
+        per_light = np.array(per_light)
+        assert result.threshold[v] == pytest.approx(per_light.min(), rel=1e-9)
+        assert result.light_index[v] == int(np.argmin(per_light))
+        # And independently of the search code: p crosses tau at the threshold under that light.
+        scene = jndmesh.Scene(camera=cam, light=jndmesh.DirectionalLight(direction=tuple(dirs[result.light_index[v]])))
+        base = jndmesh.analyze(sample_mesh, scene)
+        t = result.threshold[v]
+        assert independent_probability(sample_mesh, scene, base, v, n[v], t) >= 0.95 - 1e-9
+        assert independent_probability(sample_mesh, scene, base, v, n[v], t * (1 - 1e-4)) < 0.95
+
+
+def test_light_set_is_deterministic_across_thread_counts(sample_mesh, restore_threads):
+    jndmesh.set_num_threads(1)
+    a = jndmesh.jnd(sample_mesh, lights=jndmesh.GrazingBandLights(n=3))
+    jndmesh.set_num_threads(2)
+    b = jndmesh.jnd(sample_mesh, lights=jndmesh.GrazingBandLights(n=3))
+    np.testing.assert_array_equal(a.threshold, b.threshold)
+    np.testing.assert_array_equal(a.light_index, b.light_index)
+    with pytest.raises(jndmesh.InputError, match="GrazingBandLights"):
+        jndmesh.jnd(sample_mesh, lights=jndmesh.GrazingBandLights(n=0))

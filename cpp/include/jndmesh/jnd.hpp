@@ -11,12 +11,16 @@
 // search of MODEL_NOTES §7 (a doubling scan from 1e-6 D, then bisection to 1e-4 relative).
 //
 // This is the reference mode: every search step recomputes the affected normals and contrasts from
-// scratch. It handles the scene's own light (directional or point) and smooth or cell shading.
+// scratch. It handles the scene's own light (directional or point), or the minimum over a set of
+// directional lights around each vertex (light-independent thresholds: each light has its own
+// initial contrast, frequency and regularity, computed locally), with smooth or cell shading.
 #pragma once
 
 #include <atomic>
 #include <cstdint>
 #include <functional>
+#include <variant>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -31,7 +35,30 @@ namespace jndmesh {
 /// ignored (they contribute p = 0). MODEL_NOTES §7.
 enum class DarkFaces { Count, Ignore };
 
+/// The paper's practical light-independent setting (MODEL_NOTES §7): n directional lights around
+/// each vertex normal in a near-grazing band, polar angle in [lo, hi] x phi_max with phi_max = pi/2 -
+/// the mean angle between the vertex normal and its incident face normals; stratified polar angles,
+/// golden-angle azimuths (deterministic).
+struct GrazingBandLights {
+  int n = 64;
+  double lo = 0.80, hi = 0.85;
+};
+
+/// n directional lights on a stratified (spherical Fibonacci) hemisphere around each vertex normal.
+struct HemisphereLights {
+  int n = 64;
+};
+
+/// The lights a threshold is minimized over: the scene's own light, or a set around each vertex.
+using LightSet = std::variant<std::monostate, GrazingBandLights, HemisphereLights>;
+
+/// Directions (towards the light, unit) of the light set around unit normal n; `face_normals_mean_angle`
+/// is the mean angle between n and the vertex's incident face normals (for the grazing band).
+std::vector<Eigen::Vector3d> light_directions(const LightSet& lights, const Eigen::Vector3d& n,
+                                              double face_normals_mean_angle);
+
 struct JndOptions {
+  LightSet lights;                      ///< default: the scene's light
   double tau = 0.95;                    ///< detection probability the threshold reaches
   DarkFaces dark_faces = DarkFaces::Count;
   double scan_start = 1e-6;             ///< first scanned displacement, relative to the diagonal D
@@ -47,6 +74,7 @@ struct JndResult {
   Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 1> saturated;  ///< the scan never reached tau: threshold = 0.1 D
   Eigen::VectorXi deciding_face;  ///< the face whose probability crossed tau (-1 when saturated)
   Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 1> decided_by_dark_face;  ///< that face had Ymax = 0 before the move
+  Eigen::VectorXi light_index;  ///< the light of the set that gave the minimum (0 for the scene's light; -1 if saturated)
   double tau = 0.95;
   double seconds = 0.0;
 };

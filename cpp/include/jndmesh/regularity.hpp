@@ -7,6 +7,9 @@
 //   - least squares over the neighbourhood, minimum-norm when rank-deficient; r = |c - x · (c1, c2, c3)|.
 #pragma once
 
+#include <functional>
+#include <vector>
+
 #include <Eigen/Core>
 
 #include "jndmesh/mesh.hpp"
@@ -20,6 +23,24 @@ Eigen::Vector3d neighbor_contrasts(const Mesh& mesh, const Eigen::VectorXd& cont
 /// Regularity neighbourhood of face f (ascending face indices).
 std::vector<std::int32_t> regularity_neighborhood(const Mesh& mesh, const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>& centroids,
                                                   Eigen::Index f, double radius);
+
+/// Regularity of single faces under contrasts supplied by the caller (`contrast_of(face)`), for code
+/// that evaluates contrast locally, such as the JND under a set of lights. Keeps scratch space: use
+/// one object per thread.
+class LocalRegularity {
+ public:
+  LocalRegularity(const Mesh& mesh, const Scene& scene);
+  double operator()(Eigen::Index f, const std::function<double(std::int32_t)>& contrast_of);
+
+ private:
+  const Mesh& mesh_;
+  ViewGeometry view_;
+  double frequency_;
+  Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> centroids_;
+  std::vector<std::int32_t> mark_;
+  std::vector<std::int32_t> queue_;
+  std::int32_t stamp_ = 0;
+};
 
 /// Per-face regularity r of the per-face `contrast` under the scene's viewing geometry.
 Eigen::VectorXd regularity(const Mesh& mesh, const Eigen::VectorXd& contrast, const Scene& scene);
