@@ -184,6 +184,93 @@ double mean_face_angle(const Mesh& mesh, std::int32_t v) {
   return k ? sum / static_cast<double>(k) : 0.0;
 }
 
+// ---- flat shading: the predecessor's per-edge model (MODEL_NOTES §8) -------------------------------
+
+// An edge between two faces, and the two vertices opposite it (its pattern), with its initial state.
+struct EdgePair {
+  std::int32_t f, g;          // the two faces
+  std::int32_t opp_f, opp_g;  // the vertices opposite the edge in f and in g
+  double c0, f0;              // initial contrast and frequency (NaN where c0 = 0)
+  bool dark;                  // both faces unlit before the move
+};
+
+// Lambert cosine of a flat face with unit normal n and centroid x under `light`.
+double flat_shade(const Light& light, const Eigen::Vector3d& n, const Eigen::Vector3d& x) {
+  if (const auto* dl = std::get_if<DirectionalLight>(&light)) return std::max(0.0, n.dot(dl->direction.normalized()));
+  const Eigen::Vector3d d = std::get<PointLight>(light).position - x;
+  const double dn = d.norm();
+  return dn > 0 ? std::max(0.0, n.dot(d / dn)) : 0.0;
+}
+
+// The pairs affected when v moves: every interior edge of a face incident to v (the edges incident to
+// v and those opposite it), each once, with their state under `light`.
+std::vector<EdgePair> flat_base(const Context& ctx, const Light& light, std::int32_t v) {
+  const Mesh& mesh = ctx.mesh;
+  const auto& F = mesh.faces();
+  const auto& A = mesh.face_adjacency();
+  const auto V = mesh.vertices();
+  auto centroid = [&](std::int32_t f) -> Eigen::Vector3d {
+    return (V.row(F(f, 0)) + V.row(F(f, 1)) + V.row(F(f, 2))).transpose() / 3.0;
+  };
+  std::vector<EdgePair> pairs;
+  for (const std::int32_t f : mesh.vertex_faces()[static_cast<std::size_t>(v)]) {
+    for (int k = 0; k < 3; ++k) {
+      const std::int32_t g = A(f, k);
+      if (g < 0) continue;
+      bool seen = false;
+      for (const EdgePair& p : pairs) seen = seen || (p.f == g && p.g == f) || (p.f == f && p.g == g);
+      if (seen) continue;
+      const std::int32_t a = F(f, k), b = F(f, (k + 1) % 3);
+      std::int32_t opp_g = F(g, 0);
+      for (int j = 0; j < 3; ++j)
+        if (F(g, j) != a && F(g, j) != b) opp_g = F(g, j);
+      EdgePair p{f, g, F(f, (k + 2) % 3), opp_g, 0.0, 0.0, false};
+      const double y1 = flat_shade(light, mesh.face_normals().row(f).transpose(), centroid(f));
+      const double y2 = flat_shade(light, mesh.face_normals().row(g).transpose(), centroid(g));
+      p.c0 = michelson(std::max(y1, y2), std::min(y1, y2), ctx.black);
+      p.f0 = p.c0 > 0 ? spatial_frequency(V.row(p.opp_f).transpose(), V.row(p.opp_g).transpose(), ctx.view)
+                      : std::numeric_limits<double>::quiet_NaN();
+      p.dark = y1 == 0.0 && y2 == 0.0;
+      pairs.push_back(p);
+    }
+  }
+  return pairs;
+}
+
+double probability_flat(const Context& ctx, const Light& light, const std::vector<EdgePair>& pairs, std::int32_t v,
+                        const Eigen::Vector3d& u, double t, std::int32_t* face) {
+  const Mesh& mesh = ctx.mesh;
+  const auto& F = mesh.faces();
+  const auto V = mesh.vertices();
+  const Eigen::Vector3d moved = V.row(v).transpose() + t * u;
+  auto position = [&](std::int32_t w) -> Eigen::Vector3d { return w == v ? moved : Eigen::Vector3d(V.row(w).transpose()); };
+  auto shade_after = [&](std::int32_t f) {
+    const Eigen::Vector3d p0 = position(F(f, 0)), p1 = position(F(f, 1)), p2 = position(F(f, 2));
+    const Eigen::Vector3d c = (p1 - p0).cross(p2 - p0);
+    const double n = c.norm();
+    return n > 0 ? flat_shade(light, c / n, (p0 + p1 + p2) / 3.0) : 0.0;
+  };
+  double p_max = 0.0;
+  std::int32_t arg = -1;
+  for (const EdgePair& e : pairs) {
+    if (ctx.options.dark_faces == DarkFaces::Ignore && e.dark) continue;
+    const double y1 = shade_after(e.f), y2 = shade_after(e.g);
+    const double c = michelson(std::max(y1, y2), std::min(y1, y2), ctx.black);
+    const double dc = std::fabs(c - e.c0);
+    if (dc == 0.0) continue;
+    double p = 0.0;
+    auto at = [&](double freq) {
+      return detection_probability(dc, threshold_flat(e.c0, freq, ctx.scene.flat_csf, ctx.scene.flat_masking),
+                                   ctx.scene.psychometric);
+    };
+    if (std::isfinite(e.f0)) p = at(e.f0);
+    if (c > 0.0) p = std::max(p, at(spatial_frequency(position(e.opp_f), position(e.opp_g), ctx.view)));
+    if (p > p_max) p_max = p, arg = e.f;
+  }
+  if (face) *face = arg;
+  return p_max;
+}
+
 }  // namespace
 
 std::vector<Eigen::Vector3d> light_directions(const LightSet& lights, const Eigen::Vector3d& n, double mean_angle) {
@@ -246,7 +333,6 @@ JndResult jnd(const Mesh& mesh, const Scene& scene, const RowMatrixX3d* directio
     throw InvalidInput("jnd: need 0 < scan_start < scan_end");
   if (!(options.bisection_tolerance > 0 && options.bisection_tolerance < 1))
     throw InvalidInput("jnd: bisection_tolerance must be in (0, 1)");
-  if (scene.shading == Shading::Flat) throw InvalidInput("jnd: flat shading is not implemented yet");
   if (const auto* b = std::get_if<GrazingBandLights>(&options.lights)) {
     if (b->n < 1 || !(0 < b->lo && b->lo <= b->hi && b->hi < 1)) throw InvalidInput("jnd: GrazingBandLights needs n >= 1, 0 < lo <= hi < 1");
   } else if (const auto* h = std::get_if<HemisphereLights>(&options.lights)) {
@@ -258,7 +344,7 @@ JndResult jnd(const Mesh& mesh, const Scene& scene, const RowMatrixX3d* directio
 
   validate(scene);
   const bool fixed_light = std::holds_alternative<std::monostate>(options.lights);
-  const FaceAnalysis base = fixed_light ? analyze(mesh, scene) : FaceAnalysis{};
+  const FaceAnalysis base = (fixed_light && scene.shading != Shading::Flat) ? analyze(mesh, scene) : FaceAnalysis{};
   const Context ctx(mesh, scene, options);
   const double D = mesh.bounding_box().diagonal();
   const double t_first = options.scan_start * D, t_last = options.scan_end * D;
@@ -300,10 +386,17 @@ JndResult jnd(const Mesh& mesh, const Scene& scene, const RowMatrixX3d* directio
             lights.push_back(DirectionalLight{l, energy});
         }
         for (std::size_t j = 0; j < lights.size(); ++j) {
-          const std::vector<FaceBase> fb = fixed_light ? base_from_analysis(mesh, base, scene.display.black_luminance, v)
-                                                       : (*local)(v, lights[j]);
+          // Flat shading (MODEL_NOTES §8): per-edge pairs, evaluated locally under every light.
+          const bool flat = scene.shading == Shading::Flat;
+          const std::vector<EdgePair> pairs = flat ? flat_base(ctx, lights[j], v) : std::vector<EdgePair>{};
+          const std::vector<FaceBase> fb = flat ? std::vector<FaceBase>{}
+                                           : fixed_light ? base_from_analysis(mesh, base, scene.display.black_luminance, v)
+                                                         : (*local)(v, lights[j]);
           std::int32_t face = -1;
-          auto reaches = [&](double t, std::int32_t* g) { return probability(ctx, lights[j], fb, v, u, t, g) >= options.tau; };
+          auto reaches = [&](double t, std::int32_t* g) {
+            const double p = flat ? probability_flat(ctx, lights[j], pairs, v, u, t, g) : probability(ctx, lights[j], fb, v, u, t, g);
+            return p >= options.tau;
+          };
           // Scan t_k = t_first 2^k while below t_last, then t_last itself (MODEL_NOTES §7); a light
           // only matters if it crosses below the best threshold so far.
           double lo = 0.0, hi = -1.0;
@@ -331,6 +424,8 @@ JndResult jnd(const Mesh& mesh, const Scene& scene, const RowMatrixX3d* directio
             best_light = static_cast<std::int32_t>(j);
             for (const FaceBase& b : fb)
               if (b.face == face) best_dark = b.dark;
+            for (const EdgePair& e : pairs)
+              if (e.f == face) best_dark = best_dark || e.dark;
           }
         }
       }

@@ -151,8 +151,6 @@ def test_bad_arguments(sample_mesh):
         jndmesh.jnd(sample_mesh, direction=d)
     with pytest.raises(jndmesh.InputError, match="dark_faces"):
         jndmesh.jnd(sample_mesh, dark_faces="maybe")
-    with pytest.raises(jndmesh.InputError, match="flat shading"):
-        jndmesh.jnd(sample_mesh, jndmesh.Scene(shading="flat"))
 
 
 def test_dark_face_share_is_reported(real_mesh):
@@ -255,3 +253,40 @@ def test_light_set_is_deterministic_across_thread_counts(sample_mesh, restore_th
     np.testing.assert_array_equal(a.light_index, b.light_index)
     with pytest.raises(jndmesh.InputError, match="GrazingBandLights"):
         jndmesh.jnd(sample_mesh, lights=jndmesh.GrazingBandLights(n=0))
+
+
+def independent_probability_flat(mesh, scene, base, v, u, t) -> float:
+    """The flat model's p for moving v: re-analyze the displaced mesh per edge (same connectivity, so
+    the same edge order) and combine the edges of v's incident faces."""
+    V = np.array(mesh.vertices)
+    V[v] += t * u
+    moved = jndmesh.analyze(jndmesh.Mesh(V, mesh.faces), scene)
+    F = np.asarray(mesh.faces)
+    incident = np.flatnonzero(np.any(F == v, axis=1))
+    edges = np.flatnonzero(np.isin(np.asarray(base.faces), incident).any(axis=1))
+    c0, f0 = base.contrast[edges], base.frequency[edges]
+    c, f = moved.contrast[edges], moved.frequency[edges]
+    dc = np.abs(c - c0)
+    p = np.zeros(len(edges))
+    for freq in (f0, f):
+        ok = np.isfinite(freq) & (dc > 0)
+        T = jndmesh._core.threshold_flat(c0[ok], freq[ok], scene.to_dict())
+        p[ok] = np.maximum(p[ok], jndmesh.detection_probability(dc[ok], T, scene))
+    return float(p.max(initial=0.0))
+
+
+def test_flat_shaded_jnd_crosses_tau_at_its_threshold(real_mesh):
+    mesh = real_mesh("bimba_2502.ply")
+    cam = jndmesh.Camera().fit(mesh)
+    scene = jndmesh.Scene(camera=cam, shading="flat")
+    result = jndmesh.jnd(mesh, scene)
+    base = jndmesh.analyze(mesh, scene)
+    n = np.asarray(mesh.vertex_normals)
+    rng = np.random.default_rng(2)
+    for v in rng.choice(np.flatnonzero(~result.saturated), size=12, replace=False):
+        t = result.threshold[v]
+        assert independent_probability_flat(mesh, scene, base, v, n[v], t) >= 0.95 - 1e-9
+        assert independent_probability_flat(mesh, scene, base, v, n[v], t * (1 - 1e-4)) < 0.95
+    # Light-independent flat thresholds are at most the front light's.
+    band = jndmesh.jnd(mesh, scene, lights=jndmesh.GrazingBandLights(n=4))
+    assert np.median(band.threshold) < np.median(result.threshold)

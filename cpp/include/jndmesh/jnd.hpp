@@ -13,7 +13,10 @@
 // This is the reference mode: every search step recomputes the affected normals and contrasts from
 // scratch. It handles the scene's own light (directional or point), or the minimum over a set of
 // directional lights around each vertex (light-independent thresholds: each light has its own
-// initial contrast, frequency and regularity, computed locally), with smooth or cell shading.
+// initial contrast, frequency and regularity, computed locally), with smooth or cell shading. Flat
+// shading runs the predecessor's per-edge model (MODEL_NOTES §8) through the same search: the pairs
+// affected by v are the edges of its incident faces; `deciding_face` is then one face of the
+// deciding edge.
 #pragma once
 
 #include <atomic>
