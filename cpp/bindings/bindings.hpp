@@ -34,6 +34,20 @@ py::array readonly_vector(const T* data, std::size_t n, py::handle owner) {
   return readonly_view(data, n, 0, owner);
 }
 
+/// Binds the Eigen vector member `member` of T as a read-only view property (a uint8 flag vector as
+/// a bool view when `as_bool`).
+template <class T, class Vector>
+void vector_property(py::class_<T>& c, const char* name, Vector T::*member, const char* doc, bool as_bool = false) {
+  c.def_property_readonly(
+      name,
+      [member, as_bool](py::object self) -> py::object {
+        const Vector& v = self.cast<const T&>().*member;
+        py::array a = readonly_vector(v.data(), static_cast<std::size_t>(v.size()), self);
+        return as_bool ? a.attr("view")("bool") : py::object(a);
+      },
+      doc);
+}
+
 void bind_mesh(py::module_& m);
 void bind_model(py::module_& m);
 void bind_jnd(py::module_& m);

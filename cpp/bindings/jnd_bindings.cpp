@@ -45,29 +45,16 @@ void bind_jnd(py::module_& m) {
                                                          m.attr("Error").ptr(), nullptr);
   m.add_object("Cancelled", py::handle(cancelled));
 
-  py::class_<JndResult>(m, "JndResult", "Per-vertex JND thresholds; arrays are read-only views.")
-      .def_property_readonly("threshold", [](py::object self) {
-        const auto& r = self.cast<const JndResult&>();
-        return readonly_vector(r.threshold.data(), static_cast<std::size_t>(r.threshold.size()), self);
-      }, "Smallest visible displacement per vertex, in scene units.")
-      .def_property_readonly("saturated", [](py::object self) {
-        const auto& r = self.cast<const JndResult&>();
-        return readonly_vector(r.saturated.data(), static_cast<std::size_t>(r.saturated.size()), self).attr("view")("bool");
-      }, "True where no displacement up to 0.1 D reached tau (threshold = 0.1 D).")
-      .def_property_readonly("deciding_face", [](py::object self) {
-        const auto& r = self.cast<const JndResult&>();
-        return readonly_vector(r.deciding_face.data(), static_cast<std::size_t>(r.deciding_face.size()), self);
-      }, "The face whose probability crossed tau (-1 when saturated).")
-      .def_property_readonly("decided_by_dark_face", [](py::object self) {
-        const auto& r = self.cast<const JndResult&>();
-        return readonly_vector(r.decided_by_dark_face.data(), static_cast<std::size_t>(r.decided_by_dark_face.size()), self)
-            .attr("view")("bool");
-      }, "True where the deciding face was fully unlit before the move (MODEL_NOTES §7).")
-      .def_property_readonly("light_index", [](py::object self) {
-        const auto& r = self.cast<const JndResult&>();
-        return readonly_vector(r.light_index.data(), static_cast<std::size_t>(r.light_index.size()), self);
-      }, "Index in the light set of the light that gave the minimum (0: the scene's light; -1 if saturated).")
-      .def_readonly("tau", &JndResult::tau)
+  py::class_<JndResult> jr(m, "JndResult", "Per-vertex JND thresholds; arrays are read-only views.");
+  vector_property(jr, "threshold", &JndResult::threshold, "Smallest visible displacement per vertex, in scene units.");
+  vector_property(jr, "saturated", &JndResult::saturated,
+                  "True where no displacement up to 0.1 D reached tau (threshold = 0.1 D).", true);
+  vector_property(jr, "deciding_face", &JndResult::deciding_face, "The face whose probability crossed tau (-1 when saturated).");
+  vector_property(jr, "decided_by_dark_face", &JndResult::decided_by_dark_face,
+                  "True where the deciding face was fully unlit before the move (MODEL_NOTES §7).", true);
+  vector_property(jr, "light_index", &JndResult::light_index,
+                  "Index in the light set of the light that gave the minimum (0: the scene's light; -1 if saturated).");
+  jr      .def_readonly("tau", &JndResult::tau)
       .def_readonly("seconds", &JndResult::seconds)
       .def("__len__", [](const JndResult& r) { return r.threshold.size(); })
       .def("__repr__", [](const JndResult& r) {

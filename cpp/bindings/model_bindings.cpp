@@ -203,17 +203,6 @@ py::dict scene_to_dict(const Scene& s) {
 }
 
 
-template <class T>
-void vector_property(py::class_<T>& c, const char* name, Eigen::VectorXd T::*member, const char* doc) {
-  c.def_property_readonly(
-      name,
-      [member](py::object self) {
-        const Eigen::VectorXd& v = self.cast<const T&>().*member;
-        return readonly_vector(v.data(), static_cast<std::size_t>(v.size()), self);
-      },
-      doc);
-}
-
 // Domain checks of the vectorized model functions: a typed error instead of NaN.
 void require_all(const py::array_t<double>& a, bool (*ok)(double), const char* what) {
   const auto n = a.size();
@@ -261,6 +250,8 @@ void bind_model(py::module_& m) {
   vector_property(fa, "regularity", &FaceAnalysis::regularity, "Visual regularity r (Eq. 12).");
   vector_property(fa, "normalized_contrast", &FaceAnalysis::normalized_contrast, "c · csf(f, l).");
   vector_property(fa, "threshold", &FaceAnalysis::threshold, "Contrast threshold T (Eq. 14); NaN where c = 0.");
+  vector_property(fa, "degenerate", &FaceAnalysis::degenerate,
+                  "(M,) zero-area faces and faces whose extremes came from the sampling fallback.", true);
   fa.def_property_readonly("brightest", [](py::object self) {
       const auto& a = self.cast<const FaceAnalysis&>();
       return readonly_view(a.brightest.data(), static_cast<std::size_t>(a.brightest.rows()), 3, self);
@@ -269,11 +260,6 @@ void bind_model(py::module_& m) {
       const auto& a = self.cast<const FaceAnalysis&>();
       return readonly_view(a.darkest.data(), static_cast<std::size_t>(a.darkest.rows()), 3, self);
     }, "(M, 3) darkest point of each face.")
-    .def_property_readonly("degenerate", [](py::object self) {
-      const auto& a = self.cast<const FaceAnalysis&>();
-      py::array v = readonly_vector(a.degenerate.data(), static_cast<std::size_t>(a.degenerate.size()), self);
-      return v.attr("view")("bool");
-    }, "(M,) faces whose extremes came from the sampling fallback.")
     .def_readonly("global_luminance", &FaceAnalysis::global_luminance)
     .def_readonly("effective_energy", &FaceAnalysis::effective_energy)
     .def_readonly("energy_capped", &FaceAnalysis::energy_capped)

@@ -43,13 +43,7 @@ Eigen::Matrix3d corner_matrix(const Eigen::Map<const RowMatrixX3d>& A, const Row
 
 FaceExtremes face_extremes(const Mesh& mesh, const Scene& scene, Eigen::Index f) {
   const auto& F = mesh.faces();
-  const Eigen::Matrix3d N = corner_matrix(mesh.vertex_normals(), F, f);
-  if (const auto* dl = std::get_if<DirectionalLight>(&scene.light)) {
-    const Eigen::Vector3d l = dl->direction.normalized();
-    return scene.method == ContrastMethod::Exact ? extremes_exact(N, l) : extremes_gnomonic(N, l);
-  }
-  const Eigen::Matrix3d P = corner_matrix(mesh.vertices(), F, f);
-  return extremes_point(N, P, std::get<PointLight>(scene.light).position);
+  return extremes(scene.light, scene.method, corner_matrix(mesh.vertex_normals(), F, f), corner_matrix(mesh.vertices(), F, f));
 }
 
 FaceAnalysis analyze(const Mesh& mesh, const Scene& scene) {
@@ -81,13 +75,10 @@ FaceAnalysis analyze(const Mesh& mesh, const Scene& scene) {
 
 #pragma omp parallel for schedule(static) num_threads(num_threads())
   for (Eigen::Index f = 0; f < nf; ++f) {
-    const FaceExtremes e = face_extremes(mesh, scene, f);
-    double y_max = e.y_max, y_min = e.y_min;
-    if (scene.shading == Shading::Cell) {
-      y_max = cell_quantize(y_max, scene.cell_bands);
-      y_min = cell_quantize(y_min, scene.cell_bands);
-    }
     const Eigen::Matrix3d P = corner_matrix(V, F, f);
+    FaceExtremes e = extremes(scene.light, scene.method, corner_matrix(mesh.vertex_normals(), F, f), P);
+    apply_shading(e, scene.shading, scene.cell_bands);
+    const double y_max = e.y_max, y_min = e.y_min;
     const Eigen::Vector3d x_max = P * e.b_max, x_min = P * e.b_min;
     const double c = michelson(y_max, y_min, b_black);
     out.contrast[f] = c;
@@ -148,23 +139,18 @@ EdgeAnalysis analyze_flat(const Mesh& mesh, const Scene& scene) {
   out.normalized_contrast.resize(ne);
   out.threshold.resize(ne);
 
-  auto light_dir = [&](Eigen::Index f) -> Eigen::Vector3d {
-    if (const auto* dl = std::get_if<DirectionalLight>(&scene.light)) return dl->direction.normalized();
+  auto shade = [&](std::int32_t f) {
     const Eigen::Vector3d centroid = (V.row(F(f, 0)) + V.row(F(f, 1)) + V.row(F(f, 2))).transpose() / 3.0;
-    return (std::get<PointLight>(scene.light).position - centroid).normalized();
+    return flat_shade(scene.light, FN.row(f).transpose(), centroid);
   };
 #pragma omp parallel for schedule(static) num_threads(num_threads())
   for (Eigen::Index e = 0; e < ne; ++e) {
     const auto [f, k, g] = list[static_cast<std::size_t>(e)];
     const std::int32_t a = F(f, k), b = F(f, (k + 1) % 3);
-    const std::int32_t opp_f = F(f, (k + 2) % 3);
-    std::int32_t opp_g = F(g, 0);
-    for (int j = 0; j < 3; ++j)
-      if (F(g, j) != a && F(g, j) != b) opp_g = F(g, j);
+    const std::int32_t opp_f = F(f, (k + 2) % 3), opp_g = opposite_vertex(F, g, a, b);
     out.edges.row(e) << a, b;
     out.faces.row(e) << f, g;
-    const double y1 = std::max(0.0, FN.row(f).dot(light_dir(f).transpose()));
-    const double y2 = std::max(0.0, FN.row(g).dot(light_dir(g).transpose()));
+    const double y1 = shade(f), y2 = shade(g);
     out.contrast[e] = michelson(std::max(y1, y2), std::min(y1, y2), b_black);
     if (out.contrast[e] > 0.0) {
       const double freq = spatial_frequency(V.row(opp_f).transpose(), V.row(opp_g).transpose(), view);

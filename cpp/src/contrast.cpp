@@ -316,6 +316,27 @@ FaceExtremes extremes_point(const Eigen::Matrix3d& N, const Eigen::Matrix3d& P, 
   return e;
 }
 
+FaceExtremes extremes(const Light& light, ContrastMethod method, const Eigen::Matrix3d& N, const Eigen::Matrix3d& P) {
+  if (const auto* dl = std::get_if<DirectionalLight>(&light)) {
+    const Eigen::Vector3d l = dl->direction.normalized();
+    return method == ContrastMethod::Exact ? extremes_exact(N, l) : extremes_gnomonic(N, l);
+  }
+  return extremes_point(N, P, std::get<PointLight>(light).position);
+}
+
+void apply_shading(FaceExtremes& e, Shading shading, int bands) {
+  if (shading != Shading::Cell) return;
+  e.y_max = cell_quantize(e.y_max, bands);
+  e.y_min = cell_quantize(e.y_min, bands);
+}
+
+double flat_shade(const Light& light, const Eigen::Vector3d& n, const Eigen::Vector3d& x) {
+  if (const auto* dl = std::get_if<DirectionalLight>(&light)) return std::max(0.0, n.dot(dl->direction.normalized()));
+  const Eigen::Vector3d d = std::get<PointLight>(light).position - x;
+  const double dn = d.norm();
+  return dn > 0 ? std::max(0.0, n.dot(d / dn)) : 0.0;
+}
+
 double michelson(double y_max, double y_min, double b_black) {
   const double den = y_max + y_min + 2.0 * b_black;
   return den > 0.0 ? (y_max - y_min) / den : 0.0;

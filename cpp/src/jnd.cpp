@@ -41,23 +41,10 @@ struct FaceBase {
   bool dark;          // Ymax = 0
 };
 
-// Extremes of face g with the given vertex normals and positions under `light` (a directional light
-// as a direction, or the scene's point light).
-FaceExtremes extremes_under(const Scene& scene, const Light& light, const Eigen::Matrix3d& N, const Eigen::Matrix3d& P) {
-  if (const auto* dl = std::get_if<DirectionalLight>(&light)) {
-    const Eigen::Vector3d l = dl->direction.normalized();
-    return scene.method == ContrastMethod::Exact ? extremes_exact(N, l) : extremes_gnomonic(N, l);
-  }
-  return extremes_point(N, P, std::get<PointLight>(light).position);
-}
-
-double contrast_of(const Context& ctx, const FaceExtremes& e) {
-  double y_max = e.y_max, y_min = e.y_min;
-  if (ctx.scene.shading == Shading::Cell) {
-    y_max = cell_quantize(y_max, ctx.scene.cell_bands);
-    y_min = cell_quantize(y_min, ctx.scene.cell_bands);
-  }
-  return michelson(y_max, y_min, ctx.black);
+// Contrast of a face under the scene's shading from its extremes.
+double contrast_of(const Context& ctx, FaceExtremes e) {
+  apply_shading(e, ctx.scene.shading, ctx.scene.cell_bands);
+  return michelson(e.y_max, e.y_min, ctx.black);
 }
 
 // p of a face for a contrast change dc, with threshold T(c0, f, l, r0) at frequency f (Eq. 14-15).
@@ -105,7 +92,7 @@ double probability(const Context& ctx, const Light& light, const std::vector<Fac
       N.col(k) = normal(F(g, k));
       P.col(k) = position(F(g, k));
     }
-    const FaceExtremes e = extremes_under(ctx.scene, light, N, P);
+    const FaceExtremes e = extremes(light, ctx.scene.method, N, P);
     const double c = contrast_of(ctx, e);
     const double dc = std::fabs(c - b.c0);
     if (dc == 0.0) continue;
@@ -152,7 +139,7 @@ struct LocalBaseBuilder {
       if (stamp[static_cast<std::size_t>(g)] != current) {
         Eigen::Matrix3d N, P;
         corners(g, N, P);
-        cache[static_cast<std::size_t>(g)] = contrast_of(ctx, extremes_under(ctx.scene, light, N, P));
+        cache[static_cast<std::size_t>(g)] = contrast_of(ctx, extremes(light, ctx.scene.method, N, P));
         stamp[static_cast<std::size_t>(g)] = current;
       }
       return cache[static_cast<std::size_t>(g)];
@@ -161,7 +148,7 @@ struct LocalBaseBuilder {
     for (const std::int32_t g : mesh.two_ring_faces()[static_cast<std::size_t>(v)]) {
       Eigen::Matrix3d N, P;
       corners(g, N, P);
-      const FaceExtremes e = extremes_under(ctx.scene, light, N, P);
+      const FaceExtremes e = extremes(light, ctx.scene.method, N, P);
       const double c0 = contrast(g);
       const double f0 = c0 > 0 ? spatial_frequency(P * e.b_min, P * e.b_max, ctx.view) : std::numeric_limits<double>::quiet_NaN();
       base.push_back({g, c0, f0, regularity(g, contrast), e.y_max == 0.0});
@@ -194,14 +181,6 @@ struct EdgePair {
   bool dark;                  // both faces unlit before the move
 };
 
-// Lambert cosine of a flat face with unit normal n and centroid x under `light`.
-double flat_shade(const Light& light, const Eigen::Vector3d& n, const Eigen::Vector3d& x) {
-  if (const auto* dl = std::get_if<DirectionalLight>(&light)) return std::max(0.0, n.dot(dl->direction.normalized()));
-  const Eigen::Vector3d d = std::get<PointLight>(light).position - x;
-  const double dn = d.norm();
-  return dn > 0 ? std::max(0.0, n.dot(d / dn)) : 0.0;
-}
-
 // The pairs affected when v moves: every interior edge of a face incident to v (the edges incident to
 // v and those opposite it), each once, with their state under `light`.
 std::vector<EdgePair> flat_base(const Context& ctx, const Light& light, std::int32_t v) {
@@ -221,10 +200,7 @@ std::vector<EdgePair> flat_base(const Context& ctx, const Light& light, std::int
       for (const EdgePair& p : pairs) seen = seen || (p.f == g && p.g == f) || (p.f == f && p.g == g);
       if (seen) continue;
       const std::int32_t a = F(f, k), b = F(f, (k + 1) % 3);
-      std::int32_t opp_g = F(g, 0);
-      for (int j = 0; j < 3; ++j)
-        if (F(g, j) != a && F(g, j) != b) opp_g = F(g, j);
-      EdgePair p{f, g, F(f, (k + 2) % 3), opp_g, 0.0, 0.0, false};
+      EdgePair p{f, g, F(f, (k + 2) % 3), opposite_vertex(F, g, a, b), 0.0, 0.0, false};
       const double y1 = flat_shade(light, mesh.face_normals().row(f).transpose(), centroid(f));
       const double y2 = flat_shade(light, mesh.face_normals().row(g).transpose(), centroid(g));
       p.c0 = michelson(std::max(y1, y2), std::min(y1, y2), ctx.black);

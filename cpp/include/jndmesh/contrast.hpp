@@ -45,6 +45,17 @@ FaceExtremes extremes_gnomonic(const Eigen::Matrix3d& N, const Eigen::Vector3d& 
 /// Extremes under a point light at `light`.
 FaceExtremes extremes_point(const Eigen::Matrix3d& N, const Eigen::Matrix3d& P, const Eigen::Vector3d& light);
 
+/// Extremes under any light of the scene: a directional light by `method`, a point light by the
+/// point-light search (P = [p1 p2 p3], used only then).
+FaceExtremes extremes(const Light& light, ContrastMethod method, const Eigen::Matrix3d& N, const Eigen::Matrix3d& P);
+
+/// Cell shading (MODEL_NOTES §1) quantizes both extremes; the other shadings leave them as they are.
+void apply_shading(FaceExtremes& e, Shading shading, int bands);
+
+/// Flat (per-face) Lambert cosine of a face with unit normal n and centroid x: max(0, n · l), l the
+/// directional light's direction or the unit vector from x to the point light (MODEL_NOTES §8).
+double flat_shade(const Light& light, const Eigen::Vector3d& n, const Eigen::Vector3d& x);
+
 /// Michelson contrast on displayed luminance (MODEL_NOTES §1): (Ymax - Ymin) / (Ymax + Ymin + 2 b),
 /// b = L_black / (L_peak E); 0 for a face that is dark everywhere.
 double michelson(double y_max, double y_min, double b_black);

@@ -58,6 +58,13 @@ struct MeshStatistics {
   double max_edge_length = 0.0;
 };
 
+/// The corner of triangle f that is neither a nor b (f contains the edge a-b).
+inline std::int32_t opposite_vertex(const RowMatrixX3i& F, Eigen::Index f, std::int32_t a, std::int32_t b) {
+  for (int k = 0; k < 3; ++k)
+    if (F(f, k) != a && F(f, k) != b) return F(f, k);
+  return F(f, 0);
+}
+
 class Mesh {
  public:
   /// Builds a mesh from an (N, 3) array of coordinates (float32 or float64) and an (M, 3) array of
