@@ -45,6 +45,7 @@ add_library(jndmesh
   cpp/src/errors.cpp
   cpp/src/io.cpp
   cpp/src/jnd.cpp
+  cpp/src/jnd_fast.cpp
   cpp/src/mesh.cpp
   cpp/src/normals.cpp
   cpp/src/parallel.cpp

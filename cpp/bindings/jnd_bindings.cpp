@@ -54,7 +54,11 @@ void bind_jnd(py::module_& m) {
                   "True where the deciding face was fully unlit before the move (MODEL_NOTES §7).", true);
   vector_property(jr, "light_index", &JndResult::light_index,
                   "Index in the light set of the light that gave the minimum (0: the scene's light; -1 if saturated).");
-  jr      .def_readonly("tau", &JndResult::tau)
+  jr.def_readonly("tau", &JndResult::tau)
+      .def_property_readonly("search", [](const JndResult& r) { return r.search == JndSearch::Fast ? "fast" : "reference"; },
+                             "The search that produced it: 'fast' or 'reference'.")
+      .def_readonly("evaluations", &JndResult::evaluations,
+                    "Probability evaluations spent (one per light and search step), summed over the vertices.")
       .def_readonly("seconds", &JndResult::seconds)
       .def("__len__", [](const JndResult& r) { return r.threshold.size(); })
       .def("__repr__", [](const JndResult& r) {
@@ -62,12 +66,15 @@ void bind_jnd(py::module_& m) {
       });
 
   m.def(
-      "jnd_reference",
+      "jnd",
       [](const Mesh& mesh, const py::object& scene, const py::object& directions, double tau, const std::string& dark_faces,
-         const py::object& progress, const py::object& lights) {
+         const py::object& progress, const py::object& lights, const std::string& search) {
         const Scene s = scene_or_default(scene);
         JndOptions opt;
         opt.tau = tau;
+        if (search == "fast") opt.search = JndSearch::Fast;
+        else if (search == "reference") opt.search = JndSearch::Reference;
+        else throw InvalidInput("search must be 'fast' or 'reference', got '" + search + "'");
         opt.lights = light_set(lights);
         if (dark_faces == "count") opt.dark_faces = DarkFaces::Count;
         else if (dark_faces == "ignore") opt.dark_faces = DarkFaces::Ignore;
@@ -107,7 +114,8 @@ void bind_jnd(py::module_& m) {
       },
       py::arg("mesh"), py::arg("scene") = py::none(), py::arg("directions") = py::none(), py::arg("tau") = 0.95,
       py::arg("dark_faces") = "count", py::arg("progress") = py::none(), py::arg("lights") = py::none(),
-      "JND profile by the reference search of MODEL_NOTES §7 (the scene's light, or the minimum over a light set).");
+      py::arg("search") = "fast",
+      "JND profile (MODEL_NOTES §7) by the fast or the reference search (the scene's light, or the minimum over a light set).");
   m.def(
       "light_directions",
       [](const py::object& lights, const Eigen::Vector3d& normal, double mean_angle) {

@@ -169,9 +169,30 @@ double shade_point(const Eigen::Matrix3d& N, const Eigen::Matrix3d& P, const Eig
   return std::max(0.0, cosine(N * b, light - P * b));
 }
 
-FaceExtremes extremes_exact(const Eigen::Matrix3d& N, const Eigen::Vector3d& l) {
+PreparedNormals prepare_normals(const Eigen::Matrix3d& N) {
+  PreparedNormals p;
+  p.N = N;
+  p.hemisphere = in_open_hemisphere(N);
+  p.c23 = N.col(1).cross(N.col(2));
+  p.c31 = N.col(2).cross(N.col(0));
+  p.c12 = N.col(0).cross(N.col(1));
+  p.det = N.col(0).dot(p.c23);
+  for (int i = 0; i < 3; ++i) {
+    const int j = (i + 1) % 3;
+    const Eigen::Vector3d ni = N.col(i), nj = N.col(j);
+    Eigen::Matrix2d G;
+    G << ni.dot(ni), ni.dot(nj), ni.dot(nj), nj.dot(nj);
+    const double det = G.determinant();
+    p.edge_ok[i] = det > 1e-14 * G(0, 0) * G(1, 1);  // parallel normals: the vertices cover the edge
+    p.edge_inverse[i] = p.edge_ok[i] ? Eigen::Matrix2d(G.inverse()) : Eigen::Matrix2d::Zero();
+  }
+  return p;
+}
+
+FaceExtremes extremes_exact(const PreparedNormals& p, const Eigen::Vector3d& l) {
+  const Eigen::Matrix3d& N = p.N;
   const std::array<double, 3> vc = {N.col(0).dot(l), N.col(1).dot(l), N.col(2).dot(l)};
-  if (!in_open_hemisphere(N)) {
+  if (!p.hemisphere) {
     FaceExtremes e = sample_extremes([&](const Eigen::Vector3d& b) { return cosine(N * b, l); });
     e.degenerate = true;
     finish(e, vc);
@@ -186,10 +207,8 @@ FaceExtremes extremes_exact(const Eigen::Matrix3d& N, const Eigen::Vector3d& l) 
   e.b_min = kCorner[k];
   // Brightest: l inside the cone of the normals?
   // Cramer's rule: l = N λ with λ_i = det(N with column i replaced by l) / det(N).
-  const Eigen::Vector3d c23 = N.col(1).cross(N.col(2)), c31 = N.col(2).cross(N.col(0)), c12 = N.col(0).cross(N.col(1));
-  const double det = N.col(0).dot(c23);
-  if (std::fabs(det) > 1e-14) {
-    const Eigen::Vector3d lambda = Eigen::Vector3d(l.dot(c23), l.dot(c31), l.dot(c12)) / det;
+  if (std::fabs(p.det) > 1e-14) {
+    const Eigen::Vector3d lambda = Eigen::Vector3d(l.dot(p.c23), l.dot(p.c31), l.dot(p.c12)) / p.det;
     if ((lambda.array() >= 0.0).all() && lambda.sum() > 0) {
       e.y_max = 1.0;
       e.b_max = lambda / lambda.sum();
@@ -205,13 +224,9 @@ FaceExtremes extremes_exact(const Eigen::Matrix3d& N, const Eigen::Vector3d& l) 
   e.y_max = vc[static_cast<std::size_t>(kv)];
   e.b_max = kCorner[kv];
   for (int i = 0; i < 3; ++i) {
+    if (!p.edge_ok[i]) continue;
     const int j = (i + 1) % 3;
-    const Eigen::Vector3d ni = N.col(i), nj = N.col(j);
-    Eigen::Matrix2d G;
-    G << ni.dot(ni), ni.dot(nj), ni.dot(nj), nj.dot(nj);
-    const double det = G.determinant();
-    if (!(det > 1e-14 * G(0, 0) * G(1, 1))) continue;  // parallel normals: the vertices cover it
-    const Eigen::Vector2d ab = G.inverse() * Eigen::Vector2d(vc[static_cast<std::size_t>(i)], vc[static_cast<std::size_t>(j)]);
+    const Eigen::Vector2d ab = p.edge_inverse[i] * Eigen::Vector2d(vc[static_cast<std::size_t>(i)], vc[static_cast<std::size_t>(j)]);
     if (ab[0] < 0 || ab[1] < 0 || ab.sum() <= 0) continue;
     Eigen::Vector3d b = Eigen::Vector3d::Zero();
     b[i] = ab[0] / ab.sum();
@@ -227,6 +242,8 @@ FaceExtremes extremes_exact(const Eigen::Matrix3d& N, const Eigen::Vector3d& l) 
   finish(e, vc);
   return e;
 }
+
+FaceExtremes extremes_exact(const Eigen::Matrix3d& N, const Eigen::Vector3d& l) { return extremes_exact(prepare_normals(N), l); }
 
 FaceExtremes extremes_gnomonic(const Eigen::Matrix3d& N, const Eigen::Vector3d& l) {
   const Eigen::Vector3d sum = N.rowwise().sum();
@@ -335,11 +352,6 @@ double flat_shade(const Light& light, const Eigen::Vector3d& n, const Eigen::Vec
   const Eigen::Vector3d d = std::get<PointLight>(light).position - x;
   const double dn = d.norm();
   return dn > 0 ? std::max(0.0, n.dot(d / dn)) : 0.0;
-}
-
-double michelson(double y_max, double y_min, double b_black) {
-  const double den = y_max + y_min + 2.0 * b_black;
-  return den > 0.0 ? (y_max - y_min) / den : 0.0;
 }
 
 double cell_quantize(double y, int bands) { return std::ceil(bands * y) / bands; }

@@ -1,5 +1,7 @@
 #include "jndmesh/jnd.hpp"
 
+#include "jnd_common.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -17,41 +19,50 @@
 
 namespace jndmesh {
 
+namespace detail {
+
+std::vector<EdgePair> flat_base(const Context& ctx, const Light& light, std::int32_t v) {
+  const Mesh& mesh = ctx.mesh;
+  const auto& F = mesh.faces();
+  const auto& A = mesh.face_adjacency();
+  const auto V = mesh.vertices();
+  auto centroid = [&](std::int32_t f) -> Eigen::Vector3d {
+    return (V.row(F(f, 0)) + V.row(F(f, 1)) + V.row(F(f, 2))).transpose() / 3.0;
+  };
+  std::vector<EdgePair> pairs;
+  for (const std::int32_t f : mesh.vertex_faces()[static_cast<std::size_t>(v)]) {
+    for (int k = 0; k < 3; ++k) {
+      const std::int32_t g = A(f, k);
+      if (g < 0) continue;
+      bool seen = false;
+      for (const EdgePair& p : pairs) seen = seen || (p.f == g && p.g == f) || (p.f == f && p.g == g);
+      if (seen) continue;
+      const std::int32_t a = F(f, k), b = F(f, (k + 1) % 3);
+      EdgePair p{f, g, F(f, (k + 2) % 3), opposite_vertex(F, g, a, b), 0.0, 0.0, false};
+      const double y1 = flat_shade(light, mesh.face_normals().row(f).transpose(), centroid(f));
+      const double y2 = flat_shade(light, mesh.face_normals().row(g).transpose(), centroid(g));
+      p.c0 = michelson(std::max(y1, y2), std::min(y1, y2), ctx.black);
+      p.f0 = p.c0 > 0 ? spatial_frequency(V.row(p.opp_f).transpose(), V.row(p.opp_g).transpose(), ctx.view)
+                      : std::numeric_limits<double>::quiet_NaN();
+      p.dark = y1 == 0.0 && y2 == 0.0;
+      pairs.push_back(p);
+    }
+  }
+  return pairs;
+}
+
+}  // namespace detail
+
 namespace {
 
-// What every probability evaluation needs of the scene, computed once.
-struct Context {
-  const Mesh& mesh;
-  const Scene& scene;
-  const JndOptions& options;
-  ViewGeometry view;
-  double global_luminance;
-  BartenAtLuminance sensitivity;
-  double black;  // L_black / l
-  Context(const Mesh& m, const Scene& s, const JndOptions& o)
-      : mesh(m), scene(s), options(o), view(view_geometry(s, m)),
-        global_luminance(s.display.peak_luminance * effective_energy(s, m)), sensitivity(global_luminance, s.csf),
-        black(s.display.black_luminance / global_luminance) {}
-};
-
-// The state of an affected face before the move, under the light being searched.
-struct FaceBase {
-  std::int32_t face;
-  double c0, f0, r0;  // f0 NaN where c0 = 0
-  bool dark;          // Ymax = 0
-};
-
-// Contrast of a face under the scene's shading from its extremes.
-double contrast_of(const Context& ctx, FaceExtremes e) {
-  apply_shading(e, ctx.scene.shading, ctx.scene.cell_bands);
-  return michelson(e.y_max, e.y_min, ctx.black);
-}
+using detail::Context;
+using detail::contrast_of;
+using detail::EdgePair;
+using detail::FaceBase;
 
 // p of a face for a contrast change dc, with threshold T(c0, f, l, r0) at frequency f (Eq. 14-15).
 double face_probability(const Context& ctx, const FaceBase& b, double dc, double f) {
-  const double S = ctx.sensitivity(f);
-  const double T = discrimination(b.c0 * S, b.r0, ctx.scene.masking) / S;
-  return detection_probability(dc, T, ctx.scene.psychometric);
+  return detection_probability(dc, detail::face_threshold(ctx, b.c0, b.r0, f), ctx.scene.psychometric);
 }
 
 double probability(const Context& ctx, const Light& light, const std::vector<FaceBase>& base, std::int32_t v,
@@ -105,14 +116,6 @@ double probability(const Context& ctx, const Light& light, const std::vector<Fac
   return p_max;
 }
 
-// The affected faces' initial state from the mesh's analysis under the scene's own light.
-std::vector<FaceBase> base_from_analysis(const Mesh& mesh, const FaceAnalysis& a, double black_luminance, std::int32_t v) {
-  std::vector<FaceBase> base;
-  for (const std::int32_t g : mesh.two_ring_faces()[static_cast<std::size_t>(v)])
-    base.push_back({g, a.contrast[g], a.frequency[g], a.regularity[g], a.luminance_max[g] == black_luminance});
-  return base;
-}
-
 // The affected faces' initial state under another (directional) light: contrast and frequency of each
 // face, and its regularity from the contrasts of its neighbourhood under that light, all evaluated
 // locally (a per-thread cache holds the contrasts computed for this vertex and light).
@@ -157,61 +160,7 @@ struct LocalBaseBuilder {
   }
 };
 
-// Mean angle between the vertex normal and its incident face normals (for the grazing band).
-double mean_face_angle(const Mesh& mesh, std::int32_t v) {
-  const Eigen::Vector3d n = mesh.vertex_normals().row(v).transpose();
-  double sum = 0.0;
-  std::size_t k = 0;
-  for (const std::int32_t g : mesh.vertex_faces()[static_cast<std::size_t>(v)]) {
-    const Eigen::Vector3d fn = mesh.face_normals().row(g).transpose();
-    if (fn.squaredNorm() == 0) continue;
-    sum += std::acos(std::clamp(n.dot(fn), -1.0, 1.0));
-    ++k;
-  }
-  return k ? sum / static_cast<double>(k) : 0.0;
-}
-
 // ---- flat shading: the predecessor's per-edge model (MODEL_NOTES §8) -------------------------------
-
-// An edge between two faces, and the two vertices opposite it (its pattern), with its initial state.
-struct EdgePair {
-  std::int32_t f, g;          // the two faces
-  std::int32_t opp_f, opp_g;  // the vertices opposite the edge in f and in g
-  double c0, f0;              // initial contrast and frequency (NaN where c0 = 0)
-  bool dark;                  // both faces unlit before the move
-};
-
-// The pairs affected when v moves: every interior edge of a face incident to v (the edges incident to
-// v and those opposite it), each once, with their state under `light`.
-std::vector<EdgePair> flat_base(const Context& ctx, const Light& light, std::int32_t v) {
-  const Mesh& mesh = ctx.mesh;
-  const auto& F = mesh.faces();
-  const auto& A = mesh.face_adjacency();
-  const auto V = mesh.vertices();
-  auto centroid = [&](std::int32_t f) -> Eigen::Vector3d {
-    return (V.row(F(f, 0)) + V.row(F(f, 1)) + V.row(F(f, 2))).transpose() / 3.0;
-  };
-  std::vector<EdgePair> pairs;
-  for (const std::int32_t f : mesh.vertex_faces()[static_cast<std::size_t>(v)]) {
-    for (int k = 0; k < 3; ++k) {
-      const std::int32_t g = A(f, k);
-      if (g < 0) continue;
-      bool seen = false;
-      for (const EdgePair& p : pairs) seen = seen || (p.f == g && p.g == f) || (p.f == f && p.g == g);
-      if (seen) continue;
-      const std::int32_t a = F(f, k), b = F(f, (k + 1) % 3);
-      EdgePair p{f, g, F(f, (k + 2) % 3), opposite_vertex(F, g, a, b), 0.0, 0.0, false};
-      const double y1 = flat_shade(light, mesh.face_normals().row(f).transpose(), centroid(f));
-      const double y2 = flat_shade(light, mesh.face_normals().row(g).transpose(), centroid(g));
-      p.c0 = michelson(std::max(y1, y2), std::min(y1, y2), ctx.black);
-      p.f0 = p.c0 > 0 ? spatial_frequency(V.row(p.opp_f).transpose(), V.row(p.opp_g).transpose(), ctx.view)
-                      : std::numeric_limits<double>::quiet_NaN();
-      p.dark = y1 == 0.0 && y2 == 0.0;
-      pairs.push_back(p);
-    }
-  }
-  return pairs;
-}
 
 double probability_flat(const Context& ctx, const Light& light, const std::vector<EdgePair>& pairs, std::int32_t v,
                         const Eigen::Vector3d& u, double t, std::int32_t* face) {
@@ -247,6 +196,66 @@ double probability_flat(const Context& ctx, const Light& light, const std::vecto
   return p_max;
 }
 
+
+// The reference search of MODEL_NOTES §7 for one vertex and unit direction u: every light, every scan
+// point and bisection step recomputes the affected normals and contrasts from scratch.
+detail::VertexThreshold reference_threshold(const Context& ctx, const FaceAnalysis& base, LocalBaseBuilder* local,
+                                            std::int32_t v, const Eigen::Vector3d& u, const detail::ScanGrid& grid,
+                                            double energy) {
+  const Mesh& mesh = ctx.mesh;
+  const Scene& scene = ctx.scene;
+  const JndOptions& options = ctx.options;
+  const bool fixed_light = std::holds_alternative<std::monostate>(options.lights);
+  const bool flat = scene.shading == Shading::Flat;
+  detail::VertexThreshold best{grid.last};
+  const std::vector<Light> lights = detail::vertex_lights(ctx, v, energy);
+  for (std::size_t j = 0; j < lights.size(); ++j) {
+    // Flat shading (MODEL_NOTES §8): per-edge pairs, evaluated locally under every light.
+    const std::vector<EdgePair> pairs = flat ? detail::flat_base(ctx, lights[j], v) : std::vector<EdgePair>{};
+    const std::vector<FaceBase> fb = flat          ? std::vector<FaceBase>{}
+                                     : fixed_light ? detail::base_from_analysis(mesh, base, scene.display.black_luminance, v)
+                                                   : (*local)(v, lights[j]);
+    std::int32_t face = -1;
+    auto reaches = [&](double t, std::int32_t* g) {
+      ++best.evaluations;
+      const double p = flat ? probability_flat(ctx, lights[j], pairs, v, u, t, g) : probability(ctx, lights[j], fb, v, u, t, g);
+      return p >= options.tau;
+    };
+    // Scan t_k = t_first 2^k while below t_last, then t_last itself; the first point reaching tau and
+    // its predecessor bracket the crossing.
+    double lo = 0.0, hi = -1.0;
+    for (int k = 0;; ++k) {
+      const double tk = grid(k);
+      if (reaches(tk, &face)) {
+        hi = tk;
+        break;
+      }
+      if (tk >= grid.last) break;
+      lo = tk;
+    }
+    if (hi < 0) continue;
+    if (lo > 0) {  // bisect the bracket (lo, hi]
+      while (hi - lo > options.bisection_tolerance * hi) {
+        const double mid = 0.5 * (lo + hi);
+        std::int32_t g = -1;
+        if (reaches(mid, &g)) hi = mid, face = g;
+        else lo = mid;
+      }
+    }
+    if (best.light < 0 || hi < best.threshold) {
+      best.threshold = hi;
+      best.face = face;
+      best.light = static_cast<std::int32_t>(j);
+      best.dark = false;
+      for (const FaceBase& b : fb)
+        if (b.face == face) best.dark = b.dark;
+      for (const EdgePair& e : pairs)
+        if (e.f == face) best.dark = best.dark || e.dark;
+    }
+  }
+  return best;
+}
+
 }  // namespace
 
 std::vector<Eigen::Vector3d> light_directions(const LightSet& lights, const Eigen::Vector3d& n, double mean_angle) {
@@ -279,7 +288,7 @@ double displacement_probability(const Mesh& mesh, const Scene& scene, const Face
                                 const Eigen::Vector3d& u, double t, const JndOptions& options, std::int32_t* face) {
   if (v < 0 || static_cast<std::size_t>(v) >= mesh.n_vertices()) throw IndexOutOfRange("vertex index out of range");
   const Context ctx(mesh, scene, options);
-  return probability(ctx, scene.light, base_from_analysis(mesh, base, scene.display.black_luminance, v), v, u, t, face);
+  return probability(ctx, scene.light, detail::base_from_analysis(mesh, base, scene.display.black_luminance, v), v, u, t, face);
 }
 
 Eigen::VectorXd displacement_probabilities(const Mesh& mesh, const Scene& scene, const RowMatrixX3d& displacements,
@@ -295,7 +304,7 @@ Eigen::VectorXd displacement_probabilities(const Mesh& mesh, const Scene& scene,
     const Eigen::Vector3d d = displacements.row(i).transpose();
     const double t = d.norm();
     const auto v = static_cast<std::int32_t>(i);
-    p[i] = t > 0 ? probability(ctx, scene.light, base_from_analysis(mesh, base, scene.display.black_luminance, v), v,
+    p[i] = t > 0 ? probability(ctx, scene.light, detail::base_from_analysis(mesh, base, scene.display.black_luminance, v), v,
                                d / t, t, nullptr)
                  : 0.0;
   }
@@ -320,15 +329,19 @@ JndResult jnd(const Mesh& mesh, const Scene& scene, const RowMatrixX3d* directio
 
   validate(scene);
   const bool fixed_light = std::holds_alternative<std::monostate>(options.lights);
+  const bool fast = options.search == JndSearch::Fast;
   const FaceAnalysis base = (fixed_light && scene.shading != Shading::Flat) ? analyze(mesh, scene) : FaceAnalysis{};
   const Context ctx(mesh, scene, options);
   const double D = mesh.bounding_box().diagonal();
-  const double t_first = options.scan_start * D, t_last = options.scan_end * D;
+  const detail::ScanGrid grid{options.scan_start * D, options.scan_end * D};
   // The light set's lights carry the scene light's effective energy.
   const double energy = effective_energy(scene, mesh);
+  const std::shared_ptr<detail::FastShared> shared =
+      fast ? detail::make_fast_shared(ctx, fixed_light && scene.shading != Shading::Flat ? &base : nullptr) : nullptr;
 
   JndResult out;
   out.tau = options.tau;
+  out.search = options.search;
   out.threshold.resize(nv);
   out.saturated.resize(nv);
   out.deciding_face.resize(nv);
@@ -336,11 +349,14 @@ JndResult jnd(const Mesh& mesh, const Scene& scene, const RowMatrixX3d* directio
   out.light_index.resize(nv);
   std::atomic<std::size_t> done{0};
   std::atomic<bool> cancelled{false};
+  std::uint64_t evaluations = 0;
 
-#pragma omp parallel num_threads(num_threads())
+#pragma omp parallel num_threads(num_threads()) reduction(+ : evaluations)
   {
     std::unique_ptr<LocalBaseBuilder> local;
-    if (!fixed_light) local = std::make_unique<LocalBaseBuilder>(ctx);
+    std::shared_ptr<detail::FastSearch> search;
+    if (fast) search = detail::make_fast_search(*shared);
+    else if (!fixed_light) local = std::make_unique<LocalBaseBuilder>(ctx);
 #pragma omp for schedule(dynamic, 16)
     for (Eigen::Index i = 0; i < nv; ++i) {
       if (cancelled.load(std::memory_order_relaxed)) continue;
@@ -348,68 +364,17 @@ JndResult jnd(const Mesh& mesh, const Scene& scene, const RowMatrixX3d* directio
       Eigen::Vector3d u = directions ? Eigen::Vector3d(directions->row(i).transpose())
                                      : Eigen::Vector3d(mesh.vertex_normals().row(i).transpose());
       const double un = u.norm();
-      double best = t_last;
-      std::int32_t best_face = -1, best_light = -1;
-      bool best_dark = false;
+      detail::VertexThreshold r{grid.last};
       if (un > 0 && !mesh.vertex_faces()[static_cast<std::size_t>(i)].empty()) {
         u /= un;
-        std::vector<Light> lights;
-        if (fixed_light) {
-          lights.push_back(scene.light);
-        } else {
-          const Eigen::Vector3d n = mesh.vertex_normals().row(i).transpose();
-          for (const Eigen::Vector3d& l : light_directions(options.lights, n, mean_face_angle(mesh, v)))
-            lights.push_back(DirectionalLight{l, energy});
-        }
-        for (std::size_t j = 0; j < lights.size(); ++j) {
-          // Flat shading (MODEL_NOTES §8): per-edge pairs, evaluated locally under every light.
-          const bool flat = scene.shading == Shading::Flat;
-          const std::vector<EdgePair> pairs = flat ? flat_base(ctx, lights[j], v) : std::vector<EdgePair>{};
-          const std::vector<FaceBase> fb = flat ? std::vector<FaceBase>{}
-                                           : fixed_light ? base_from_analysis(mesh, base, scene.display.black_luminance, v)
-                                                         : (*local)(v, lights[j]);
-          std::int32_t face = -1;
-          auto reaches = [&](double t, std::int32_t* g) {
-            const double p = flat ? probability_flat(ctx, lights[j], pairs, v, u, t, g) : probability(ctx, lights[j], fb, v, u, t, g);
-            return p >= options.tau;
-          };
-          // Scan t_k = t_first 2^k while below t_last, then t_last itself (MODEL_NOTES §7); a light
-          // only matters if it crosses below the best threshold so far.
-          double lo = 0.0, hi = -1.0;
-          for (double t = t_first;; t *= 2.0) {
-            const double tk = std::min(t, t_last);
-            if (reaches(tk, &face)) {
-              hi = tk;
-              break;
-            }
-            if (tk >= t_last) break;
-            lo = tk;
-          }
-          if (hi < 0) continue;
-          if (lo > 0) {  // bisect the bracket (lo, hi]
-            while (hi - lo > options.bisection_tolerance * hi) {
-              const double mid = 0.5 * (lo + hi);
-              std::int32_t g = -1;
-              if (reaches(mid, &g)) hi = mid, face = g;
-              else lo = mid;
-            }
-          }
-          if (best_light < 0 || hi < best) {
-            best = hi;
-            best_face = face;
-            best_light = static_cast<std::int32_t>(j);
-            for (const FaceBase& b : fb)
-              if (b.face == face) best_dark = b.dark;
-            for (const EdgePair& e : pairs)
-              if (e.f == face) best_dark = best_dark || e.dark;
-          }
-        }
+        r = fast ? detail::fast_threshold(*search, v, u, grid) : reference_threshold(ctx, base, local.get(), v, u, grid, energy);
       }
-      out.threshold[i] = best;
-      out.saturated[i] = best_light < 0 ? 1 : 0;
-      out.deciding_face[i] = best_face;
-      out.light_index[i] = best_light;
-      out.decided_by_dark_face[i] = best_dark ? 1 : 0;
+      evaluations += r.evaluations;
+      out.threshold[i] = r.threshold;
+      out.saturated[i] = r.light < 0 ? 1 : 0;
+      out.deciding_face[i] = r.face;
+      out.light_index[i] = r.light;
+      out.decided_by_dark_face[i] = r.dark ? 1 : 0;
       const std::size_t n_done = ++done;
       if (options.progress && (n_done % 64 == 0 || n_done == static_cast<std::size_t>(nv))) {
 #pragma omp critical(jndmesh_progress)
@@ -420,6 +385,7 @@ JndResult jnd(const Mesh& mesh, const Scene& scene, const RowMatrixX3d* directio
     }
   }
   if (cancelled) throw Cancelled("jnd: cancelled");
+  out.evaluations = evaluations;
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return out;
 }

@@ -48,6 +48,7 @@ def jnd(
     dark_faces: str = "count",
     progress: Optional[Callable[[int, int], Optional[bool]]] = None,
     lights: Optional[Union[GrazingBandLights, HemisphereLights]] = None,
+    search: str = "fast",
 ) -> _core.JndResult:
     """Per-vertex threshold: the smallest displacement along ``direction`` (each vertex's normal, or
     an (N, 3) array of directions) detected with probability ``tau``, in scene units.
@@ -56,6 +57,11 @@ def jnd(
     ``lights``: None (the scene's light), or GrazingBandLights(n) / HemisphereLights(n) for the
     light-independent threshold, the minimum over the set (their energy is the scene light's);
     ``result.light_index`` names the light that gave it.
+    ``search``: "fast" (default) or "reference". Both find the first crossing of tau on the scan grid
+    of MODEL_NOTES §7 and bisect its bracket; the reference evaluates every light at every step to
+    1e-4, the fast search only the lights and faces that bounds cannot rule out, to 2^-8 (its
+    thresholds are at most 0.4 % above the reference's). ``result.search`` tells which ran and
+    ``result.evaluations`` how many probability evaluations it spent.
     ``progress(done, total)`` is called now and then; returning False raises jndmesh.Cancelled.
     Ctrl-C stops the computation promptly (KeyboardInterrupt). The GIL is released meanwhile.
     """
@@ -72,4 +78,4 @@ def jnd(
     if not 0.0 < tau < 1.0:
         raise _core.InputError(f"tau must be in (0, 1), got {tau}")
     light_set = None if lights is None else lights.to_dict()
-    return _core.jnd_reference(mesh, as_scene_dict(scene), directions, float(tau), dark_faces, progress, light_set)
+    return _core.jnd(mesh, as_scene_dict(scene), directions, float(tau), dark_faces, progress, light_set, search)

@@ -35,8 +35,22 @@ double shade(const Eigen::Matrix3d& N, const Eigen::Vector3d& b, const Eigen::Ve
 double shade_point(const Eigen::Matrix3d& N, const Eigen::Matrix3d& P, const Eigen::Vector3d& b,
                    const Eigen::Vector3d& light);
 
+/// What the exact extremes need of a face's normals whatever the light: the cross products and
+/// determinant of Cramer's rule and each edge's inverse Gram matrix. Code that shades one face under
+/// many lights (the light-independent JND) prepares it once.
+struct PreparedNormals {
+  Eigen::Matrix3d N = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d c23 = Eigen::Vector3d::Zero(), c31 = Eigen::Vector3d::Zero(), c12 = Eigen::Vector3d::Zero();  ///< n2 x n3, n3 x n1, n1 x n2
+  double det = 0.0;  ///< n1 · (n2 x n3)
+  Eigen::Matrix2d edge_inverse[3] = {Eigen::Matrix2d::Zero(), Eigen::Matrix2d::Zero(), Eigen::Matrix2d::Zero()};
+  bool edge_ok[3] = {false, false, false};  ///< the edge's two normals are not parallel
+  bool hemisphere = false;                  ///< the normals lie in an open hemisphere
+};
+PreparedNormals prepare_normals(const Eigen::Matrix3d& N);
+
 /// Exact extremes under a directional light (unit `l`; columns of N unit vertex normals).
 FaceExtremes extremes_exact(const Eigen::Matrix3d& N, const Eigen::Vector3d& l);
+FaceExtremes extremes_exact(const PreparedNormals& N, const Eigen::Vector3d& l);
 
 /// The paper's gnomonic method (Eq. 3-4). Where the light is 90° or more from the tangent point the
 /// projection does not exist and the exact method is used.
@@ -58,7 +72,10 @@ double flat_shade(const Light& light, const Eigen::Vector3d& n, const Eigen::Vec
 
 /// Michelson contrast on displayed luminance (MODEL_NOTES §1): (Ymax - Ymin) / (Ymax + Ymin + 2 b),
 /// b = L_black / (L_peak E); 0 for a face that is dark everywhere.
-double michelson(double y_max, double y_min, double b_black);
+inline double michelson(double y_max, double y_min, double b_black) {
+  const double den = y_max + y_min + 2.0 * b_black;
+  return den > 0.0 ? (y_max - y_min) / den : 0.0;
+}
 
 /// Cell (toon) shading with K bands: ceil(K Y) / K (MODEL_NOTES §1).
 double cell_quantize(double y, int bands);

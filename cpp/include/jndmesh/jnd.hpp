@@ -10,8 +10,9 @@
 // The vertex's probability is the maximum over its affected faces; the threshold is found by the
 // search of MODEL_NOTES §7 (a doubling scan from 1e-6 D, then bisection to 1e-4 relative).
 //
-// This is the reference mode: every search step recomputes the affected normals and contrasts from
-// scratch. It handles the scene's own light (directional or point), or the minimum over a set of
+// Two searches give the same thresholds (within 0.4 %, see JndSearch): the reference, where every
+// search step recomputes the affected normals and contrasts from scratch, and the fast default.
+// Both handle the scene's own light (directional or point), or the minimum over a set of
 // directional lights around each vertex (light-independent thresholds: each light has its own
 // initial contrast, frequency and regularity, computed locally), with smooth or cell shading. Flat
 // shading runs the predecessor's per-edge model (MODEL_NOTES §8) through the same search: the pairs
@@ -60,8 +61,17 @@ using LightSet = std::variant<std::monostate, GrazingBandLights, HemisphereLight
 std::vector<Eigen::Vector3d> light_directions(const LightSet& lights, const Eigen::Vector3d& n,
                                               double face_normals_mean_angle);
 
+/// How the threshold is searched (MODEL_NOTES §7). Reference: every light, scan point and bisection
+/// step recomputes the affected contrasts from scratch, to a bracket of `bisection_tolerance`. Fast
+/// (the default): the same first crossing of the same scan grid, found by evaluating only the lights
+/// and faces that the move can provably bring to tau (bounds on the normal change and on the
+/// threshold), and bisected only by the lights that can be the minimum, to a bracket of
+/// max(bisection_tolerance, 2^-8): its thresholds are at most 0.4 % above the reference's.
+enum class JndSearch { Fast, Reference };
+
 struct JndOptions {
   LightSet lights;                      ///< default: the scene's light
+  JndSearch search = JndSearch::Fast;
   double tau = 0.95;                    ///< detection probability the threshold reaches
   DarkFaces dark_faces = DarkFaces::Count;
   double scan_start = 1e-6;             ///< first scanned displacement, relative to the diagonal D
@@ -79,6 +89,8 @@ struct JndResult {
   Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 1> decided_by_dark_face;  ///< that face had Ymax = 0 before the move
   Eigen::VectorXi light_index;  ///< the light of the set that gave the minimum (0 for the scene's light; -1 if saturated)
   double tau = 0.95;
+  JndSearch search = JndSearch::Fast;  ///< the search that produced it
+  std::uint64_t evaluations = 0;       ///< probability evaluations (one per light and search step), all vertices
   double seconds = 0.0;
 };
 

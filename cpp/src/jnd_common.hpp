@@ -1,0 +1,136 @@
+// What the reference and the fast JND searches share (internal): the scene context, the affected
+// faces' initial state, the flat model's edge pairs, the light set around a vertex, and the scan grid
+// of MODEL_NOTES §7.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <memory>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "jndmesh/analyze.hpp"
+#include "jndmesh/contrast.hpp"
+#include "jndmesh/csf.hpp"
+#include "jndmesh/frequency.hpp"
+#include "jndmesh/jnd.hpp"
+#include "jndmesh/masking.hpp"
+#include "jndmesh/mesh.hpp"
+#include "jndmesh/scene.hpp"
+
+namespace jndmesh::detail {
+
+// What every probability evaluation needs of the scene, computed once.
+struct Context {
+  const Mesh& mesh;
+  const Scene& scene;
+  const JndOptions& options;
+  ViewGeometry view;
+  double global_luminance;
+  BartenAtLuminance sensitivity;
+  double black;  // L_black / l
+  Context(const Mesh& m, const Scene& s, const JndOptions& o)
+      : mesh(m), scene(s), options(o), view(view_geometry(s, m)),
+        global_luminance(s.display.peak_luminance * effective_energy(s, m)), sensitivity(global_luminance, s.csf),
+        black(s.display.black_luminance / global_luminance) {}
+};
+
+// The state of an affected face before the move, under the light being searched.
+struct FaceBase {
+  std::int32_t face;
+  double c0, f0, r0;  // f0 NaN where c0 = 0
+  bool dark;          // Ymax = 0
+};
+
+// Contrast of a face under the scene's shading from its extremes.
+inline double contrast_of(const Context& ctx, FaceExtremes e) {
+  apply_shading(e, ctx.scene.shading, ctx.scene.cell_bands);
+  return michelson(e.y_max, e.y_min, ctx.black);
+}
+
+// T(c0, f, l, r0) = dis(c0 csf(f, l), r0) / csf(f, l) (Eq. 14).
+inline double face_threshold(const Context& ctx, double c0, double r0, double f) {
+  const double S = ctx.sensitivity(f);
+  return discrimination(c0 * S, r0, ctx.scene.masking) / S;
+}
+
+// The affected faces' initial state from the mesh's analysis under the scene's own light.
+inline std::vector<FaceBase> base_from_analysis(const Mesh& mesh, const FaceAnalysis& a, double black_luminance,
+                                                std::int32_t v) {
+  std::vector<FaceBase> base;
+  for (const std::int32_t g : mesh.two_ring_faces()[static_cast<std::size_t>(v)])
+    base.push_back({g, a.contrast[g], a.frequency[g], a.regularity[g], a.luminance_max[g] == black_luminance});
+  return base;
+}
+
+// Mean angle between the vertex normal and its incident face normals (for the grazing band).
+inline double mean_face_angle(const Mesh& mesh, std::int32_t v) {
+  const Eigen::Vector3d n = mesh.vertex_normals().row(v).transpose();
+  double sum = 0.0;
+  std::size_t k = 0;
+  for (const std::int32_t g : mesh.vertex_faces()[static_cast<std::size_t>(v)]) {
+    const Eigen::Vector3d fn = mesh.face_normals().row(g).transpose();
+    if (fn.squaredNorm() == 0) continue;
+    sum += std::acos(std::clamp(n.dot(fn), -1.0, 1.0));
+    ++k;
+  }
+  return k ? sum / static_cast<double>(k) : 0.0;
+}
+
+// The lights a vertex's threshold is minimized over: the scene's light, or the light set around its
+// normal, carrying the scene light's effective energy.
+inline std::vector<Light> vertex_lights(const Context& ctx, std::int32_t v, double energy) {
+  std::vector<Light> lights;
+  if (std::holds_alternative<std::monostate>(ctx.options.lights)) {
+    lights.push_back(ctx.scene.light);
+    return lights;
+  }
+  const Eigen::Vector3d n = ctx.mesh.vertex_normals().row(v).transpose();
+  for (const Eigen::Vector3d& l : light_directions(ctx.options.lights, n, mean_face_angle(ctx.mesh, v)))
+    lights.push_back(DirectionalLight{l, energy});
+  return lights;
+}
+
+// An edge between two faces, and the two vertices opposite it (its pattern), with its initial state
+// (flat shading, MODEL_NOTES §8).
+struct EdgePair {
+  std::int32_t f, g;          // the two faces
+  std::int32_t opp_f, opp_g;  // the vertices opposite the edge in f and in g
+  double c0, f0;              // initial contrast and frequency (NaN where c0 = 0)
+  bool dark;                  // both faces unlit before the move
+};
+
+// The pairs affected when v moves: every interior edge of a face incident to v (the edges incident to
+// v and those opposite it), each once, with their state under `light`.
+std::vector<EdgePair> flat_base(const Context& ctx, const Light& light, std::int32_t v);
+
+// The scan of MODEL_NOTES §7: t_k = t_first 2^k while below t_last, then t_last itself.
+struct ScanGrid {
+  double first, last;
+  double operator()(int k) const { return std::min(std::ldexp(first, k), last); }
+};
+
+// One vertex's threshold, as either search finds it.
+struct VertexThreshold {
+  double threshold;
+  std::int32_t face = -1;   // the face (flat: one face of the edge) whose probability crossed tau
+  std::int32_t light = -1;  // -1: saturated
+  bool dark = false;        // that face (flat: both faces of the edge) was unlit before the move
+  std::uint32_t evaluations = 0;  // probability evaluations spent (one per light and search step)
+};
+
+// The fast search (jnd_fast.cpp): per-JND-call state shared by all threads, then one per thread.
+class FastSearch;
+struct FastShared;
+std::shared_ptr<FastShared> make_fast_shared(const Context& ctx, const FaceAnalysis* base);
+std::shared_ptr<FastSearch> make_fast_search(const FastShared& shared);
+VertexThreshold fast_threshold(FastSearch& search, std::int32_t v, const Eigen::Vector3d& u, const ScanGrid& grid);
+/// Whether the fast search bounds this scene's lights (directional lights, exact extremes);
+/// otherwise it runs unbounded (every light evaluated at every scan step), still with the shared
+/// normal updates and the early exits.
+bool fast_search_bounded(const Scene& scene);
+
+}  // namespace jndmesh::detail

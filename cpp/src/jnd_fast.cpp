@@ -1,0 +1,846 @@
+// The fast JND search (MODEL_NOTES §7): the reference's definition of the threshold, the first
+// crossing of tau on the scan grid and then the bisection of its bracket, found with far fewer
+// contrast evaluations.
+//
+//  1. One move, all lights. The vertex normals of v and of its one-ring after a move t u are
+//     normalize(s_w + t a_w): each face's area vector is affine in the moved vertex. Each search step
+//     updates them once, for every light.
+//  2. Proven silence. |n_w(t) - n_w(0)| <= chord(t |a_w| / |s_w|) (the angle between x and x + e is
+//     at most asin(|e| / |x|)), so a face's Ymin (a vertex cosine) and Ymax (the cosine of an
+//     interpolated normal, whose norm is at least rho, rho^2 the smallest dot product of the
+//     face's vertex normals) move by at most delta_f(t). A Michelson contrast (M - m) / A moves by at
+//     most 2 delta / (A - 2 delta), and a face reaches tau only if dc >= kappa T with T bounded below
+//     over every frequency and regularity it could have (dis >= max(1, k1 (k2 ĉ)^s), Eq. 13). Each
+//     face and light therefore has a displacement below which it provably cannot reach tau: the scan
+//     skips the grid points below every light's bound and, at the others, evaluates only the faces
+//     and lights past theirs. The first grid point where some light reaches tau is the reference's,
+//     exactly (up to rounding at the threshold).
+//  3. Only candidates bisect. A light that does not reach tau at that grid point cannot beat one that
+//     does. Each candidate bisects the same bracket as the reference, visiting the same midpoints, to
+//     2^-8 of its upper end instead of 1e-4 (so the result is at most 0.4 % above the reference's),
+//     and stops as soon as its lower end passes the best threshold so far.
+//  4. Lazy state. A face's initial threshold T(c0, f0, l, r0) (under a light of a set: its
+//     regularity from the contrasts of its neighbourhood under that light) is computed only when the
+//     face's contrast change passes the lower bound; the exact probability (frequency after the move,
+//     CSF, masking) only when it falls between the bound and the initial threshold.
+// Cell shading bounds by the distance of the extremes to the next band edge; point lights and the
+// gnomonic method are not bounded (every light and face is evaluated at every step).
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <vector>
+
+#include "jnd_common.hpp"
+#include "jndmesh/contrast.hpp"
+#include "jndmesh/csf.hpp"
+#include "jndmesh/frequency.hpp"
+#include "jndmesh/masking.hpp"
+#include "jndmesh/regularity.hpp"
+
+#include "golden_section.hpp"
+
+namespace jndmesh::detail {
+thread_local long dbg_box = 0, dbg_exact = 0, dbg_T = 0;
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// Lower bound of dis(c0 S; s) / S over S in (0, S_max] and s in [s_lo, s_hi], from dis >= max(1, k1 (k2 c0 S)^s)
+// (Eq. 13-14). For fixed s, max(1/S, k1 (k2 c0)^s S^(s-1)) is non-increasing in S when s <= 1 (its minimum
+// is at S_max); when s > 1 its minimum is where the two terms meet, k1 (k2 c0 S)^s = 1, or S_max. In s, each
+// branch is monotone, so the minimum over s is at s_lo, s_hi or 1.
+double threshold_lower_bound(double c0, double S_max, double s_lo, double s_hi, double k1, double k2) {
+  auto at = [&](double s) {
+    if (s <= 1.0) return std::max(1.0, k1 * std::pow(k2 * c0 * S_max, s)) / S_max;
+    if (!(c0 > 0.0)) return 1.0 / S_max;
+    const double S_cross = std::pow(k1, -1.0 / s) / (k2 * c0);
+    return 1.0 / std::min(S_cross, S_max);
+  };
+  double b = std::min(at(s_lo), at(s_hi));
+  if (s_lo < 1.0 && 1.0 < s_hi) b = std::min(b, at(1.0));
+  return b * (1.0 - 1e-12);
+}
+
+// The bound above as a monotone table over c0 in [0, 1] (both models' bounds grow with c0): entry i
+// holds the bound at i / n, the lower end of its bin.
+struct BoundTable {
+  std::vector<double> value;
+  double n = 0.0;
+  template <class F>
+  BoundTable(std::size_t size, F bound) : value(size + 1), n(static_cast<double>(size)) {
+    for (std::size_t i = 0; i <= size; ++i) value[i] = bound(static_cast<double>(i) / n);
+  }
+  double operator()(double c0) const {
+    const double x = std::clamp(c0, 0.0, 1.0) * n;
+    return value[static_cast<std::size_t>(x)];
+  }
+};
+
+// The largest displacement change delta of both extremes of a face for which its contrast, (M - m) / A,
+// A = M + m + 2b, provably moves by less than kappa T_lb (smooth shading): 2 delta / (A - 2 delta) = kappa T_lb.
+double smooth_critical_change(double A, double kappa_T) {
+  if (kappa_T > 1.0) return kInf;  // a contrast change is at most 1
+  return kappa_T * A / (2.0 * (1.0 + kappa_T));
+}
+
+// Cell shading: Y_q = ceil(K Y) / K changes only when Y crosses a band edge.
+double band_edge_distance(double y, int bands) {
+  const double q = std::ceil(bands * y);
+  return std::max(0.0, std::min(y - (q - 1.0) / bands, q / bands - y));
+}
+
+// A rotation of a unit normal by at most phi (cos phi, sin phi) moves its cosine with the light,
+// cos(theta) (c, with s = sin(theta)), within [cos(min(pi, theta + phi)), cos(max(0, theta - phi))].
+struct Rotation {
+  double c = 1.0, s = 0.0;
+  bool unbounded = false;  // phi may reach pi
+  double up(double cos_t, double sin_t) const { return cos_t >= c ? 1.0 : cos_t * c + sin_t * s; }
+  double down(double cos_t, double sin_t) const { return cos_t <= -c ? -1.0 : cos_t * c - sin_t * s; }
+};
+
+// The cosine interval of a unit normal at angle theta from the light, clamped at 0 as Y = max(0, n · l).
+struct Interval {
+  double lo, hi;
+};
+Interval cosine_interval(const Rotation& r, double cos_t, double sin_t) {
+  return {std::max(0.0, r.down(cos_t, sin_t)), std::max(0.0, r.up(cos_t, sin_t))};
+}
+
+}  // namespace
+
+struct FastShared {
+  const Context& ctx;
+  const FaceAnalysis* analysis;  // the fixed light's initial state (smooth and cell shading)
+  bool fixed_light, flat, bounded;
+  double kappa;    // dc / T at p = tau: (-ln(1 - tau))^(1 / exponent) (Eq. 15)
+  double energy;   // the effective energy of the light set's lights
+  double tolerance;
+  BoundTable bound;  // lower bound of the threshold over unknown frequency (and regularity), by c0
+
+  FastShared(const Context& c, const FaceAnalysis* a)
+      : ctx(c), analysis(a), fixed_light(std::holds_alternative<std::monostate>(c.options.lights)),
+        flat(c.scene.shading == Shading::Flat), bounded(fast_search_bounded(c.scene)),
+        kappa(std::pow(-std::log1p(-c.options.tau), 1.0 / c.scene.psychometric.exponent)),
+        energy(effective_energy(c.scene, c.mesh)), tolerance(c.options.bisection_tolerance),
+        bound(4096, [&](double c0) { return lower_bound(c0); }) {}
+
+ private:
+  double lower_bound(double c0) const {
+    const Scene& s = ctx.scene;
+    if (s.shading == Shading::Flat) {
+      // The flat CSF's largest value on the frequencies a pattern can have, [f_min, f_nyquist].
+      double f = 0.0;
+      const double lo = ctx.view.f_min, hi = ctx.view.f_nyquist;
+      double S_max = 0.0;
+      for (int i = 0; i <= 256; ++i) S_max = std::max(S_max, csf_flat(lo + (hi - lo) * i / 256.0, s.flat_csf));
+      S_max = std::max(S_max, detail::golden_max([&](double x) { return csf_flat(x, s.flat_csf); }, lo, hi, 1e-9 * hi, f));
+      S_max *= 1.0 + 1e-6;
+      return threshold_lower_bound(c0, S_max, s.flat_masking.s, s.flat_masking.s, s.flat_masking.k1, s.flat_masking.k2);
+    }
+    const double S_max = csf_peak(ctx.global_luminance, s.csf).sensitivity * (1.0 + 1e-9);
+    const double s_lo = std::min(s.masking.gamma, 1.0 - s.masking.delta), s_hi = std::max(s.masking.gamma, 1.0 - s.masking.delta);
+    return threshold_lower_bound(c0, S_max, s_lo, s_hi, s.masking.k1, s.masking.k2);
+  }
+};
+
+bool fast_search_bounded(const Scene& scene) {
+  return std::holds_alternative<DirectionalLight>(scene.light) &&
+         (scene.shading == Shading::Flat || scene.method == ContrastMethod::Exact);
+}
+
+class FastSearch {
+ public:
+  explicit FastSearch(const FastShared& s)
+      : sh_(s), ctx_(s.ctx), mesh_(s.ctx.mesh), regularity_(s.ctx.mesh, s.ctx.scene),
+        vertex_slot_(s.ctx.mesh.n_vertices(), -1), face_slot_(s.ctx.mesh.n_faces(), -1) {}
+
+  VertexThreshold run(std::int32_t v, const Eigen::Vector3d& u, const ScanGrid& grid);
+
+ private:
+  // A face whose contrast the move can change (smooth: a two-ring face; flat: a face of an affected edge).
+  struct Face {
+    std::int32_t id;
+    std::int8_t local[3];  // corners' index among the moved normals (-1: unchanged)
+    std::int8_t corner_v = -1;  // the corner that is v (-1: none)
+    Eigen::Matrix3d N0 = Eigen::Matrix3d::Zero(), P0 = Eigen::Matrix3d::Zero();  // initial normals and positions
+    Eigen::Vector3d A = Eigen::Vector3d::Zero(), B = Eigen::Vector3d::Zero();  // flat: area vector at t = 0, its derivative
+    double Q = 0.0;          // the fastest relative normal change among its corners (per unit t)
+    double rho = 0.0;        // lower bound of |N0 b| on the face
+    // at the current step
+    std::uint32_t step = 0;
+    Eigen::Matrix3d N = Eigen::Matrix3d::Zero(), P = Eigen::Matrix3d::Zero();
+    PreparedNormals prepared;
+    Eigen::Vector3d n = Eigen::Vector3d::Zero();  // flat: the face normal
+  };
+  // A unit of the model and one light: a face (smooth) or an edge pair (flat).
+  struct UnitLight {
+    double c0 = 0.0, A = 0.0;
+    double T_lb = 0.0;   // lower bound of the threshold (any frequency after the move)
+    double T0 = kNaN;    // T(c0, f0, ...), lazily; +inf when c0 = 0 (no initial frequency)
+    double r0 = kNaN;    // regularity, lazily (light sets)
+    double t_lb = 0.0;   // below this displacement the unit cannot reach tau under this light
+    bool dark = false;
+    // Cosines (and sines) of the angles from the light: smooth, the brightest point's (an upper bound
+    // where the face is dark) and the darkest vertex's; flat, the two faces' normals.
+    // They are known at the anchor: the last displacement at which the unit was evaluated exactly
+    // (first 0), with rho_anchor the lower bound of |N b| there; the bounds start from it.
+    double cos_a = 1.0, sin_a = 0.0, cos_b = 1.0, sin_b = 0.0;
+    bool lit = false;  // smooth: Ymax > 0, so that the brightest point's cosine is known exactly
+    double anchor_t = 0.0, rho_anchor = 0.0;
+  };
+  struct Pair {
+    int f, g;                // indices into faces_
+    std::int32_t opp_f, opp_g;
+    double freq0;            // frequency of the initial pattern (light-independent)
+  };
+
+  void setup_smooth(std::int32_t v, const Eigen::Vector3d& u);
+  void setup_flat(std::int32_t v, const Eigen::Vector3d& u);
+  void set_step(double t);
+  Face& face_at_step(int i);
+  // Bound on the rotation of a face's (interpolated) normals between the anchor and the current step.
+  Rotation rotation_from(const Face& fc, double anchor_t, double rho) const;
+  // The smallest t at which the rotation bound (from t = 0) reaches an angle phi <= pi / 2, given sin(phi).
+  double smallest_displacement(const Face& fc, double sin_phi) const;
+  // Upper bound of the contrast change of a unit at the current step (box over the cosine intervals).
+  double contrast_change_bound_smooth(const UnitLight& x, const Rotation& r) const;
+  double contrast_change_bound_flat(const UnitLight& x, const Rotation& rf, const Rotation& rg) const;
+  // The largest ratio dc / (kappa T) of light j's units at the current step (>= 1: p >= tau), with its
+  // unit's face and dark flag. Reach test (margin = false): stops at the first ratio >= 1. Margin: the
+  // largest ratio (exact where >= 1), for the root finder.
+  double evaluate(int j, bool margin, std::int32_t* face, bool* dark);
+  double evaluate_smooth(int j, bool margin, std::int32_t* face, bool* dark);
+  double evaluate_flat(int j, bool margin, std::int32_t* face, bool* dark);
+  // The crossing of light j in (lo, hi] by bisection to the tolerance; false when it cannot beat `best`.
+  bool solve(int j, double lo, double hi, double best, double* threshold);
+  double initial_threshold_smooth(int i, int j);
+  double regularity_under(int i, int j);
+  double base_contrast(std::int32_t g, int j);  // contrast of any face under light j before the move (light sets)
+  std::int32_t slot_for(std::int32_t g);         // that face's entry in the per-vertex cache
+  UnitLight& ul(int i, int j) { return unit_light_[static_cast<std::size_t>(i) * lights_.size() + static_cast<std::size_t>(j)]; }
+
+  const FastShared& sh_;
+  const Context& ctx_;
+  const Mesh& mesh_;
+  LocalRegularity regularity_;
+
+  // the vertex being searched
+  std::int32_t v_ = -1;
+  Eigen::Vector3d u_, moved_;
+  double t_ = 0.0;
+  std::uint32_t step_ = 0;
+  std::vector<std::int32_t> W_;              // v and its one-ring
+  std::vector<Eigen::Vector3d> s_, a_, n_t_;  // area-vector sums, their derivative, normals at t
+  std::vector<std::int32_t> vertex_slot_;    // vertex -> index in W_ (for this vertex's search)
+  std::vector<Face> faces_;
+  std::vector<Pair> pairs_;
+  std::vector<Light> lights_;
+  std::vector<Eigen::Vector3d> light_dirs_;
+  std::vector<UnitLight> unit_light_;
+  std::vector<double> light_bound_;
+  std::vector<int> hint_;  // per light: the unit that had the largest ratio last time (evaluated first)
+  // light sets: contrasts of any face under each light before the move
+  std::vector<std::int32_t> face_slot_;
+  std::vector<std::int32_t> slot_faces_;
+  std::vector<PreparedNormals> slot_prepared_;
+  std::vector<double> slot_contrast_;
+  std::uint32_t evaluations_ = 0;
+};
+
+// ---- smooth and cell shading ---------------------------------------------------------------------
+
+void FastSearch::setup_smooth(std::int32_t v, const Eigen::Vector3d& u) {
+  const auto V = mesh_.vertices();
+  const auto VN = mesh_.vertex_normals();
+  const auto& F = mesh_.faces();
+  const std::size_t nL = lights_.size();
+  // Area-vector sums of v and its one-ring, and their derivative in t: in a face with v at corner k
+  // the area vector (p1 - p0) x (p2 - p0) = p0 x p1 + p1 x p2 + p2 x p0 changes by u x (p_k+1 - p_k+2).
+  for (std::size_t i = 0; i < W_.size(); ++i) {
+    Eigen::Vector3d s = Eigen::Vector3d::Zero(), a = Eigen::Vector3d::Zero();
+    for (const std::int32_t g : mesh_.vertex_faces()[static_cast<std::size_t>(W_[i])]) {
+      const Eigen::Vector3d p0 = V.row(F(g, 0)).transpose(), p1 = V.row(F(g, 1)).transpose(), p2 = V.row(F(g, 2)).transpose();
+      s += (p1 - p0).cross(p2 - p0);
+      for (int k = 0; k < 3; ++k)
+        if (F(g, k) == v) {
+          const Eigen::Vector3d pk1 = V.row(F(g, (k + 1) % 3)).transpose(), pk2 = V.row(F(g, (k + 2) % 3)).transpose();
+          a += u.cross(pk1 - pk2);
+        }
+    }
+    s_[i] = s;
+    a_[i] = a;
+  }
+  const auto& ring2 = mesh_.two_ring_faces()[static_cast<std::size_t>(v)];
+  faces_.resize(ring2.size());
+  for (std::size_t i = 0; i < ring2.size(); ++i) {
+    Face& fc = faces_[i];
+    fc.id = ring2[i];
+    fc.step = 0;
+    fc.Q = 0.0;
+    fc.corner_v = -1;
+    double min_dot = 1.0;
+    for (int k = 0; k < 3; ++k) {
+      const std::int32_t w = F(fc.id, k);
+      const std::int32_t slot = vertex_slot_[static_cast<std::size_t>(w)];
+      fc.local[k] = static_cast<std::int8_t>(slot);
+      fc.N0.col(k) = VN.row(w).transpose();
+      fc.P0.col(k) = V.row(w).transpose();
+      if (w == v) fc.corner_v = static_cast<std::int8_t>(k);
+      if (slot >= 0) {
+        const double sn = s_[static_cast<std::size_t>(slot)].norm();
+        fc.Q = std::max(fc.Q, sn > 0 ? a_[static_cast<std::size_t>(slot)].norm() / sn : kInf);
+      }
+    }
+    for (int k = 0; k < 3; ++k) min_dot = std::min(min_dot, fc.N0.col(k).dot(fc.N0.col((k + 1) % 3)));
+    fc.rho = min_dot > 0 ? std::sqrt(min_dot) : 0.0;
+  }
+
+  // Initial state of every face under every light, and the displacement below which it is silent.
+  unit_light_.assign(faces_.size() * nL, UnitLight{});
+  light_bound_.assign(nL, kInf);
+  const Scene& sc = ctx_.scene;
+  for (std::size_t i = 0; i < faces_.size(); ++i) {
+    const Face& fc = faces_[i];
+    for (std::size_t j = 0; j < nL; ++j) {
+      UnitLight& x = ul(static_cast<int>(i), static_cast<int>(j));
+      double y_max = 0.0, y_min = 0.0;  // unquantized extremes
+      bool degenerate = false;          // found by sampling: no bound
+      if (sh_.fixed_light && sh_.analysis) {
+        const FaceAnalysis& a = *sh_.analysis;
+        degenerate = a.degenerate[fc.id] != 0;
+        x.c0 = a.contrast[fc.id];
+        x.T0 = x.c0 > 0.0 ? a.threshold[fc.id] : kInf;
+        x.r0 = a.regularity[fc.id];
+        x.dark = a.luminance_max[fc.id] == sc.display.black_luminance;
+        if (sc.shading == Shading::Cell) {
+          const FaceExtremes e = extremes(lights_[j], sc.method, fc.N0, fc.P0);
+          y_max = e.y_max, y_min = e.y_min;
+        } else {
+          y_max = (a.luminance_max[fc.id] - sc.display.black_luminance) / ctx_.global_luminance;
+          y_min = (a.luminance_min[fc.id] - sc.display.black_luminance) / ctx_.global_luminance;
+        }
+      } else {
+        const std::int32_t slot = face_slot_[static_cast<std::size_t>(fc.id)];
+        const FaceExtremes e = sh_.bounded ? extremes_exact(slot_prepared_[static_cast<std::size_t>(slot)], light_dirs_[j])
+                                           : extremes(lights_[j], sc.method, fc.N0, fc.P0);
+        y_max = e.y_max, y_min = e.y_min;
+        degenerate = e.degenerate;
+        x.c0 = contrast_of(ctx_, e);
+        slot_contrast_[static_cast<std::size_t>(slot) * nL + j] = x.c0;
+        x.dark = e.y_max == 0.0;
+      }
+      x.A = y_max + y_min + 2.0 * ctx_.black;
+      x.T_lb = sh_.bound(x.c0);
+      if (std::isfinite(x.T0)) x.T_lb = std::min(x.T_lb, x.T0);
+      if (sh_.bounded) {
+        double vc_min = 2.0, vc_max = -2.0;
+        for (int k = 0; k < 3; ++k) {
+          const double vc = fc.N0.col(k).dot(light_dirs_[j]);
+          vc_min = std::min(vc_min, vc), vc_max = std::max(vc_max, vc);
+        }
+        x.lit = y_max > 0.0;
+        // Where the face is dark, the brightest cosine is at most the largest vertex cosine (<= 0).
+        x.cos_a = std::clamp(x.lit ? y_max : vc_max, -1.0, 1.0);
+        x.cos_b = std::clamp(vc_min, -1.0, 1.0);
+        x.sin_a = std::sqrt(1.0 - x.cos_a * x.cos_a);
+        x.sin_b = std::sqrt(1.0 - x.cos_b * x.cos_b);
+        x.rho_anchor = degenerate ? 0.0 : fc.rho;
+      }
+      if (!sh_.bounded || fc.rho <= 0.0 || !std::isfinite(fc.Q)) {
+        x.t_lb = 0.0;
+      } else {
+        // Both extremes move by at most the chord of the rotation: 2 sin(phi / 2) >= delta.
+        const double delta = sc.shading == Shading::Cell
+                                 ? std::min(band_edge_distance(y_max, sc.cell_bands), band_edge_distance(y_min, sc.cell_bands))
+                                 : smooth_critical_change(x.A, sh_.kappa * x.T_lb);
+        // phi = 2 asin(delta / 2), sin(phi) = delta sqrt(1 - delta^2 / 4) (phi beyond pi / 2: sin = 1).
+        const double sin_phi = delta >= std::sqrt(2.0) ? 1.0 : delta * std::sqrt(1.0 - 0.25 * delta * delta);
+        x.t_lb = delta >= 2.0 ? kInf : smallest_displacement(fc, sin_phi);
+        // A dark face stays dark until its brightest normal turns past the terminator.
+        if (!x.lit && x.cos_a < 0.0) x.t_lb = std::max(x.t_lb, smallest_displacement(fc, -x.cos_a));
+      }
+      light_bound_[j] = std::min(light_bound_[j], x.t_lb);
+    }
+  }
+}
+
+std::int32_t FastSearch::slot_for(std::int32_t g) {
+  std::int32_t& slot = face_slot_[static_cast<std::size_t>(g)];
+  if (slot < 0) {
+    slot = static_cast<std::int32_t>(slot_faces_.size());
+    slot_faces_.push_back(g);
+    Eigen::Matrix3d N;
+    for (int k = 0; k < 3; ++k) N.col(k) = mesh_.vertex_normals().row(mesh_.faces()(g, k)).transpose();
+    if (slot_prepared_.size() < slot_faces_.size()) slot_prepared_.resize(slot_faces_.size());
+    slot_prepared_[static_cast<std::size_t>(slot)] = prepare_normals(N);
+    slot_contrast_.resize(slot_faces_.size() * lights_.size(), kNaN);
+  }
+  return slot;
+}
+
+double FastSearch::base_contrast(std::int32_t g, int j) {
+  const std::size_t nL = lights_.size();
+  const std::int32_t slot = slot_for(g);
+  double& c = slot_contrast_[static_cast<std::size_t>(slot) * nL + static_cast<std::size_t>(j)];
+  if (std::isnan(c)) {
+    if (sh_.bounded) {
+      c = contrast_of(ctx_, extremes_exact(slot_prepared_[static_cast<std::size_t>(slot)], light_dirs_[static_cast<std::size_t>(j)]));
+    } else {
+      Eigen::Matrix3d P;
+      for (int k = 0; k < 3; ++k) P.col(k) = mesh_.vertices().row(mesh_.faces()(g, k)).transpose();
+      c = contrast_of(ctx_, extremes(lights_[static_cast<std::size_t>(j)], ctx_.scene.method,
+                                     slot_prepared_[static_cast<std::size_t>(slot)].N, P));
+    }
+  }
+  return c;
+}
+
+double FastSearch::regularity_under(int i, int j) {
+  UnitLight& x = ul(i, j);
+  if (std::isnan(x.r0))
+    x.r0 = regularity_(faces_[static_cast<std::size_t>(i)].id, [&](std::int32_t g) { return base_contrast(g, j); });
+  return x.r0;
+}
+
+double FastSearch::initial_threshold_smooth(int i, int j) {
+  UnitLight& x = ul(i, j);
+  if (std::isnan(x.T0)) {
+    if (!(x.c0 > 0.0)) {
+      x.T0 = kInf;
+    } else {
+      const Face& fc = faces_[static_cast<std::size_t>(i)];
+      const FaceExtremes e = sh_.bounded ? extremes_exact(slot_prepared_[static_cast<std::size_t>(face_slot_[static_cast<std::size_t>(fc.id)])],
+                                                          light_dirs_[static_cast<std::size_t>(j)])
+                                         : extremes(lights_[static_cast<std::size_t>(j)], ctx_.scene.method, fc.N0, fc.P0);
+      const double f0 = spatial_frequency(fc.P0 * e.b_min, fc.P0 * e.b_max, ctx_.view);
+      x.T0 = face_threshold(ctx_, x.c0, regularity_under(i, j), f0);
+    }
+  }
+  return x.T0;
+}
+
+FastSearch::Face& FastSearch::face_at_step(int i) {
+  Face& fc = faces_[static_cast<std::size_t>(i)];
+  if (fc.step == step_) return fc;
+  fc.step = step_;
+  if (sh_.flat) {
+    if (fc.corner_v >= 0) {  // incident to v: its normal moves
+      const Eigen::Vector3d c = fc.A + t_ * fc.B;
+      const double n = c.norm();
+      fc.n = n > 0 ? Eigen::Vector3d(c / n) : Eigen::Vector3d::Zero();
+    }
+    return fc;
+  }
+  fc.N = fc.N0;
+  fc.P = fc.P0;
+  for (int k = 0; k < 3; ++k)
+    if (fc.local[k] >= 0) fc.N.col(k) = n_t_[static_cast<std::size_t>(fc.local[k])];
+  if (fc.corner_v >= 0) fc.P.col(fc.corner_v) = moved_;
+  if (sh_.bounded) fc.prepared = prepare_normals(fc.N);
+  return fc;
+}
+
+double FastSearch::evaluate_smooth(int j, bool margin, std::int32_t* face, bool* dark) {
+  const double kappa = sh_.kappa;
+  const Eigen::Vector3d& l = light_dirs_[static_cast<std::size_t>(j)];
+  // Units whose ratio provably stays below `floor` are skipped: 1 for the reach test, the best ratio so
+  // far for the margin (whose value is then exact where it is >= 1).
+  double best = 0.0;
+  const int n = static_cast<int>(faces_.size());
+  const int first = hint_[static_cast<std::size_t>(j)];
+  for (int step = 0; step < n; ++step) {
+    const int i = (first + step) % n;
+    const double floor = margin ? best : 1.0;
+    UnitLight& x = ul(i, j);
+    if (t_ < x.t_lb) continue;
+    if (ctx_.options.dark_faces == DarkFaces::Ignore && x.dark) continue;
+    ++dbg_box;
+    if (sh_.bounded) {
+      const Rotation r = rotation_from(faces_[static_cast<std::size_t>(i)], x.anchor_t, x.rho_anchor);
+      if (!r.unbounded && contrast_change_bound_smooth(x, r) < floor * kappa * x.T_lb) continue;
+    }
+    ++dbg_exact;
+    const Face& fc = face_at_step(i);
+    const FaceExtremes e = sh_.bounded ? extremes_exact(fc.prepared, l)
+                                       : extremes(lights_[static_cast<std::size_t>(j)], ctx_.scene.method, fc.N, fc.P);
+    if (sh_.bounded) {  // the new anchor
+      double vc_min = 2.0, vc_max = -2.0, min_dot = 1.0;
+      for (int k = 0; k < 3; ++k) {
+        const double vc = fc.N.col(k).dot(l);
+        vc_min = std::min(vc_min, vc), vc_max = std::max(vc_max, vc);
+        min_dot = std::min(min_dot, fc.N.col(k).dot(fc.N.col((k + 1) % 3)));
+      }
+      x.anchor_t = t_;
+      x.lit = e.y_max > 0.0;
+      x.cos_a = std::clamp(x.lit ? e.y_max : vc_max, -1.0, 1.0), x.sin_a = std::sqrt(1.0 - x.cos_a * x.cos_a);
+      x.cos_b = std::clamp(vc_min, -1.0, 1.0), x.sin_b = std::sqrt(1.0 - x.cos_b * x.cos_b);
+      x.rho_anchor = (min_dot > 0.0 && !e.degenerate) ? std::sqrt(min_dot) : 0.0;
+    }
+    const double c = contrast_of(ctx_, e);
+    const double dc = std::fabs(c - x.c0);
+    if (dc == 0.0 || dc < floor * kappa * x.T_lb) continue;
+    // p >= tau  <=>  dc >= kappa T, with T the smaller of the thresholds at f0 and f(t) (Eq. 15).
+    double T = initial_threshold_smooth(i, j);
+    if ((dc < kappa * T || margin) && c > 0.0) {
+      const double r0 = x.c0 > 0.0 ? regularity_under(i, j) : 0.0;  // dis(0, r) = 1 for every r
+      ++dbg_T;
+      T = std::min(T, face_threshold(ctx_, x.c0, r0, spatial_frequency(fc.P * e.b_min, fc.P * e.b_max, ctx_.view)));
+    }
+    const double ratio = dc / (kappa * T);
+    if (ratio > best) {
+      best = ratio;
+      *face = fc.id;
+      *dark = x.dark;
+      hint_[static_cast<std::size_t>(j)] = i;
+      if (!margin && ratio >= 1.0) return ratio;
+    }
+  }
+  return best;
+}
+
+// ---- flat shading (MODEL_NOTES §8) ---------------------------------------------------------------
+
+void FastSearch::setup_flat(std::int32_t v, const Eigen::Vector3d& u) {
+  const auto V = mesh_.vertices();
+  const auto FN = mesh_.face_normals();
+  const auto& F = mesh_.faces();
+  const auto& adj = mesh_.face_adjacency();
+  const std::size_t nL = lights_.size();
+  faces_.clear();
+  pairs_.clear();
+  auto add_face = [&](std::int32_t g) {
+    for (std::size_t i = 0; i < faces_.size(); ++i)
+      if (faces_[i].id == g) return static_cast<int>(i);
+    Face fc;
+    fc.id = g;
+    fc.step = 0;
+    fc.local[0] = fc.local[1] = fc.local[2] = -1;
+    fc.corner_v = -1;
+    fc.n = FN.row(g).transpose();
+    for (int k = 0; k < 3; ++k) fc.P0.col(k) = V.row(F(g, k)).transpose();
+    for (int k = 0; k < 3; ++k)
+      if (F(g, k) == v) {
+        fc.corner_v = static_cast<std::int8_t>(k);
+        fc.A = (fc.P0.col(1) - fc.P0.col(0)).cross(fc.P0.col(2) - fc.P0.col(0));
+        fc.B = u.cross(fc.P0.col((k + 1) % 3) - fc.P0.col((k + 2) % 3));
+        const double an = fc.A.norm();
+        fc.Q = an > 0 ? fc.B.norm() / an : kInf;
+      }
+    faces_.push_back(fc);
+    return static_cast<int>(faces_.size() - 1);
+  };
+  // The pairs in the reference's order: each interior edge of each face incident to v, once.
+  for (const std::int32_t f : mesh_.vertex_faces()[static_cast<std::size_t>(v)]) {
+    for (int k = 0; k < 3; ++k) {
+      const std::int32_t g = adj(f, k);
+      if (g < 0) continue;
+      bool seen = false;
+      for (const Pair& p : pairs_) seen = seen || (faces_[static_cast<std::size_t>(p.f)].id == g && faces_[static_cast<std::size_t>(p.g)].id == f);
+      if (seen) continue;
+      const std::int32_t a = F(f, k), b = F(f, (k + 1) % 3);
+      Pair p{add_face(f), add_face(g), F(f, (k + 2) % 3), opposite_vertex(F, g, a, b), 0.0};
+      p.freq0 = spatial_frequency(V.row(p.opp_f).transpose(), V.row(p.opp_g).transpose(), ctx_.view);
+      pairs_.push_back(p);
+    }
+  }
+  unit_light_.assign(pairs_.size() * nL, UnitLight{});
+  light_bound_.assign(nL, kInf);
+  const bool point = !sh_.bounded;
+  for (std::size_t i = 0; i < pairs_.size(); ++i) {
+    const Pair& p = pairs_[i];
+    const Face &ff = faces_[static_cast<std::size_t>(p.f)], &fg = faces_[static_cast<std::size_t>(p.g)];
+    const double Q = std::max(ff.Q, fg.Q);
+    for (std::size_t j = 0; j < nL; ++j) {
+      UnitLight& x = ul(static_cast<int>(i), static_cast<int>(j));
+      const double y1 = flat_shade(lights_[j], ff.n, ff.P0.rowwise().mean());
+      const double y2 = flat_shade(lights_[j], fg.n, fg.P0.rowwise().mean());
+      x.c0 = michelson(std::max(y1, y2), std::min(y1, y2), ctx_.black);
+      x.A = y1 + y2 + 2.0 * ctx_.black;
+      x.dark = y1 == 0.0 && y2 == 0.0;
+      x.T_lb = sh_.bound(x.c0);
+      if (!point) {
+        const Eigen::Vector3d& l = light_dirs_[j];
+        x.cos_a = std::clamp(ff.n.dot(l), -1.0, 1.0), x.sin_a = std::sqrt(1.0 - x.cos_a * x.cos_a);
+        x.cos_b = std::clamp(fg.n.dot(l), -1.0, 1.0), x.sin_b = std::sqrt(1.0 - x.cos_b * x.cos_b);
+      }
+      if (!sh_.bounded || !std::isfinite(Q)) {
+        x.t_lb = 0.0;
+      } else {
+        const double delta = smooth_critical_change(x.A, sh_.kappa * x.T_lb);
+        const double sin_phi = delta >= std::sqrt(2.0) ? 1.0 : delta * std::sqrt(1.0 - 0.25 * delta * delta);
+        x.t_lb = delta >= 2.0 || !(Q > 0) ? kInf : sin_phi / Q * (1.0 - 1e-12);
+        // Two dark faces stay dark until one of them turns past the terminator.
+        if (x.dark && x.cos_a < 0.0 && x.cos_b < 0.0) {
+          const double tf = ff.Q > 0 ? -x.cos_a / ff.Q : kInf;
+          const double tg = fg.Q > 0 ? -x.cos_b / fg.Q : kInf;
+          x.t_lb = std::max(x.t_lb, std::min(tf, tg) * (1.0 - 1e-12));
+        }
+      }
+      light_bound_[j] = std::min(light_bound_[j], x.t_lb);
+    }
+  }
+}
+
+double FastSearch::evaluate_flat(int j, bool margin, std::int32_t* face, bool* dark) {
+  const double kappa = sh_.kappa;
+  const Scene& sc = ctx_.scene;
+  const Light& light = lights_[static_cast<std::size_t>(j)];
+  const bool point = !std::holds_alternative<DirectionalLight>(light);
+  auto shade_after = [&](int fi) {
+    const Face& fc = face_at_step(fi);
+    if (!point) return flat_shade(light, fc.n, Eigen::Vector3d::Zero());
+    Eigen::Matrix3d P = fc.P0;
+    if (fc.corner_v >= 0) P.col(fc.corner_v) = moved_;
+    return fc.n.squaredNorm() > 0 ? flat_shade(light, fc.n, P.rowwise().mean()) : 0.0;
+  };
+  auto position = [&](std::int32_t w) -> Eigen::Vector3d {
+    return w == v_ ? moved_ : Eigen::Vector3d(mesh_.vertices().row(w).transpose());
+  };
+  double best = 0.0;
+  const int n = static_cast<int>(pairs_.size());
+  const int first = hint_[static_cast<std::size_t>(j)];
+  for (int step = 0; step < n; ++step) {
+    const int i = (first + step) % n;
+    const double floor = margin ? best : 1.0;
+    UnitLight& x = ul(i, j);
+    if (t_ < x.t_lb) continue;
+    if (ctx_.options.dark_faces == DarkFaces::Ignore && x.dark) continue;
+    const Pair& p = pairs_[static_cast<std::size_t>(i)];
+    if (sh_.bounded) {
+      const Rotation rf = rotation_from(faces_[static_cast<std::size_t>(p.f)], x.anchor_t, 1.0);
+      const Rotation rg = rotation_from(faces_[static_cast<std::size_t>(p.g)], x.anchor_t, 1.0);
+      if (!rf.unbounded && !rg.unbounded && contrast_change_bound_flat(x, rf, rg) < floor * kappa * x.T_lb) continue;
+    }
+    const double y1 = shade_after(p.f), y2 = shade_after(p.g);
+    if (sh_.bounded) {  // the new anchor
+      const Eigen::Vector3d& l = light_dirs_[static_cast<std::size_t>(j)];
+      x.anchor_t = t_;
+      x.cos_a = std::clamp(faces_[static_cast<std::size_t>(p.f)].n.dot(l), -1.0, 1.0), x.sin_a = std::sqrt(1.0 - x.cos_a * x.cos_a);
+      x.cos_b = std::clamp(faces_[static_cast<std::size_t>(p.g)].n.dot(l), -1.0, 1.0), x.sin_b = std::sqrt(1.0 - x.cos_b * x.cos_b);
+    }
+    const double c = michelson(std::max(y1, y2), std::min(y1, y2), ctx_.black);
+    const double dc = std::fabs(c - x.c0);
+    if (dc == 0.0 || dc < floor * kappa * x.T_lb) continue;
+    if (std::isnan(x.T0)) x.T0 = x.c0 > 0.0 ? threshold_flat(x.c0, p.freq0, sc.flat_csf, sc.flat_masking) : kInf;
+    double T = x.T0;
+    if ((dc < kappa * T || margin) && c > 0.0)
+      T = std::min(T, threshold_flat(x.c0, spatial_frequency(position(p.opp_f), position(p.opp_g), ctx_.view), sc.flat_csf,
+                                     sc.flat_masking));
+    const double ratio = dc / (kappa * T);
+    if (ratio > best) {
+      best = ratio;
+      *face = faces_[static_cast<std::size_t>(p.f)].id;
+      *dark = x.dark;
+      hint_[static_cast<std::size_t>(j)] = i;
+      if (!margin && ratio >= 1.0) return ratio;
+    }
+  }
+  return best;
+}
+
+// ---- bounds --------------------------------------------------------------------------------------
+
+// The rotation bound of a face's normals between displacements t' (the anchor) and t. Smooth: a moved
+// vertex normal normalize(s + t a) turns by at most asin(|t - t'| |a| / |s + t' a|), and
+// |s + t' a| >= |s| (1 - t' |a| / |s|), so by at most asin(x), x = |t - t'| Q / (1 - t' Q) with Q the largest
+// |a| / |s| of the face's corners; its chord is at most 2 sin(asin(x) / 2) = sqrt(2 - 2 sqrt(1 - x^2)), and an
+// interpolated normal N b, |N b| >= rho, turns by at most asin(chord / rho) (which also bounds the
+// vertex normals). Flat: the face normal normalize(A + t B) turns by at most asin(x).
+Rotation FastSearch::rotation_from(const Face& fc, double anchor_t, double rho) const {
+  Rotation r;
+  const double room = 1.0 - anchor_t * fc.Q;
+  if (!(room > 0.0)) {
+    r.unbounded = true;
+    return r;
+  }
+  const double x = std::fabs(t_ - anchor_t) * fc.Q / room;
+  if (x == 0.0) return r;
+  if (!(x < 1.0)) {
+    r.unbounded = true;
+    return r;
+  }
+  double sin_phi = x;
+  if (!sh_.flat) {
+    const double chord = std::sqrt(std::max(0.0, 2.0 - 2.0 * std::sqrt(1.0 - x * x)));
+    if (!(chord < rho)) {
+      r.unbounded = true;
+      return r;
+    }
+    sin_phi = chord / rho;
+  }
+  r.s = sin_phi;
+  r.c = std::sqrt(1.0 - sin_phi * sin_phi);
+  return r;
+}
+
+double FastSearch::smallest_displacement(const Face& fc, double sin_phi) const {
+  if (!(fc.Q > 0)) return kInf;
+  // Flat: asin(t Q) >= phi. Smooth: asin(2 sin(alpha / 2) / rho) >= phi <=> sin(alpha / 2) >= z = rho sin(phi) / 2,
+  // alpha = asin(t Q): t Q >= sin(alpha) = 2 z sqrt(1 - z^2) while alpha <= pi / 2 (z <= 1 / sqrt 2).
+  double sin_alpha = sin_phi;
+  if (!sh_.flat) {
+    const double z = 0.5 * fc.rho * sin_phi;
+    sin_alpha = z < std::sqrt(0.5) ? 2.0 * z * std::sqrt(1.0 - z * z) : 1.0;
+  }
+  return sin_alpha / fc.Q * (1.0 - 1e-12);
+}
+
+double FastSearch::contrast_change_bound_smooth(const UnitLight& x, const Rotation& r) const {
+  const Scene& sc = ctx_.scene;
+  Interval M = cosine_interval(r, x.cos_a, x.sin_a), m = cosine_interval(r, x.cos_b, x.sin_b);
+  if (!x.lit) M.lo = 0.0;  // only an upper bound of the dark face's brightest cosine is known
+  if (sc.shading == Shading::Cell) {
+    M = {cell_quantize(M.lo, sc.cell_bands), cell_quantize(M.hi, sc.cell_bands)};
+    m = {cell_quantize(m.lo, sc.cell_bands), cell_quantize(m.hi, sc.cell_bands)};
+  }
+  const double c_max = michelson(M.hi, m.lo, ctx_.black);
+  const double c_min = M.lo > m.hi ? michelson(M.lo, m.hi, ctx_.black) : 0.0;
+  return std::max(c_max - x.c0, x.c0 - c_min);
+}
+
+double FastSearch::contrast_change_bound_flat(const UnitLight& x, const Rotation& rf, const Rotation& rg) const {
+  const Interval a = cosine_interval(rf, x.cos_a, x.sin_a), b = cosine_interval(rg, x.cos_b, x.sin_b);
+  const double c_max = std::max(michelson(a.hi, b.lo, ctx_.black), michelson(b.hi, a.lo, ctx_.black));
+  double c_min = 0.0;
+  if (a.lo > b.hi) c_min = michelson(a.lo, b.hi, ctx_.black);
+  else if (b.lo > a.hi) c_min = michelson(b.lo, a.hi, ctx_.black);
+  return std::max(c_max - x.c0, x.c0 - c_min);
+}
+
+// ---- the search ----------------------------------------------------------------------------------
+
+void FastSearch::set_step(double t) {
+  if (t == t_ && step_ != 0) return;
+  t_ = t;
+  ++step_;
+  moved_ = mesh_.vertices().row(v_).transpose() + t * u_;
+  if (!sh_.flat) {
+    for (std::size_t i = 0; i < W_.size(); ++i) {
+      const Eigen::Vector3d c = s_[i] + t * a_[i];
+      const double n = c.norm();
+      n_t_[i] = n > 0 ? Eigen::Vector3d(c / n) : Eigen::Vector3d::Zero();
+    }
+  }
+}
+
+double FastSearch::evaluate(int j, bool margin, std::int32_t* face, bool* dark) {
+  ++evaluations_;
+  return sh_.flat ? evaluate_flat(j, margin, face, dark) : evaluate_smooth(j, margin, face, dark);
+}
+
+// The reference's bisection of (lo, hi], visiting the same midpoints (so that a p that is not monotone
+// in the bracket gives the same crossing), each decided by the bounded reach test; it stops once the
+// lower end passes `best`, where this light can no longer be the minimum.
+bool FastSearch::solve(int j, double lo, double hi, double best, double* threshold) {
+  std::int32_t face = -1;
+  bool dark = false;
+  while (hi - lo > sh_.tolerance * hi) {
+    if (lo >= best) return false;
+    const double mid = 0.5 * (lo + hi);
+    set_step(mid);
+    if (evaluate(j, false, &face, &dark) >= 1.0) hi = mid;
+    else lo = mid;
+  }
+  *threshold = hi;
+  return true;
+}
+
+VertexThreshold FastSearch::run(std::int32_t v, const Eigen::Vector3d& u, const ScanGrid& grid) {
+  v_ = v;
+  u_ = u;
+  step_ = 0;
+  t_ = 0.0;
+  evaluations_ = 0;
+  lights_ = vertex_lights(ctx_, v, sh_.energy);
+  light_dirs_.resize(lights_.size());
+  for (std::size_t j = 0; j < lights_.size(); ++j)
+    if (const auto* dl = std::get_if<DirectionalLight>(&lights_[j])) light_dirs_[j] = dl->direction.normalized();
+  hint_.assign(lights_.size(), 0);
+
+  // Local indices of v and its one-ring (smooth shading: their normals move).
+  W_.clear();
+  W_.push_back(v);
+  for (const std::int32_t w : mesh_.vertex_neighbors()[static_cast<std::size_t>(v)]) W_.push_back(w);
+  for (std::size_t i = 0; i < W_.size(); ++i) vertex_slot_[static_cast<std::size_t>(W_[i])] = static_cast<std::int32_t>(i);
+  s_.resize(W_.size());
+  a_.resize(W_.size());
+  n_t_.resize(W_.size());
+  // Faces whose initial contrast under the set's lights is computed here (the two-ring first).
+  slot_faces_.clear();
+  slot_contrast_.clear();
+  if (!sh_.flat && !(sh_.fixed_light && sh_.analysis))
+    for (const std::int32_t g : mesh_.two_ring_faces()[static_cast<std::size_t>(v)]) slot_for(g);
+
+  if (sh_.flat) setup_flat(v, u);
+  else setup_smooth(v, u);
+
+  VertexThreshold out{grid.last};
+  const int nL = static_cast<int>(lights_.size());
+  // The scan, from the first grid point where some light may reach tau (MODEL_NOTES §7); the lights
+  // reaching tau at the first such point are the candidates, the others cannot be the minimum.
+  double lowest = kInf;
+  for (const double b : light_bound_) lowest = std::min(lowest, b);
+  int k = 0;
+  while (grid(k) < lowest && grid(k) < grid.last) ++k;
+  std::vector<std::pair<double, int>> candidates;  // (-ratio, light): the most advanced first
+  if (lowest <= grid.last) {
+    for (;; ++k) {
+      const double t = grid(k);
+      set_step(t);
+      for (int j = 0; j < nL; ++j) {
+        if (t < light_bound_[static_cast<std::size_t>(j)]) continue;
+        std::int32_t face = -1;
+        bool dark = false;
+        const double r = evaluate(j, false, &face, &dark);
+        if (r >= 1.0) candidates.emplace_back(-r, j);
+      }
+      if (!candidates.empty() || t >= grid.last) break;
+    }
+  }
+  double best = kInf;
+  int best_light = -1;
+  if (!candidates.empty()) {
+    std::sort(candidates.begin(), candidates.end());
+    const double hi0 = grid(k), lo0 = k > 0 ? grid(k - 1) : 0.0;
+    for (const auto& [neg_ratio, j] : candidates) {
+      double t = hi0;  // t_0 already reaching tau: the threshold is t_0
+      if (lo0 > 0.0 && !solve(j, lo0, hi0, best, &t)) continue;
+      if (t < best || (t == best && j < best_light)) best = t, best_light = j;
+    }
+  }
+  if (best_light >= 0) {
+    // The deciding face: the largest probability at the threshold.
+    set_step(best);
+    out.threshold = best;
+    out.light = best_light;
+    evaluate(best_light, true, &out.face, &out.dark);
+  }
+  out.evaluations = evaluations_;
+  static const bool debug = std::getenv("JNDMESH_FAST_DEBUG") != nullptr;
+  if (debug) {
+    std::fprintf(stderr, "DBG box=%ld exact=%ld T=%ld v=%d thr=%g lowest=%g K=%d kstart=%d ncand=%zu evals=%u\n", dbg_box, dbg_exact,
+                 dbg_T, v, best, lowest, k, [&] { int q = 0; while (grid(q) < lowest && grid(q) < grid.last) ++q; return q; }(),
+                 candidates.size(), evaluations_);
+    dbg_box = dbg_exact = dbg_T = 0;
+  }
+  for (const std::int32_t w : W_) vertex_slot_[static_cast<std::size_t>(w)] = -1;
+  for (const std::int32_t g : slot_faces_) face_slot_[static_cast<std::size_t>(g)] = -1;
+  return out;
+}
+
+std::shared_ptr<FastShared> make_fast_shared(const Context& ctx, const FaceAnalysis* base) {
+  return std::make_shared<FastShared>(ctx, base);
+}
+
+std::shared_ptr<FastSearch> make_fast_search(const FastShared& shared) { return std::make_shared<FastSearch>(shared); }
+
+VertexThreshold fast_threshold(FastSearch& search, std::int32_t v, const Eigen::Vector3d& u, const ScanGrid& grid) {
+  return search.run(v, u, grid);
+}
+
+}  // namespace jndmesh::detail
