@@ -1,52 +1,89 @@
-"""JND profile benchmark (reference search, normal direction; smooth and flat shading)
-on the shared real meshes, with 1 and 2 threads.
+"""JND profile benchmark on the shared real meshes (normal direction, default scene: front light,
+smooth shading), with 1 and 2 threads.
 
-    python benchmarks/bench_jnd.py [--repeat 1] [--meshes DIR] [--max-vertices 60000]
+    python benchmarks/bench_jnd.py [--repeat 1] [--meshes DIR] [--mesh feline_49864] [--max-vertices 60000]
 
-Prints vertices per second for the fixed light, and (on meshes up to --max-set-vertices) for the
-light-independent settings: 64 grazing-band and 64 hemisphere lights (smooth), 32 band lights (flat). The fast mode of the JND issue is
-not implemented yet; its rows will join this table.
+Table 1, the fast search (the default) on every mesh up to --max-vertices: vertices per second for the
+front light, 64 grazing-band lights, 64 hemisphere lights (smooth shading), the front light and 32
+band lights (flat shading, the predecessor's setting); thread scaling (1-thread time / 2-thread time).
+Table 2, the reference search on the smallest mesh (--reference-mesh), with the fast search's speed-up
+and the largest relative difference of their thresholds.
+The issue's targets (2 cores, feline_49864): front light < 0.1 s, 64 band < 1.0 s, flat 32 band < 0.4 s.
 """
 
 from __future__ import annotations
 
+import os
 import time
+
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # keep NumPy's BLAS threads off the two cores
+
+import numpy as np
 
 import jndmesh
 from _common import mesh_paths, parser, print_header
+
+SETTINGS = [
+    ("front", {}, None),
+    ("64 band", {}, lambda: jndmesh.GrazingBandLights(n=64)),
+    ("64 hemi", {}, lambda: jndmesh.HemisphereLights(n=64)),
+    ("flat front", {"shading": "flat"}, None),
+    ("flat 32 band", {"shading": "flat"}, lambda: jndmesh.GrazingBandLights(n=32)),
+]
+
+
+def timed(mesh, scene, lights, search, threads, repeat):
+    jndmesh.set_num_threads(threads)
+    best, result = float("inf"), None
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        result = jndmesh.jnd(mesh, scene, lights=lights() if lights else None, search=search)
+        best = min(best, time.perf_counter() - t0)
+    return best, result
 
 
 def main() -> None:
     ap = parser(__doc__, repeat=1)
     ap.add_argument("--max-vertices", type=int, default=60000)
-    ap.add_argument("--max-set-vertices", type=int, default=3000)
+    ap.add_argument("--mesh", action="append", help="only these meshes (file stem); repeatable")
+    ap.add_argument("--reference-mesh", default="bimba_2502", help="mesh of the reference comparison")
+    ap.add_argument("--setting", action="append", help="only these settings (e.g. '64 band'); repeatable")
     args = ap.parse_args()
     paths = mesh_paths(args.meshes)
-    print(f"jndmesh {jndmesh.__version__}, reference search, normal direction, best of {args.repeat}")
-    print_header(f"{'mesh':<22}{'lights':<14}{'vertices':>10}{'thr':>4}{'seconds':>10}{'vertices/s':>12}"
-                 f"{'saturated':>11}{'median t/D':>12}")
+    settings = [s for s in SETTINGS if not args.setting or s[0] in args.setting]
+    print(f"jndmesh {jndmesh.__version__}, fast search, normal direction, best of {args.repeat}")
+    print_header(f"{'mesh':<22}{'setting':<14}{'vertices':>10}{'1 thread s':>12}{'2 threads s':>12}{'vertices/s':>12}"
+                 f"{'scaling':>9}{'evals/v':>9}{'saturated':>11}{'median t/D':>12}")
     for path in paths:
+        if args.mesh and path.stem not in args.mesh:
+            continue
         mesh = jndmesh.Mesh.load(path)
         if mesh.n_vertices > args.max_vertices:
             continue
-        smooth, flat = jndmesh.Scene(), jndmesh.Scene(shading="flat")
-        settings = [("front", smooth, None), ("flat front", flat, None)]
-        if mesh.n_vertices <= args.max_set_vertices:
-            settings += [("64 band", smooth, jndmesh.GrazingBandLights(n=64)),
-                         ("64 hemi", smooth, jndmesh.HemisphereLights(n=64)),
-                         ("flat 32 band", flat, jndmesh.GrazingBandLights(n=32))]
-        for label, scene, lights in settings:
-            for n in (1, 2):
-                jndmesh.set_num_threads(n)
-                best, result = float("inf"), None
-                for _ in range(args.repeat):
-                    t0 = time.perf_counter()
-                    result = jndmesh.jnd(mesh, scene, lights=lights)
-                    best = min(best, time.perf_counter() - t0)
-                lit = ~result.saturated
-                median = float(sorted(result.threshold[lit])[lit.sum() // 2]) / mesh.diagonal if lit.any() else float("nan")
-                print(f"{path.name:<22}{label:<14}{mesh.n_vertices:>10,}{n:>4}{best:>10.2f}{mesh.n_vertices / best:>12,.0f}"
-                      f"{result.saturated.mean():>10.1%}{median:>12.2e}")
+        for label, scene_kw, lights in settings:
+            scene = jndmesh.Scene(**scene_kw)
+            t1, _ = timed(mesh, scene, lights, "fast", 1, args.repeat)
+            t2, r = timed(mesh, scene, lights, "fast", 2, args.repeat)
+            lit = ~r.saturated
+            median = float(np.median(r.threshold[lit])) / mesh.diagonal if lit.any() else float("nan")
+            print(f"{path.name:<22}{label:<14}{mesh.n_vertices:>10,}{t1:>12.3f}{t2:>12.3f}{mesh.n_vertices / t2:>12,.0f}"
+                  f"{t1 / t2:>9.2f}{r.evaluations / mesh.n_vertices:>9.1f}{r.saturated.mean():>10.1%}{median:>12.2e}", flush=True)
+
+    ref_path = next((p for p in paths if p.stem == args.reference_mesh), None)
+    if ref_path is None:
+        return
+    mesh = jndmesh.Mesh.load(ref_path)
+    print()
+    print(f"reference against fast search on {ref_path.name} ({mesh.n_vertices:,} vertices), 2 threads")
+    print_header(f"{'setting':<14}{'reference s':>12}{'ref v/s':>10}{'ref evals/v':>12}{'fast s':>10}{'speed-up':>10}"
+                 f"{'max |rel diff|':>16}")
+    for label, scene_kw, lights in settings:
+        scene = jndmesh.Scene(**scene_kw)
+        tr, ref = timed(mesh, scene, lights, "reference", 2, 1)
+        tf, fast = timed(mesh, scene, lights, "fast", 2, args.repeat)
+        diff = float(np.max(np.abs(fast.threshold / ref.threshold - 1)))
+        print(f"{label:<14}{tr:>12.2f}{mesh.n_vertices / tr:>10,.0f}{ref.evaluations / mesh.n_vertices:>12.1f}{tf:>10.3f}"
+              f"{tr / tf:>10.1f}{diff:>16.1e}", flush=True)
     jndmesh.set_num_threads(0)
 
 

@@ -162,8 +162,9 @@ struct LocalBaseBuilder {
 
 // ---- flat shading: the predecessor's per-edge model (MODEL_NOTES §8) -------------------------------
 
+// `face` receives the first face of the edge with the largest p, `pair` (optional) that edge's index.
 double probability_flat(const Context& ctx, const Light& light, const std::vector<EdgePair>& pairs, std::int32_t v,
-                        const Eigen::Vector3d& u, double t, std::int32_t* face) {
+                        const Eigen::Vector3d& u, double t, std::int32_t* face, std::size_t* pair = nullptr) {
   const Mesh& mesh = ctx.mesh;
   const auto& F = mesh.faces();
   const auto V = mesh.vertices();
@@ -177,6 +178,7 @@ double probability_flat(const Context& ctx, const Light& light, const std::vecto
   };
   double p_max = 0.0;
   std::int32_t arg = -1;
+  std::size_t arg_pair = 0;
   for (const EdgePair& e : pairs) {
     if (ctx.options.dark_faces == DarkFaces::Ignore && e.dark) continue;
     const double y1 = shade_after(e.f), y2 = shade_after(e.g);
@@ -190,9 +192,10 @@ double probability_flat(const Context& ctx, const Light& light, const std::vecto
     };
     if (std::isfinite(e.f0)) p = at(e.f0);
     if (c > 0.0) p = std::max(p, at(spatial_frequency(position(e.opp_f), position(e.opp_g), ctx.view)));
-    if (p > p_max) p_max = p, arg = e.f;
+    if (p > p_max) p_max = p, arg = e.f, arg_pair = static_cast<std::size_t>(&e - pairs.data());
   }
   if (face) *face = arg;
+  if (pair) *pair = arg_pair;
   return p_max;
 }
 
@@ -216,9 +219,10 @@ detail::VertexThreshold reference_threshold(const Context& ctx, const FaceAnalys
                                      : fixed_light ? detail::base_from_analysis(mesh, base, scene.display.black_luminance, v)
                                                    : (*local)(v, lights[j]);
     std::int32_t face = -1;
+    std::size_t pair = 0, pair_g = 0;
     auto reaches = [&](double t, std::int32_t* g) {
       ++best.evaluations;
-      const double p = flat ? probability_flat(ctx, lights[j], pairs, v, u, t, g) : probability(ctx, lights[j], fb, v, u, t, g);
+      const double p = flat ? probability_flat(ctx, lights[j], pairs, v, u, t, g, &pair_g) : probability(ctx, lights[j], fb, v, u, t, g);
       return p >= options.tau;
     };
     // Scan t_k = t_first 2^k while below t_last, then t_last itself; the first point reaching tau and
@@ -228,6 +232,7 @@ detail::VertexThreshold reference_threshold(const Context& ctx, const FaceAnalys
       const double tk = grid(k);
       if (reaches(tk, &face)) {
         hi = tk;
+        pair = pair_g;
         break;
       }
       if (tk >= grid.last) break;
@@ -238,7 +243,7 @@ detail::VertexThreshold reference_threshold(const Context& ctx, const FaceAnalys
       while (hi - lo > options.bisection_tolerance * hi) {
         const double mid = 0.5 * (lo + hi);
         std::int32_t g = -1;
-        if (reaches(mid, &g)) hi = mid, face = g;
+        if (reaches(mid, &g)) hi = mid, face = g, pair = pair_g;
         else lo = mid;
       }
     }
@@ -249,8 +254,7 @@ detail::VertexThreshold reference_threshold(const Context& ctx, const FaceAnalys
       best.dark = false;
       for (const FaceBase& b : fb)
         if (b.face == face) best.dark = b.dark;
-      for (const EdgePair& e : pairs)
-        if (e.f == face) best.dark = best.dark || e.dark;
+      if (flat && face >= 0) best.dark = pairs[pair].dark;  // the deciding edge's two faces were unlit
     }
   }
   return best;

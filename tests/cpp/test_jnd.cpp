@@ -48,3 +48,32 @@ TEST_CASE("jnd is deterministic across thread counts and can be cancelled", "[jn
   bad.tau = 1.0;
   CHECK_THROWS_AS(jnd(m, Scene{}, nullptr, bad), InvalidInput);
 }
+
+TEST_CASE("the fast search finds the reference's thresholds", "[jnd]") {
+  const Mesh m = read_mesh(testing::sample_mesh());
+  Scene flat;
+  flat.shading = Shading::Flat;
+  struct Setting {
+    Scene scene;
+    LightSet lights;
+  };
+  const Setting settings[] = {{Scene{}, std::monostate{}}, {Scene{}, GrazingBandLights{8}}, {flat, std::monostate{}},
+                              {flat, GrazingBandLights{8}}};
+  for (const Setting& s : settings) {
+    JndOptions fast, reference;
+    fast.lights = reference.lights = s.lights;
+    reference.search = JndSearch::Reference;
+    const JndResult a = jnd(m, s.scene, nullptr, fast), b = jnd(m, s.scene, nullptr, reference);
+    CHECK(a.search == JndSearch::Fast);
+    CHECK(b.search == JndSearch::Reference);
+    CHECK(a.evaluations < b.evaluations);
+    std::size_t off = 0;
+    for (Eigen::Index v = 0; v < a.threshold.size(); ++v) {
+      const double rel = std::fabs(a.threshold[v] / b.threshold[v] - 1.0);
+      REQUIRE(rel <= 0.01);
+      off += rel > 1e-6 ? 1 : 0;
+      REQUIRE(a.saturated[v] == b.saturated[v]);
+    }
+    CHECK(off <= 3);
+  }
+}

@@ -1,0 +1,97 @@
+"""The fast JND search against the reference search (MODEL_NOTES §7, JND issue: "the fast thresholds are
+within 1 % of the reference on every vertex of two real meshes, with a fixed light and with 64 band
+lights").
+
+Both searches define the threshold the same way (the first crossing of tau on the scan grid, then the
+bisection of its bracket to 1e-4); the fast one skips the lights and faces that bounds prove silent.
+Where its bounds are rigorous and its bisection visits the same midpoints, the two agree to rounding:
+the tests assert the issue's 1 % on every vertex and a much tighter 1e-6 on all but a handful."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import jndmesh
+
+
+def compare(mesh, scene, **kw):
+    fast = jndmesh.jnd(mesh, scene, **kw)
+    ref = jndmesh.jnd(mesh, scene, search="reference", **kw)
+    assert fast.search == "fast" and ref.search == "reference"
+    rel = np.abs(fast.threshold / ref.threshold - 1.0)
+    return fast, ref, rel
+
+
+def assert_agree(fast, ref, rel):
+    worst = int(np.argmax(rel))
+    assert rel.max() <= 0.01, (worst, fast.threshold[worst], ref.threshold[worst])
+    # Rounding only: the same scan point and the same bisection path nearly everywhere.
+    assert np.count_nonzero(rel > 1e-6) <= max(2, len(rel) // 1000), np.flatnonzero(rel > 1e-6)
+    np.testing.assert_array_equal(fast.saturated, ref.saturated)
+    assert np.mean(fast.light_index == ref.light_index) >= 0.99
+    assert np.mean(fast.decided_by_dark_face == ref.decided_by_dark_face) >= 0.99
+    # One evaluation per vertex more at most (the deciding face at the threshold) where nothing is
+    # bounded (point lights, the gnomonic method); skipped scan points and lights elsewhere.
+    assert fast.evaluations <= ref.evaluations + len(rel)
+
+
+@pytest.mark.parametrize("name", ["bimba_2502.ply", "lion_vase_2502.ply"])
+@pytest.mark.parametrize("lights", [None, jndmesh.GrazingBandLights(n=64)], ids=["front light", "64 band lights"])
+def test_fast_matches_reference_on_real_meshes(real_mesh, name, lights):
+    mesh = real_mesh(name)
+    fast, ref, rel = compare(mesh, jndmesh.Scene(), lights=lights)
+    assert_agree(fast, ref, rel)
+    # Light-steps evaluated (each over only the faces the bounds cannot rule out): the bounds skip most
+    # scan points of most lights.
+    assert fast.evaluations < (1.0 if lights is None else 0.5) * ref.evaluations
+
+
+@pytest.mark.parametrize(
+    "scene_kw, jnd_kw",
+    [
+        ({"shading": "cell"}, {}),
+        ({"shading": "flat"}, {}),
+        ({"shading": "flat"}, {"lights": jndmesh.GrazingBandLights(n=32)}),
+        ({}, {"lights": jndmesh.HemisphereLights(n=16)}),
+        ({}, {"dark_faces": "ignore"}),
+        ({"display": jndmesh.Display(black_luminance=0.0)}, {}),
+        ({"method": "gnomonic"}, {}),
+        ({"light": jndmesh.PointLight(position=(0.0, 0.5, 1.5))}, {}),
+        ({"shading": "flat", "light": jndmesh.PointLight(position=(0.0, 0.5, 1.5))}, {}),
+    ],
+    ids=["cell", "flat", "flat 32 band", "16 hemisphere", "dark ignored", "black level 0", "gnomonic", "point light",
+         "flat point light"],
+)
+def test_fast_matches_reference_in_every_setting(real_mesh, scene_kw, jnd_kw):
+    mesh = real_mesh("bimba_2502.ply")
+    fast, ref, rel = compare(mesh, jndmesh.Scene(**scene_kw), **jnd_kw)
+    assert_agree(fast, ref, rel)
+
+
+def test_fast_matches_reference_along_given_directions(real_mesh):
+    mesh = real_mesh("bimba_2502.ply")
+    rng = np.random.default_rng(7)
+    directions = -np.asarray(mesh.vertex_normals) + 0.3 * rng.normal(size=(mesh.n_vertices, 3))
+    fast, ref, rel = compare(mesh, jndmesh.Scene(), direction=directions)
+    assert_agree(fast, ref, rel)
+
+
+def test_fast_is_the_default_and_bad_search_is_rejected(sample_mesh):
+    assert jndmesh.jnd(sample_mesh).search == "fast"
+    with pytest.raises(jndmesh.InputError, match="search"):
+        jndmesh.jnd(sample_mesh, search="quick")
+
+
+def test_fast_light_set_is_deterministic_across_thread_counts(real_mesh, restore_threads):
+    mesh = real_mesh("bimba_2502.ply")
+    runs = []
+    for n in (1, 2, 1):
+        jndmesh.set_num_threads(n)
+        r = jndmesh.jnd(mesh, lights=jndmesh.GrazingBandLights(n=16))
+        runs.append((r.threshold.copy(), r.light_index.copy(), r.deciding_face.copy(), r.evaluations))
+    for other in runs[1:]:
+        np.testing.assert_array_equal(runs[0][0], other[0])
+        np.testing.assert_array_equal(runs[0][1], other[1])
+        np.testing.assert_array_equal(runs[0][2], other[2])
+        assert runs[0][3] == other[3]
