@@ -452,7 +452,10 @@ double FastSearch::evaluate_smooth(int j, bool margin, std::int32_t* face, bool*
   // far for the margin (whose value is then exact where it is >= 1).
   double best = 0.0;
   const int n = static_cast<int>(faces_.size());
-  const int first = hint_[static_cast<std::size_t>(j)];
+  // The deciding unit is the reference's: the first, in the units' order, of the largest p (which
+  // rounds to 1 for large ratios); the reach test starts from the last light's best unit instead.
+  const int first = margin ? 0 : hint_[static_cast<std::size_t>(j)];
+  double best_p = -1.0;
   for (int step = 0; step < n; ++step) {
     const int i = (first + step) % n;
     const double floor = margin ? best : 1.0;
@@ -492,13 +495,17 @@ double FastSearch::evaluate_smooth(int j, bool margin, std::int32_t* face, bool*
       T = std::min(T, face_threshold(ctx_, x.c0, r0, spatial_frequency(fc.P * e.b_min, fc.P * e.b_max, ctx_.view)));
     }
     const double ratio = dc / (kappa * T);
-    if (ratio > best) {
-      best = ratio;
-      *face = fc.id;
-      *dark = x.dark;
-      hint_[static_cast<std::size_t>(j)] = i;
-      if (!margin && ratio >= 1.0) return ratio;
+    if (!margin) {
+      if (ratio > best) {
+        best = ratio, *face = fc.id, *dark = x.dark;
+        hint_[static_cast<std::size_t>(j)] = i;
+        if (ratio >= 1.0) return ratio;
+      }
+      continue;
     }
+    const double p = detection_probability(dc, T, ctx_.scene.psychometric);
+    best = std::max(best, ratio);
+    if (p > best_p) best_p = p, *face = fc.id, *dark = x.dark;
   }
   return best;
 }
@@ -603,7 +610,10 @@ double FastSearch::evaluate_flat(int j, bool margin, std::int32_t* face, bool* d
   };
   double best = 0.0;
   const int n = static_cast<int>(pairs_.size());
-  const int first = hint_[static_cast<std::size_t>(j)];
+  // The deciding unit is the reference's: the first, in the units' order, of the largest p (which
+  // rounds to 1 for large ratios); the reach test starts from the last light's best unit instead.
+  const int first = margin ? 0 : hint_[static_cast<std::size_t>(j)];
+  double best_p = -1.0;
   for (int step = 0; step < n; ++step) {
     const int i = (first + step) % n;
     const double floor = margin ? best : 1.0;
@@ -632,13 +642,17 @@ double FastSearch::evaluate_flat(int j, bool margin, std::int32_t* face, bool* d
       T = std::min(T, threshold_flat(x.c0, spatial_frequency(position(p.opp_f), position(p.opp_g), ctx_.view), sc.flat_csf,
                                      sc.flat_masking));
     const double ratio = dc / (kappa * T);
-    if (ratio > best) {
-      best = ratio;
-      *face = faces_[static_cast<std::size_t>(p.f)].id;
-      *dark = x.dark;
-      hint_[static_cast<std::size_t>(j)] = i;
-      if (!margin && ratio >= 1.0) return ratio;
+    if (!margin) {
+      if (ratio > best) {
+        best = ratio, *face = faces_[static_cast<std::size_t>(p.f)].id, *dark = x.dark;
+        hint_[static_cast<std::size_t>(j)] = i;
+        if (ratio >= 1.0) return ratio;
+      }
+      continue;
     }
+    const double prob = detection_probability(dc, T, sc.psychometric);
+    best = std::max(best, ratio);
+    if (prob > best_p) best_p = prob, *face = faces_[static_cast<std::size_t>(p.f)].id, *dark = x.dark;
   }
   return best;
 }
