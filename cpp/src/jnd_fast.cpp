@@ -26,11 +26,10 @@
 // Cell shading bounds by the distance of the extremes to the next band edge; point lights and the
 // gnomonic method are not bounded (every light and face is evaluated at every step).
 #include <algorithm>
-#include <cstdio>
-#include <cstdlib>
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "jnd_common.hpp"
@@ -43,7 +42,6 @@
 #include "golden_section.hpp"
 
 namespace jndmesh::detail {
-thread_local long dbg_box = 0, dbg_exact = 0, dbg_T = 0;
 
 namespace {
 
@@ -156,7 +154,7 @@ bool fast_search_bounded(const Scene& scene) {
 class FastSearch {
  public:
   explicit FastSearch(const FastShared& s)
-      : sh_(s), ctx_(s.ctx), mesh_(s.ctx.mesh), regularity_(s.ctx.mesh, s.ctx.scene),
+      : sh_(s), ctx_(s.ctx), mesh_(s.ctx.mesh),
         vertex_slot_(s.ctx.mesh.n_vertices(), -1), face_slot_(s.ctx.mesh.n_faces(), -1) {}
 
   VertexThreshold run(std::int32_t v, const Eigen::Vector3d& u, const ScanGrid& grid);
@@ -170,6 +168,7 @@ class FastSearch {
     Eigen::Matrix3d N0 = Eigen::Matrix3d::Zero(), P0 = Eigen::Matrix3d::Zero();  // initial normals and positions
     Eigen::Vector3d A = Eigen::Vector3d::Zero(), B = Eigen::Vector3d::Zero();  // flat: area vector at t = 0, its derivative
     double Q = 0.0;          // the fastest relative normal change among its corners (per unit t)
+    double q[3] = {0, 0, 0};  // each corner's |a_w| / |s_w| (0: unchanged, such as v itself inside the mesh)
     double rho = 0.0;        // lower bound of |N0 b| on the face
     // at the current step
     std::uint32_t step = 0;
@@ -190,6 +189,7 @@ class FastSearch {
     // They are known at the anchor: the last displacement at which the unit was evaluated exactly
     // (first 0), with rho_anchor the lower bound of |N b| there; the bounds start from it.
     double cos_a = 1.0, sin_a = 0.0, cos_b = 1.0, sin_b = 0.0;
+    double vc[3] = {1, 1, 1}, vs[3] = {0, 0, 0};  // smooth: the vertex cosines with the light, and sines
     bool lit = false;  // smooth: Ymax > 0, so that the brightest point's cosine is known exactly
     double anchor_t = 0.0, rho_anchor = 0.0;
   };
@@ -208,7 +208,7 @@ class FastSearch {
   // The smallest t at which the rotation bound (from t = 0) reaches an angle phi <= pi / 2, given sin(phi).
   double smallest_displacement(const Face& fc, double sin_phi) const;
   // Upper bound of the contrast change of a unit at the current step (box over the cosine intervals).
-  double contrast_change_bound_smooth(const UnitLight& x, const Rotation& r) const;
+  double contrast_change_bound_smooth(const UnitLight& x, const Rotation& r, const Face& fc) const;
   double contrast_change_bound_flat(const UnitLight& x, const Rotation& rf, const Rotation& rg) const;
   // The largest ratio dc / (kappa T) of light j's units at the current step (>= 1: p >= tau), with its
   // unit's face and dark flag. Reach test (margin = false): stops at the first ratio >= 1. Margin: the
@@ -227,7 +227,7 @@ class FastSearch {
   const FastShared& sh_;
   const Context& ctx_;
   const Mesh& mesh_;
-  LocalRegularity regularity_;
+  std::optional<LocalRegularity> regularity_;  // light sets only (built on first use: it holds per-face scratch)
 
   // the vertex being searched
   std::int32_t v_ = -1;
@@ -291,9 +291,11 @@ void FastSearch::setup_smooth(std::int32_t v, const Eigen::Vector3d& u) {
       fc.N0.col(k) = VN.row(w).transpose();
       fc.P0.col(k) = V.row(w).transpose();
       if (w == v) fc.corner_v = static_cast<std::int8_t>(k);
+      fc.q[k] = 0.0;
       if (slot >= 0) {
         const double sn = s_[static_cast<std::size_t>(slot)].norm();
-        fc.Q = std::max(fc.Q, sn > 0 ? a_[static_cast<std::size_t>(slot)].norm() / sn : kInf);
+        fc.q[k] = sn > 0 ? a_[static_cast<std::size_t>(slot)].norm() / sn : kInf;
+        fc.Q = std::max(fc.Q, fc.q[k]);
       }
     }
     for (int k = 0; k < 3; ++k) min_dot = std::min(min_dot, fc.N0.col(k).dot(fc.N0.col((k + 1) % 3)));
@@ -340,8 +342,9 @@ void FastSearch::setup_smooth(std::int32_t v, const Eigen::Vector3d& u) {
       if (sh_.bounded) {
         double vc_min = 2.0, vc_max = -2.0;
         for (int k = 0; k < 3; ++k) {
-          const double vc = fc.N0.col(k).dot(light_dirs_[j]);
+          const double vc = std::clamp(fc.N0.col(k).dot(light_dirs_[j]), -1.0, 1.0);
           vc_min = std::min(vc_min, vc), vc_max = std::max(vc_max, vc);
+          x.vc[k] = vc, x.vs[k] = std::sqrt(1.0 - vc * vc);
         }
         x.lit = y_max > 0.0;
         // Where the face is dark, the brightest cosine is at most the largest vertex cosine (<= 0).
@@ -402,8 +405,10 @@ double FastSearch::base_contrast(std::int32_t g, int j) {
 
 double FastSearch::regularity_under(int i, int j) {
   UnitLight& x = ul(i, j);
-  if (std::isnan(x.r0))
-    x.r0 = regularity_(faces_[static_cast<std::size_t>(i)].id, [&](std::int32_t g) { return base_contrast(g, j); });
+  if (std::isnan(x.r0)) {
+    if (!regularity_) regularity_.emplace(mesh_, ctx_.scene);
+    x.r0 = (*regularity_)(faces_[static_cast<std::size_t>(i)].id, [&](std::int32_t g) { return base_contrast(g, j); });
+  }
   return x.r0;
 }
 
@@ -462,20 +467,19 @@ double FastSearch::evaluate_smooth(int j, bool margin, std::int32_t* face, bool*
     UnitLight& x = ul(i, j);
     if (t_ < x.t_lb) continue;
     if (ctx_.options.dark_faces == DarkFaces::Ignore && x.dark) continue;
-    ++dbg_box;
     if (sh_.bounded) {
       const Rotation r = rotation_from(faces_[static_cast<std::size_t>(i)], x.anchor_t, x.rho_anchor);
-      if (!r.unbounded && contrast_change_bound_smooth(x, r) < floor * kappa * x.T_lb) continue;
+      if (!r.unbounded && contrast_change_bound_smooth(x, r, faces_[static_cast<std::size_t>(i)]) < floor * kappa * x.T_lb) continue;
     }
-    ++dbg_exact;
     const Face& fc = face_at_step(i);
     const FaceExtremes e = sh_.bounded ? extremes_exact(fc.prepared, l)
                                        : extremes(lights_[static_cast<std::size_t>(j)], ctx_.scene.method, fc.N, fc.P);
     if (sh_.bounded) {  // the new anchor
       double vc_min = 2.0, vc_max = -2.0, min_dot = 1.0;
       for (int k = 0; k < 3; ++k) {
-        const double vc = fc.N.col(k).dot(l);
+        const double vc = std::clamp(fc.N.col(k).dot(l), -1.0, 1.0);
         vc_min = std::min(vc_min, vc), vc_max = std::max(vc_max, vc);
+        x.vc[k] = vc, x.vs[k] = std::sqrt(1.0 - vc * vc);
         min_dot = std::min(min_dot, fc.N.col(k).dot(fc.N.col((k + 1) % 3)));
       }
       x.anchor_t = t_;
@@ -491,7 +495,6 @@ double FastSearch::evaluate_smooth(int j, bool margin, std::int32_t* face, bool*
     double T = initial_threshold_smooth(i, j);
     if ((dc < kappa * T || margin) && c > 0.0) {
       const double r0 = x.c0 > 0.0 ? regularity_under(i, j) : 0.0;  // dis(0, r) = 1 for every r
-      ++dbg_T;
       T = std::min(T, face_threshold(ctx_, x.c0, r0, spatial_frequency(fc.P * e.b_min, fc.P * e.b_max, ctx_.view)));
     }
     const double ratio = dc / (kappa * T);
@@ -704,10 +707,24 @@ double FastSearch::smallest_displacement(const Face& fc, double sin_phi) const {
   return sin_alpha / fc.Q * (1.0 - 1e-12);
 }
 
-double FastSearch::contrast_change_bound_smooth(const UnitLight& x, const Rotation& r) const {
+double FastSearch::contrast_change_bound_smooth(const UnitLight& x, const Rotation& r, const Face& fc) const {
   const Scene& sc = ctx_.scene;
   Interval M = cosine_interval(r, x.cos_a, x.sin_a), m = cosine_interval(r, x.cos_b, x.sin_b);
   if (!x.lit) M.lo = 0.0;  // only an upper bound of the dark face's brightest cosine is known
+  // Each vertex normal turns by its own bound (v's own normal not at all inside the mesh: the area
+  // vector of its closed fan does not depend on it): the darkest cosine lies between the smallest lower
+  // and the smallest upper vertex bound, and the brightest is at least every vertex's lower bound.
+  const double room = std::fabs(t_ - x.anchor_t);
+  double m_lo = 2.0, m_hi = 2.0, M_lo = 0.0;
+  for (int k = 0; k < 3; ++k) {
+    const double g = 1.0 - x.anchor_t * fc.q[k];
+    const double xk = fc.q[k] == 0.0 ? 0.0 : (g > 0.0 ? room * fc.q[k] / g : 2.0);
+    const Rotation rk = xk < 1.0 ? Rotation{std::sqrt(1.0 - xk * xk), xk, false} : r;
+    const Interval vk = cosine_interval(rk, x.vc[k], x.vs[k]);
+    m_lo = std::min(m_lo, vk.lo), m_hi = std::min(m_hi, vk.hi), M_lo = std::max(M_lo, vk.lo);
+  }
+  m = {std::max(m.lo, m_lo), std::min(m.hi, m_hi)};
+  M.lo = std::max(M.lo, M_lo);
   if (sc.shading == Shading::Cell) {
     M = {cell_quantize(M.lo, sc.cell_bands), cell_quantize(M.hi, sc.cell_bands)};
     m = {cell_quantize(m.lo, sc.cell_bands), cell_quantize(m.hi, sc.cell_bands)};
@@ -835,13 +852,6 @@ VertexThreshold FastSearch::run(std::int32_t v, const Eigen::Vector3d& u, const 
     evaluate(best_light, true, &out.face, &out.dark);
   }
   out.evaluations = evaluations_;
-  static const bool debug = std::getenv("JNDMESH_FAST_DEBUG") != nullptr;
-  if (debug) {
-    std::fprintf(stderr, "DBG box=%ld exact=%ld T=%ld v=%d thr=%g lowest=%g K=%d kstart=%d ncand=%zu evals=%u\n", dbg_box, dbg_exact,
-                 dbg_T, v, best, lowest, k, [&] { int q = 0; while (grid(q) < lowest && grid(q) < grid.last) ++q; return q; }(),
-                 candidates.size(), evaluations_);
-    dbg_box = dbg_exact = dbg_T = 0;
-  }
   for (const std::int32_t w : W_) vertex_slot_[static_cast<std::size_t>(w)] = -1;
   for (const std::int32_t g : slot_faces_) face_slot_[static_cast<std::size_t>(g)] = -1;
   return out;
