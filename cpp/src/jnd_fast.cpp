@@ -215,6 +215,13 @@ class FastSearch {
   // largest ratio (exact where >= 1), for the root finder.
   double evaluate(int j, bool margin, std::int32_t* face, bool* dark);
   double evaluate_smooth(int j, bool margin, std::int32_t* face, bool* dark);
+  struct Outcome {
+    bool evaluated = false;
+    double ratio = 0.0, dc = 0.0, T = 0.0;
+    std::int32_t face = -1;
+  };
+  template <class Unit>
+  double select(int j, bool margin, int n, std::int32_t* face, bool* dark, Unit&& unit);
   double evaluate_flat(int j, bool margin, std::int32_t* face, bool* dark);
   // The crossing of light j in (lo, hi] by bisection to the tolerance; false when it cannot beat `best`.
   bool solve(int j, double lo, double hi, double best, double* threshold);
@@ -450,26 +457,48 @@ FastSearch::Face& FastSearch::face_at_step(int i) {
   return fc;
 }
 
-double FastSearch::evaluate_smooth(int j, bool margin, std::int32_t* face, bool* dark) {
-  const double kappa = sh_.kappa;
-  const Eigen::Vector3d& l = light_dirs_[static_cast<std::size_t>(j)];
+// Visits light j's units, skipping those whose threshold bound rules them out, and keeps the best:
+// `unit(i, x, floor)` evaluates unit i (UnitLight x), or returns an Outcome with evaluated = false
+// when its bound shows that its ratio stays below `floor`.
+template <class Unit>
+double FastSearch::select(int j, bool margin, int n, std::int32_t* face, bool* dark, Unit&& unit) {
   // Units whose ratio provably stays below `floor` are skipped: 1 for the reach test, the best ratio so
-  // far for the margin (whose value is then exact where it is >= 1).
-  double best = 0.0;
-  const int n = static_cast<int>(faces_.size());
-  // The deciding unit is the reference's: the first, in the units' order, of the largest p (which
-  // rounds to 1 for large ratios); the reach test starts from the last light's best unit instead.
+  // far for the margin (whose value is then exact where it is >= 1). The deciding unit is the
+  // reference's: the first, in the units' order, of the largest p (which rounds to 1 for large
+  // ratios); the reach test starts from the unit that was best for this light last time instead.
+  double best = 0.0, best_p = -1.0;
   const int first = margin ? 0 : hint_[static_cast<std::size_t>(j)];
-  double best_p = -1.0;
   for (int step = 0; step < n; ++step) {
     const int i = (first + step) % n;
-    const double floor = margin ? best : 1.0;
     UnitLight& x = ul(i, j);
     if (t_ < x.t_lb) continue;
     if (ctx_.options.dark_faces == DarkFaces::Ignore && x.dark) continue;
+    const Outcome o = unit(i, x, margin ? best : 1.0);
+    if (!o.evaluated) continue;
+    if (!margin) {
+      if (o.ratio > best) {
+        best = o.ratio, *face = o.face, *dark = x.dark;
+        hint_[static_cast<std::size_t>(j)] = i;
+        if (o.ratio >= 1.0) return o.ratio;
+      }
+      continue;
+    }
+    const double p = detection_probability(o.dc, o.T, ctx_.scene.psychometric);
+    best = std::max(best, o.ratio);
+    if (p > best_p) best_p = p, *face = o.face, *dark = x.dark;
+  }
+  return best;
+}
+
+double FastSearch::evaluate_smooth(int j, bool margin, std::int32_t* face, bool* dark) {
+  const double kappa = sh_.kappa;
+  const Eigen::Vector3d& l = light_dirs_[static_cast<std::size_t>(j)];
+  return select(j, margin, static_cast<int>(faces_.size()), face, dark, [&](int i, UnitLight& x, double floor) {
+    Outcome o;
     if (sh_.bounded) {
-      const Rotation r = rotation_from(faces_[static_cast<std::size_t>(i)], x.anchor_t, x.rho_anchor);
-      if (!r.unbounded && contrast_change_bound_smooth(x, r, faces_[static_cast<std::size_t>(i)]) < floor * kappa * x.T_lb) continue;
+      const Face& f0 = faces_[static_cast<std::size_t>(i)];
+      const Rotation r = rotation_from(f0, x.anchor_t, x.rho_anchor);
+      if (!r.unbounded && contrast_change_bound_smooth(x, r, f0) < floor * kappa * x.T_lb) return o;
     }
     const Face& fc = face_at_step(i);
     const FaceExtremes e = sh_.bounded ? extremes_exact(fc.prepared, l)
@@ -489,28 +518,19 @@ double FastSearch::evaluate_smooth(int j, bool margin, std::int32_t* face, bool*
       x.rho_anchor = (min_dot > 0.0 && !e.degenerate) ? std::sqrt(min_dot) : 0.0;
     }
     const double c = contrast_of(ctx_, e);
-    const double dc = std::fabs(c - x.c0);
-    if (dc == 0.0 || dc < floor * kappa * x.T_lb) continue;
+    o.dc = std::fabs(c - x.c0);
+    if (o.dc == 0.0 || o.dc < floor * kappa * x.T_lb) return o;
     // p >= tau  <=>  dc >= kappa T, with T the smaller of the thresholds at f0 and f(t) (Eq. 15).
-    double T = initial_threshold_smooth(i, j);
-    if ((dc < kappa * T || margin) && c > 0.0) {
+    o.T = initial_threshold_smooth(i, j);
+    if ((o.dc < kappa * o.T || margin) && c > 0.0) {
       const double r0 = x.c0 > 0.0 ? regularity_under(i, j) : 0.0;  // dis(0, r) = 1 for every r
-      T = std::min(T, face_threshold(ctx_, x.c0, r0, spatial_frequency(fc.P * e.b_min, fc.P * e.b_max, ctx_.view)));
+      o.T = std::min(o.T, face_threshold(ctx_, x.c0, r0, spatial_frequency(fc.P * e.b_min, fc.P * e.b_max, ctx_.view)));
     }
-    const double ratio = dc / (kappa * T);
-    if (!margin) {
-      if (ratio > best) {
-        best = ratio, *face = fc.id, *dark = x.dark;
-        hint_[static_cast<std::size_t>(j)] = i;
-        if (ratio >= 1.0) return ratio;
-      }
-      continue;
-    }
-    const double p = detection_probability(dc, T, ctx_.scene.psychometric);
-    best = std::max(best, ratio);
-    if (p > best_p) best_p = p, *face = fc.id, *dark = x.dark;
-  }
-  return best;
+    o.evaluated = true;
+    o.ratio = o.dc / (kappa * o.T);
+    o.face = fc.id;
+    return o;
+  });
 }
 
 // ---- flat shading (MODEL_NOTES §8) ---------------------------------------------------------------
@@ -611,23 +631,13 @@ double FastSearch::evaluate_flat(int j, bool margin, std::int32_t* face, bool* d
   auto position = [&](std::int32_t w) -> Eigen::Vector3d {
     return w == v_ ? moved_ : Eigen::Vector3d(mesh_.vertices().row(w).transpose());
   };
-  double best = 0.0;
-  const int n = static_cast<int>(pairs_.size());
-  // The deciding unit is the reference's: the first, in the units' order, of the largest p (which
-  // rounds to 1 for large ratios); the reach test starts from the last light's best unit instead.
-  const int first = margin ? 0 : hint_[static_cast<std::size_t>(j)];
-  double best_p = -1.0;
-  for (int step = 0; step < n; ++step) {
-    const int i = (first + step) % n;
-    const double floor = margin ? best : 1.0;
-    UnitLight& x = ul(i, j);
-    if (t_ < x.t_lb) continue;
-    if (ctx_.options.dark_faces == DarkFaces::Ignore && x.dark) continue;
+  return select(j, margin, static_cast<int>(pairs_.size()), face, dark, [&](int i, UnitLight& x, double floor) {
+    Outcome o;
     const Pair& p = pairs_[static_cast<std::size_t>(i)];
     if (sh_.bounded) {
       const Rotation rf = rotation_from(faces_[static_cast<std::size_t>(p.f)], x.anchor_t, 1.0);
       const Rotation rg = rotation_from(faces_[static_cast<std::size_t>(p.g)], x.anchor_t, 1.0);
-      if (!rf.unbounded && !rg.unbounded && contrast_change_bound_flat(x, rf, rg) < floor * kappa * x.T_lb) continue;
+      if (!rf.unbounded && !rg.unbounded && contrast_change_bound_flat(x, rf, rg) < floor * kappa * x.T_lb) return o;
     }
     const double y1 = shade_after(p.f), y2 = shade_after(p.g);
     if (sh_.bounded) {  // the new anchor
@@ -637,27 +647,18 @@ double FastSearch::evaluate_flat(int j, bool margin, std::int32_t* face, bool* d
       x.cos_b = std::clamp(faces_[static_cast<std::size_t>(p.g)].n.dot(l), -1.0, 1.0), x.sin_b = std::sqrt(1.0 - x.cos_b * x.cos_b);
     }
     const double c = michelson(std::max(y1, y2), std::min(y1, y2), ctx_.black);
-    const double dc = std::fabs(c - x.c0);
-    if (dc == 0.0 || dc < floor * kappa * x.T_lb) continue;
+    o.dc = std::fabs(c - x.c0);
+    if (o.dc == 0.0 || o.dc < floor * kappa * x.T_lb) return o;
     if (std::isnan(x.T0)) x.T0 = x.c0 > 0.0 ? threshold_flat(x.c0, p.freq0, sc.flat_csf, sc.flat_masking) : kInf;
-    double T = x.T0;
-    if ((dc < kappa * T || margin) && c > 0.0)
-      T = std::min(T, threshold_flat(x.c0, spatial_frequency(position(p.opp_f), position(p.opp_g), ctx_.view), sc.flat_csf,
-                                     sc.flat_masking));
-    const double ratio = dc / (kappa * T);
-    if (!margin) {
-      if (ratio > best) {
-        best = ratio, *face = faces_[static_cast<std::size_t>(p.f)].id, *dark = x.dark;
-        hint_[static_cast<std::size_t>(j)] = i;
-        if (ratio >= 1.0) return ratio;
-      }
-      continue;
-    }
-    const double prob = detection_probability(dc, T, sc.psychometric);
-    best = std::max(best, ratio);
-    if (prob > best_p) best_p = prob, *face = faces_[static_cast<std::size_t>(p.f)].id, *dark = x.dark;
-  }
-  return best;
+    o.T = x.T0;
+    if ((o.dc < kappa * o.T || margin) && c > 0.0)
+      o.T = std::min(o.T, threshold_flat(x.c0, spatial_frequency(position(p.opp_f), position(p.opp_g), ctx_.view),
+                                         sc.flat_csf, sc.flat_masking));
+    o.evaluated = true;
+    o.ratio = o.dc / (kappa * o.T);
+    o.face = faces_[static_cast<std::size_t>(p.f)].id;
+    return o;
+  });
 }
 
 // ---- bounds --------------------------------------------------------------------------------------
