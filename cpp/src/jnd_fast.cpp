@@ -16,9 +16,9 @@
 //     and lights past theirs. The first grid point where some light reaches tau is the reference's,
 //     exactly (up to rounding at the threshold).
 //  3. Only candidates bisect. A light that does not reach tau at that grid point cannot beat one that
-//     does. Each candidate bisects the same bracket as the reference, visiting the same midpoints, to
-//     2^-8 of its upper end instead of 1e-4 (so the result is at most 0.4 % above the reference's),
-//     and stops as soon as its lower end passes the best threshold so far.
+//     does. Each candidate bisects the same bracket as the reference to the same tolerance, visiting
+//     the same midpoints (so a p that is not monotone in the bracket gives the same crossing), and
+//     stops as soon as its lower end passes the best threshold so far.
 //  4. Lazy state. A face's initial threshold T(c0, f0, l, r0) (under a light of a set: its
 //     regularity from the contrasts of its neighbourhood under that light) is computed only when the
 //     face's contrast change passes the lower bound; the exact probability (frequency after the move,

@@ -58,10 +58,10 @@ def jnd(
     light-independent threshold, the minimum over the set (their energy is the scene light's);
     ``result.light_index`` names the light that gave it.
     ``search``: "fast" (default) or "reference". Both find the first crossing of tau on the scan grid
-    of MODEL_NOTES §7 and bisect its bracket; the reference evaluates every light at every step to
-    1e-4, the fast search only the lights and faces that bounds cannot rule out, to 2^-8 (its
-    thresholds are at most 0.4 % above the reference's). ``result.search`` tells which ran and
-    ``result.evaluations`` how many probability evaluations it spent.
+    of MODEL_NOTES §7 and bisect its bracket to 1e-4 through the same midpoints; the reference
+    evaluates every light at every step, the fast search only the lights and faces that bounds cannot
+    rule out (the same thresholds, to rounding). ``result.search`` tells which ran and
+    ``result.evaluations`` how many light-steps it evaluated.
     ``progress(done, total)`` is called now and then; returning False raises jndmesh.Cancelled.
     Ctrl-C stops the computation promptly (KeyboardInterrupt). The GIL is released meanwhile.
     """

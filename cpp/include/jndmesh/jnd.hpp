@@ -10,7 +10,7 @@
 // The vertex's probability is the maximum over its affected faces; the threshold is found by the
 // search of MODEL_NOTES §7 (a doubling scan from 1e-6 D, then bisection to 1e-4 relative).
 //
-// Two searches give the same thresholds (within 0.4 %, see JndSearch): the reference, where every
+// Two searches give the same thresholds (to rounding, see JndSearch): the reference, where every
 // search step recomputes the affected normals and contrasts from scratch, and the fast default.
 // Both handle the scene's own light (directional or point), or the minimum over a set of
 // directional lights around each vertex (light-independent thresholds: each light has its own
@@ -65,8 +65,8 @@ std::vector<Eigen::Vector3d> light_directions(const LightSet& lights, const Eige
 /// step recomputes the affected contrasts from scratch, to a bracket of `bisection_tolerance`. Fast
 /// (the default): the same first crossing of the same scan grid, found by evaluating only the lights
 /// and faces that the move can provably bring to tau (bounds on the normal change and on the
-/// threshold), and bisected only by the lights that can be the minimum, to a bracket of
-/// max(bisection_tolerance, 2^-8): its thresholds are at most 0.4 % above the reference's.
+/// threshold), and bisected only by the lights that can be the minimum, through the reference's
+/// midpoints to the same `bisection_tolerance`: the same thresholds, to rounding.
 enum class JndSearch { Fast, Reference };
 
 struct JndOptions {
