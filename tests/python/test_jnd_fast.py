@@ -95,3 +95,23 @@ def test_fast_light_set_is_deterministic_across_thread_counts(real_mesh, restore
         np.testing.assert_array_equal(runs[0][1], other[1])
         np.testing.assert_array_equal(runs[0][2], other[2])
         assert runs[0][3] == other[3]
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_fast_matches_reference_in_random_scenes(real_mesh, seed):
+    """The bounds must hold whatever the light, viewer, black level, shading, tau, dark-face setting,
+    light set and direction: a bound that fails shows up as a threshold the reference does not find."""
+    rng = np.random.default_rng(seed)
+    mesh = real_mesh(["bimba_2502.ply", "lion_vase_2502.ply", "bunny_3301.ply"][seed % 3])
+    d = rng.normal(size=3)
+    scene = jndmesh.Scene(
+        light=jndmesh.DirectionalLight(tuple(d / np.linalg.norm(d)), energy=float(rng.uniform(0.2, 1.0))),
+        viewer=jndmesh.Viewer(distance_cm=float(rng.uniform(20, 150))),
+        display=jndmesh.Display(black_luminance=float(rng.choice([0.0, 0.3, 1.0]))),
+        shading=str(rng.choice(["smooth", "cell", "flat"])),
+    )
+    lights = [None, jndmesh.GrazingBandLights(n=4), jndmesh.HemisphereLights(n=4)][seed % 3 if seed >= 3 else 0]
+    direction = rng.normal(size=(mesh.n_vertices, 3)) if seed % 2 else "normal"
+    fast, ref, rel = compare(mesh, scene, tau=float(rng.choice([0.5, 0.95, 0.99])), lights=lights,
+                             dark_faces=str(rng.choice(["count", "ignore"])), direction=direction)
+    assert_agree(fast, ref, rel)
