@@ -51,6 +51,12 @@ add_library(jndmesh
   cpp/src/parallel.cpp
 )
 add_library(jndmesh::jndmesh ALIAS jndmesh)
+# The batched shading loop (extremes_exact_cosines) vectorizes only when sqrt need not set errno and
+# comparisons may be evaluated unconditionally (selects instead of branches); jndmesh reads neither errno
+# nor floating-point exception flags.
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  set_source_files_properties(cpp/src/contrast.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")
+endif()
 target_compile_features(jndmesh PUBLIC cxx_std_17)
 set_target_properties(jndmesh PROPERTIES CXX_EXTENSIONS OFF VERSION ${PROJECT_VERSION}
                                          SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})

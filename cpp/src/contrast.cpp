@@ -65,8 +65,10 @@ void finish(FaceExtremes& e, const std::array<double, 3>& vertex_cos) {
       if (vertex_cos[static_cast<std::size_t>(i)] < vertex_cos[static_cast<std::size_t>(k)]) k = i;
     e.b_min = kCorner[k];
   }
-  e.y_max = std::max(0.0, e.y_max);
-  e.y_min = std::max(0.0, e.y_min);
+  // Cosines in [0, 1]: rounding can put an interpolated normal's cosine 1 ulp above 1, which cell
+  // shading would quantize into a band above the top (a spurious contrast).
+  e.y_max = std::clamp(e.y_max, 0.0, 1.0);
+  e.y_min = std::clamp(e.y_min, 0.0, 1.0);
 }
 
 // Local ascent of f(α, β) inside the triangle α, β >= 0, α + β <= 1 from (a, b): Newton steps
@@ -161,12 +163,12 @@ double search_max(const FaceFn& g, double sign, Eigen::Vector3d& best_b, int gri
 }  // namespace
 
 double shade(const Eigen::Matrix3d& N, const Eigen::Vector3d& b, const Eigen::Vector3d& l) {
-  return std::max(0.0, cosine(N * b, l));
+  return std::clamp(cosine(N * b, l), 0.0, 1.0);
 }
 
 double shade_point(const Eigen::Matrix3d& N, const Eigen::Matrix3d& P, const Eigen::Vector3d& b,
                    const Eigen::Vector3d& light) {
-  return std::max(0.0, cosine(N * b, light - P * b));
+  return std::clamp(cosine(N * b, light - P * b), 0.0, 1.0);
 }
 
 PreparedNormals prepare_normals(const Eigen::Matrix3d& N) {
@@ -244,6 +246,49 @@ FaceExtremes extremes_exact(const PreparedNormals& p, const Eigen::Vector3d& l) 
 }
 
 FaceExtremes extremes_exact(const Eigen::Matrix3d& N, const Eigen::Vector3d& l) { return extremes_exact(prepare_normals(N), l); }
+
+void extremes_exact_cosines(const PreparedNormals& p, const double* lx, const double* ly, const double* lz, std::size_t n,
+                            double* y_max, double* y_min) {
+  const Eigen::Matrix3d& N = p.N;
+  const double a0 = N(0, 0), a1 = N(1, 0), a2 = N(2, 0);  // n1
+  const double b0 = N(0, 1), b1 = N(1, 1), b2 = N(2, 1);  // n2
+  const double d0 = N(0, 2), d1 = N(1, 2), d2 = N(2, 2);  // n3
+  // Cramer's rule (the light inside the cone of the normals: Ymax = 1), as in extremes_exact.
+  const bool cone = std::fabs(p.det) > 1e-14;
+  const double inv = cone ? 1.0 / p.det : 0.0;
+  const double p0 = p.c23[0] * inv, p1 = p.c23[1] * inv, p2 = p.c23[2] * inv;
+  const double q0 = p.c31[0] * inv, q1 = p.c31[1] * inv, q2 = p.c31[2] * inv;
+  const double r0 = p.c12[0] * inv, r1 = p.c12[1] * inv, r2 = p.c12[2] * inv;
+  // Each edge (i, i+1): inverse Gram matrix, and the Gram matrix for the norm of n_i a + n_j b.
+  double gi[3][3], g[3][3];
+  for (int e = 0; e < 3; ++e) {
+    const int i = e, j = (e + 1) % 3;
+    gi[e][0] = p.edge_ok[e] ? p.edge_inverse[e](0, 0) : 0.0;
+    gi[e][1] = p.edge_ok[e] ? p.edge_inverse[e](0, 1) : 0.0;
+    gi[e][2] = p.edge_ok[e] ? p.edge_inverse[e](1, 1) : 0.0;
+    g[e][0] = N.col(i).squaredNorm(), g[e][1] = N.col(i).dot(N.col(j)), g[e][2] = N.col(j).squaredNorm();
+  }
+  const bool ok0 = p.edge_ok[0], ok1 = p.edge_ok[1], ok2 = p.edge_ok[2];
+  // The cosine at the edge point n_i a + n_j b (a, b >= 0), or -2 where the projection is not between them.
+  auto edge = [&](int e, bool ok, double vi, double vj) {
+    const double a = gi[e][0] * vi + gi[e][1] * vj, b = gi[e][1] * vi + gi[e][2] * vj;
+    const double num = a * vi + b * vj, den2 = a * a * g[e][0] + 2.0 * a * b * g[e][1] + b * b * g[e][2];
+    // Bitwise & and selects rather than branches, so that the loop vectorizes.
+    const bool valid = ok & (a >= 0.0) & (b >= 0.0) & (a + b > 0.0) & (den2 > 0.0);
+    const double c = num / std::sqrt(den2 > 0.0 ? den2 : 1.0);
+    return valid ? c : -2.0;
+  };
+  for (std::size_t k = 0; k < n; ++k) {
+    const double x = lx[k], y = ly[k], z = lz[k];
+    const double v0 = a0 * x + a1 * y + a2 * z, v1 = b0 * x + b1 * y + b2 * z, v2 = d0 * x + d1 * y + d2 * z;
+    const double l0 = p0 * x + p1 * y + p2 * z, l1 = q0 * x + q1 * y + q2 * z, l2 = r0 * x + r1 * y + r2 * z;
+    const bool inside = cone & (l0 >= 0.0) & (l1 >= 0.0) & (l2 >= 0.0) & (l0 + l1 + l2 > 0.0);
+    const double best = std::max(std::max(std::max(v0, v1), v2),
+                                 std::max(std::max(edge(0, ok0, v0, v1), edge(1, ok1, v1, v2)), edge(2, ok2, v2, v0)));
+    y_max[k] = std::clamp(inside ? 1.0 : best, 0.0, 1.0);
+    y_min[k] = std::clamp(std::min(std::min(v0, v1), v2), 0.0, 1.0);
+  }
+}
 
 FaceExtremes extremes_gnomonic(const Eigen::Matrix3d& N, const Eigen::Vector3d& l) {
   const Eigen::Vector3d sum = N.rowwise().sum();
@@ -348,10 +393,10 @@ void apply_shading(FaceExtremes& e, Shading shading, int bands) {
 }
 
 double flat_shade(const Light& light, const Eigen::Vector3d& n, const Eigen::Vector3d& x) {
-  if (const auto* dl = std::get_if<DirectionalLight>(&light)) return std::max(0.0, n.dot(dl->direction.normalized()));
+  if (const auto* dl = std::get_if<DirectionalLight>(&light)) return std::clamp(n.dot(dl->direction.normalized()), 0.0, 1.0);
   const Eigen::Vector3d d = std::get<PointLight>(light).position - x;
   const double dn = d.norm();
-  return dn > 0 ? std::max(0.0, n.dot(d / dn)) : 0.0;
+  return dn > 0 ? std::clamp(n.dot(d / dn), 0.0, 1.0) : 0.0;
 }
 
 double cell_quantize(double y, int bands) { return std::ceil(bands * y) / bands; }

@@ -251,6 +251,12 @@ class FastSearch {
   std::vector<UnitLight> unit_light_;
   std::vector<double> light_bound_;
   std::vector<int> hint_;  // per light: the unit that had the largest ratio last time (evaluated first)
+  // Light sets: the directions as arrays, and one face's extremes under all of them (batched shading).
+  std::vector<double> lx_, ly_, lz_, y_max_, y_min_;
+  bool batched() const { return !sh_.fixed_light && !sh_.flat && sh_.bounded; }
+  // The scan under a light set: every light in play at the current step, the faces shaded under all
+  // lights at once; reached[j] > 0 (the ratio) where light j reaches tau.
+  void scan_lights(std::vector<double>& reached);
   // light sets: contrasts of any face under each light before the move
   std::vector<std::int32_t> face_slot_;
   std::vector<std::int32_t> slot_faces_;
@@ -315,6 +321,11 @@ void FastSearch::setup_smooth(std::int32_t v, const Eigen::Vector3d& u) {
   const Scene& sc = ctx_.scene;
   for (std::size_t i = 0; i < faces_.size(); ++i) {
     const Face& fc = faces_[i];
+    // Light sets: the face's initial cosines under every light at once (hemisphere faces).
+    const PreparedNormals* base = sh_.fixed_light && sh_.analysis ? nullptr
+                                  : &slot_prepared_[static_cast<std::size_t>(face_slot_[static_cast<std::size_t>(fc.id)])];
+    const bool batch = batched() && base && base->hemisphere;
+    if (batch) extremes_exact_cosines(*base, lx_.data(), ly_.data(), lz_.data(), nL, y_max_.data(), y_min_.data());
     for (std::size_t j = 0; j < nL; ++j) {
       UnitLight& x = ul(static_cast<int>(i), static_cast<int>(j));
       double y_max = 0.0, y_min = 0.0;  // unquantized extremes
@@ -333,6 +344,13 @@ void FastSearch::setup_smooth(std::int32_t v, const Eigen::Vector3d& u) {
           y_max = (a.luminance_max[fc.id] - sc.display.black_luminance) / ctx_.global_luminance;
           y_min = (a.luminance_min[fc.id] - sc.display.black_luminance) / ctx_.global_luminance;
         }
+      } else if (batch) {
+        y_max = y_max_[j], y_min = y_min_[j];
+        FaceExtremes e;
+        e.y_max = y_max, e.y_min = y_min;
+        x.c0 = contrast_of(ctx_, e);
+        slot_contrast_[static_cast<std::size_t>(face_slot_[static_cast<std::size_t>(fc.id)]) * nL + j] = x.c0;
+        x.dark = y_max == 0.0;
       } else {
         const std::int32_t slot = face_slot_[static_cast<std::size_t>(fc.id)];
         const FaceExtremes e = sh_.bounded ? extremes_exact(slot_prepared_[static_cast<std::size_t>(slot)], light_dirs_[j])
@@ -782,6 +800,48 @@ bool FastSearch::solve(int j, double lo, double hi, double best, double* thresho
   return true;
 }
 
+void FastSearch::scan_lights(std::vector<double>& reached) {
+  const double kappa = sh_.kappa;
+  const std::size_t nL = lights_.size();
+  std::fill(reached.begin(), reached.end(), 0.0);
+  for (std::size_t j = 0; j < nL; ++j) evaluations_ += t_ >= light_bound_[j] ? 1 : 0;
+  for (int i = 0; i < static_cast<int>(faces_.size()); ++i) {
+    // The lights in play for which this face is not provably silent.
+    bool any = false;
+    for (std::size_t j = 0; j < nL && !any; ++j) any = t_ >= light_bound_[j] && t_ >= ul(i, static_cast<int>(j)).t_lb;
+    if (!any) continue;
+    const Face& fc = face_at_step(i);
+    if (fc.prepared.hemisphere) extremes_exact_cosines(fc.prepared, lx_.data(), ly_.data(), lz_.data(), nL, y_max_.data(), y_min_.data());
+    for (std::size_t j = 0; j < nL; ++j) {
+      if (reached[j] >= 1.0 || t_ < light_bound_[j]) continue;
+      UnitLight& x = ul(i, static_cast<int>(j));
+      if (t_ < x.t_lb) continue;
+      if (ctx_.options.dark_faces == DarkFaces::Ignore && x.dark) continue;
+      double c;
+      if (fc.prepared.hemisphere) {
+        FaceExtremes e;
+        e.y_max = y_max_[j], e.y_min = y_min_[j];
+        c = contrast_of(ctx_, e);
+      } else {
+        c = contrast_of(ctx_, extremes_exact(fc.prepared, light_dirs_[j]));
+      }
+      const double dc = std::fabs(c - x.c0);
+      if (dc == 0.0 || dc < kappa * x.T_lb) continue;
+      // Past the bound: the exact probability (frequency after the move, masking) for this light.
+      const FaceExtremes e = extremes_exact(fc.prepared, light_dirs_[j]);
+      const double ce = contrast_of(ctx_, e), dce = std::fabs(ce - x.c0);
+      if (dce == 0.0 || dce < kappa * x.T_lb) continue;
+      double T = initial_threshold_smooth(i, static_cast<int>(j));
+      if (dce < kappa * T && ce > 0.0) {
+        const double r0 = x.c0 > 0.0 ? regularity_under(i, static_cast<int>(j)) : 0.0;
+        T = std::min(T, face_threshold(ctx_, x.c0, r0, spatial_frequency(fc.P * e.b_min, fc.P * e.b_max, ctx_.view)));
+      }
+      const double ratio = dce / (kappa * T);
+      if (ratio >= 1.0) reached[j] = ratio, hint_[j] = i;
+    }
+  }
+}
+
 VertexThreshold FastSearch::run(std::int32_t v, const Eigen::Vector3d& u, const ScanGrid& grid) {
   v_ = v;
   u_ = u;
@@ -792,6 +852,9 @@ VertexThreshold FastSearch::run(std::int32_t v, const Eigen::Vector3d& u, const 
   light_dirs_.resize(lights_.size());
   for (std::size_t j = 0; j < lights_.size(); ++j)
     if (const auto* dl = std::get_if<DirectionalLight>(&lights_[j])) light_dirs_[j] = dl->direction.normalized();
+  lx_.resize(lights_.size()), ly_.resize(lights_.size()), lz_.resize(lights_.size());
+  y_max_.resize(lights_.size()), y_min_.resize(lights_.size());
+  for (std::size_t j = 0; j < lights_.size(); ++j) lx_[j] = light_dirs_[j][0], ly_[j] = light_dirs_[j][1], lz_[j] = light_dirs_[j][2];
   hint_.assign(lights_.size(), 0);
 
   // Local indices of v and its one-ring (smooth shading: their normals move).
@@ -820,16 +883,23 @@ VertexThreshold FastSearch::run(std::int32_t v, const Eigen::Vector3d& u, const 
   int k = 0;
   while (grid(k) < lowest && grid(k) < grid.last) ++k;
   std::vector<std::pair<double, int>> candidates;  // (-ratio, light): the most advanced first
+  std::vector<double> reached(static_cast<std::size_t>(nL), 0.0);
   if (lowest <= grid.last) {
     for (;; ++k) {
       const double t = grid(k);
       set_step(t);
-      for (int j = 0; j < nL; ++j) {
-        if (t < light_bound_[static_cast<std::size_t>(j)]) continue;
-        std::int32_t face = -1;
-        bool dark = false;
-        const double r = evaluate(j, false, &face, &dark);
-        if (r >= 1.0) candidates.emplace_back(-r, j);
+      if (batched()) {
+        scan_lights(reached);
+        for (int j = 0; j < nL; ++j)
+          if (reached[static_cast<std::size_t>(j)] >= 1.0) candidates.emplace_back(-reached[static_cast<std::size_t>(j)], j);
+      } else {
+        for (int j = 0; j < nL; ++j) {
+          if (t < light_bound_[static_cast<std::size_t>(j)]) continue;
+          std::int32_t face = -1;
+          bool dark = false;
+          const double r = evaluate(j, false, &face, &dark);
+          if (r >= 1.0) candidates.emplace_back(-r, j);
+        }
       }
       if (!candidates.empty() || t >= grid.last) break;
     }

@@ -52,6 +52,13 @@ PreparedNormals prepare_normals(const Eigen::Matrix3d& N);
 FaceExtremes extremes_exact(const Eigen::Matrix3d& N, const Eigen::Vector3d& l);
 FaceExtremes extremes_exact(const PreparedNormals& N, const Eigen::Vector3d& l);
 
+/// The two cosines of extremes_exact for n directional lights at once (unit directions (lx, ly, lz)[k]),
+/// written as one branch-free loop over the lights so that it vectorizes: the light-independent JND
+/// shades each face under dozens of lights per step. Requires N.hemisphere (otherwise extremes_exact
+/// samples the face); equal to extremes_exact's y_max, y_min up to rounding.
+void extremes_exact_cosines(const PreparedNormals& N, const double* lx, const double* ly, const double* lz, std::size_t n,
+                            double* y_max, double* y_min);
+
 /// The paper's gnomonic method (Eq. 3-4). Where the light is 90° or more from the tangent point the
 /// projection does not exist and the exact method is used.
 FaceExtremes extremes_gnomonic(const Eigen::Matrix3d& N, const Eigen::Vector3d& l);
