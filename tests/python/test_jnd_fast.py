@@ -115,3 +115,15 @@ def test_fast_matches_reference_in_random_scenes(real_mesh, seed):
     fast, ref, rel = compare(mesh, scene, tau=float(rng.choice([0.5, 0.95, 0.99])), lights=lights,
                              dark_faces=str(rng.choice(["count", "ignore"])), direction=direction)
     assert_agree(fast, ref, rel)
+
+
+def test_shaded_cosines_never_exceed_one(sample_mesh):
+    """Cell shading quantizes ceil(K Y) / K: a cosine rounded 1 ulp above 1 used to land in a band above
+    the top, a spurious contrast that set thresholds of 1e-6 D (found by the randomized comparison)."""
+    rng = np.random.default_rng(3)
+    for _ in range(40):
+        d = rng.normal(size=3)
+        scene = jndmesh.Scene(shading="cell", light=jndmesh.DirectionalLight(tuple(d / np.linalg.norm(d))))
+        a = jndmesh.analyze(sample_mesh, scene)
+        top = scene.display.black_luminance + a.global_luminance
+        assert np.all(np.asarray(a.luminance_max) <= top * (1 + 1e-15))
