@@ -118,6 +118,7 @@ struct FastShared {
   double kappa;    // dc / T at p = tau: (-ln(1 - tau))^(1 / exponent) (Eq. 15)
   double energy;   // the effective energy of the light set's lights
   double tolerance;
+  double S_max;      // the largest csf value a pattern can have (before `bound`, which uses it)
   BoundTable bound;  // lower bound of the threshold over unknown frequency (and regularity), by c0
 
   FastShared(const Context& c, const FaceAnalysis* a)
@@ -125,22 +126,24 @@ struct FastShared {
         flat(c.scene.shading == Shading::Flat), bounded(fast_search_bounded(c.scene)),
         kappa(std::pow(-std::log1p(-c.options.tau), 1.0 / c.scene.psychometric.exponent)),
         energy(effective_energy(c.scene, c.mesh)), tolerance(c.options.bisection_tolerance),
-        bound(4096, [&](double c0) { return lower_bound(c0); }) {}
+        S_max(largest_sensitivity(c)), bound(4096, [&](double c0) { return lower_bound(c0); }) {}
 
  private:
+  // The CSF's largest value: Barten's peak (smooth, cell), or the flat CSF's largest value on the
+  // frequencies a pattern can have, [f_min, f_nyquist] (sampled, then refined; 1e-6 of margin).
+  static double largest_sensitivity(const Context& ctx) {
+    const Scene& s = ctx.scene;
+    if (s.shading != Shading::Flat) return csf_peak(ctx.global_luminance, s.csf).sensitivity * (1.0 + 1e-9);
+    double f = 0.0, S = 0.0;
+    const double lo = ctx.view.f_min, hi = ctx.view.f_nyquist;
+    for (int i = 0; i <= 256; ++i) S = std::max(S, csf_flat(lo + (hi - lo) * i / 256.0, s.flat_csf));
+    S = std::max(S, detail::golden_max([&](double x) { return csf_flat(x, s.flat_csf); }, lo, hi, 1e-9 * hi, f));
+    return S * (1.0 + 1e-6);
+  }
   double lower_bound(double c0) const {
     const Scene& s = ctx.scene;
-    if (s.shading == Shading::Flat) {
-      // The flat CSF's largest value on the frequencies a pattern can have, [f_min, f_nyquist].
-      double f = 0.0;
-      const double lo = ctx.view.f_min, hi = ctx.view.f_nyquist;
-      double S_max = 0.0;
-      for (int i = 0; i <= 256; ++i) S_max = std::max(S_max, csf_flat(lo + (hi - lo) * i / 256.0, s.flat_csf));
-      S_max = std::max(S_max, detail::golden_max([&](double x) { return csf_flat(x, s.flat_csf); }, lo, hi, 1e-9 * hi, f));
-      S_max *= 1.0 + 1e-6;
+    if (s.shading == Shading::Flat)
       return threshold_lower_bound(c0, S_max, s.flat_masking.s, s.flat_masking.s, s.flat_masking.k1, s.flat_masking.k2);
-    }
-    const double S_max = csf_peak(ctx.global_luminance, s.csf).sensitivity * (1.0 + 1e-9);
     const double s_lo = std::min(s.masking.gamma, 1.0 - s.masking.delta), s_hi = std::max(s.masking.gamma, 1.0 - s.masking.delta);
     return threshold_lower_bound(c0, S_max, s_lo, s_hi, s.masking.k1, s.masking.k2);
   }
