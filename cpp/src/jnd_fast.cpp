@@ -5,16 +5,19 @@
 //  1. One move, all lights. The vertex normals of v and of its one-ring after a move t u are
 //     normalize(s_w + t a_w): each face's area vector is affine in the moved vertex. Each search step
 //     updates them once, for every light.
-//  2. Proven silence. |n_w(t) - n_w(0)| <= chord(t |a_w| / |s_w|) (the angle between x and x + e is
-//     at most asin(|e| / |x|)), so a face's Ymin (a vertex cosine) and Ymax (the cosine of an
-//     interpolated normal, whose norm is at least rho, rho^2 the smallest dot product of the
-//     face's vertex normals) move by at most delta_f(t). A Michelson contrast (M - m) / A moves by at
-//     most 2 delta / (A - 2 delta), and a face reaches tau only if dc >= kappa T with T bounded below
-//     over every frequency and regularity it could have (dis >= max(1, k1 (k2 ĉ)^s), Eq. 13). Each
-//     face and light therefore has a displacement below which it provably cannot reach tau: the scan
-//     skips the grid points below every light's bound and, at the others, evaluates only the faces
-//     and lights past theirs. The first grid point where some light reaches tau is the reference's,
-//     exactly (up to rounding at the threshold).
+//  2. Proven silence. Between displacements t' and t a vertex normal normalize(s + t a) turns by at
+//     most asin(|t - t'| |a| / |s + t' a|) (the angle between x and x + e is at most asin(|e| / |x|)),
+//     an interpolated normal N b (|N b| >= rho, rho^2 the smallest dot product of the face's vertex
+//     normals) by at most asin(chord / rho). A rotation by phi keeps a cosine cos(theta) within
+//     [cos(theta + phi), cos(theta - phi)]: with each vertex's own rotation this boxes a face's Ymin
+//     (a vertex cosine) and Ymax, hence its contrast change; a face reaches tau only if dc >= kappa T,
+//     with T bounded below over every frequency and regularity it could have (dis >= max(1, k1 (k2 ĉ)^s),
+//     Eq. 13, at the CSF's peak and the smallest slope s). The bound restarts from each face's last exact
+//     evaluation (its anchor). From t' = 0 it gives each face and light a displacement below which it
+//     cannot reach tau (a dark face: until its brightest normal turns past the terminator): the scan
+//     skips the grid points below every light's, and evaluates only the faces and lights past theirs
+//     and not boxed below kappa T. The first grid point where some light reaches tau is the
+//     reference's, exactly (up to rounding at the threshold).
 //  3. Only candidates bisect. A light that does not reach tau at that grid point cannot beat one that
 //     does. Each candidate bisects the same bracket as the reference to the same tolerance, visiting
 //     the same midpoints (so a p that is not monotone in the bracket gives the same crossing), and
@@ -23,8 +26,9 @@
 //     regularity from the contrasts of its neighbourhood under that light) is computed only when the
 //     face's contrast change passes the lower bound; the exact probability (frequency after the move,
 //     CSF, masking) only when it falls between the bound and the initial threshold.
-// Cell shading bounds by the distance of the extremes to the next band edge; point lights and the
-// gnomonic method are not bounded (every light and face is evaluated at every step).
+//  5. Under a light set the scan shades each face under all lights at once (extremes_exact_cosines).
+// Cell shading bounds by the distance of the extremes to the next band edge (and quantizes the box);
+// point lights and the gnomonic method are not bounded (every light and face is evaluated at every step).
 #include <algorithm>
 #include <cmath>
 #include <limits>
