@@ -290,3 +290,61 @@ def test_flat_shaded_jnd_crosses_tau_at_its_threshold(real_mesh):
     # Light-independent flat thresholds are at most the front light's.
     band = jndmesh.jnd(mesh, scene, lights=jndmesh.GrazingBandLights(n=4))
     assert np.median(band.threshold) < np.median(result.threshold)
+
+
+def _mean_edge_length(mesh) -> np.ndarray:
+    F, V = np.asarray(mesh.faces), np.asarray(mesh.vertices)
+    E = np.concatenate([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]])
+    L = np.linalg.norm(V[E[:, 0]] - V[E[:, 1]], axis=1)
+    total, count = np.zeros(mesh.n_vertices), np.zeros(mesh.n_vertices)
+    for k in range(2):
+        np.add.at(total, E[:, k], L)
+        np.add.at(count, E[:, k], 1)
+    return total / np.maximum(count, 1)
+
+
+@pytest.mark.parametrize("name", ["bimba_8857.ply", "lion_vase_2502.ply"])
+def test_irregular_regions_have_larger_thresholds(real_mesh, name):
+    """Masking (Eq. 13): the most irregular tenth of the vertices (by the mean regularity r of their faces)
+    has a larger mean threshold, relative to the local edge length, than the most regular tenth. Measured
+    with the light-independent threshold (16 band lights): under the fixed front light the shading
+    geometry dominates instead (faces turned to the light change their cosine only at second order, so
+    the smooth, regular regions facing it have the largest thresholds)."""
+    mesh = real_mesh(name)
+    scene = jndmesh.Scene()
+    r = jndmesh.analyze(mesh, scene).regularity
+    F = np.asarray(mesh.faces)
+    total, count = np.zeros(mesh.n_vertices), np.zeros(mesh.n_vertices)
+    for k in range(3):
+        np.add.at(total, F[:, k], r)
+        np.add.at(count, F[:, k], 1)
+    vertex_r = total / np.maximum(count, 1)
+    result = jndmesh.jnd(mesh, scene, lights=jndmesh.GrazingBandLights(n=16))
+    edge = _mean_edge_length(mesh)
+    ok = ~result.saturated & (edge > 0)
+    rel = result.threshold[ok] / edge[ok]
+    order = np.argsort(vertex_r[ok])
+    tenth = len(order) // 10
+    regular, irregular = rel[order[:tenth]].mean(), rel[order[-tenth:]].mean()
+    assert irregular > 1.1 * regular, (regular, irregular)
+
+
+@pytest.mark.parametrize("name", ["bimba_8857.ply", "lion_vase_2502.ply"])
+def test_viewing_distance_changes_thresholds_as_the_csf_predicts(real_mesh, name):
+    """Doubling the viewing distance doubles every pattern's frequency; a vertex's threshold then moves by
+    the ratio of its deciding face's thresholds T(c0, f, l, r0) (Eq. 14) at the two distances, to first
+    order in the displacement."""
+    mesh = real_mesh(name)
+    near, far = jndmesh.Scene(), jndmesh.Scene(viewer=jndmesh.Viewer(distance_cm=100))
+    a1, a2 = jndmesh.analyze(mesh, near), jndmesh.analyze(mesh, far)
+    r1, r2 = jndmesh.jnd(mesh, near), jndmesh.jnd(mesh, far)
+    same = ~r1.saturated & ~r2.saturated & (r1.deciding_face == r2.deciding_face) & (r1.deciding_face >= 0)
+    g = r1.deciding_face[same]
+    predicted = a2.threshold[g] / a1.threshold[g]
+    measured = r2.threshold[same] / r1.threshold[same]
+    fin = np.isfinite(predicted)
+    assert fin.sum() > 0.3 * mesh.n_vertices
+    q = measured[fin] / predicted[fin]
+    assert abs(np.median(q) - 1) < 0.03, np.percentile(q, [10, 50, 90])
+    moved = np.abs(np.log(predicted[fin])) > 0.02
+    assert np.mean(np.sign(np.log(measured[fin][moved])) == np.sign(np.log(predicted[fin][moved]))) > 0.9
