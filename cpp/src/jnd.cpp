@@ -353,6 +353,9 @@ JndResult jnd(const Mesh& mesh, const Scene& scene, const RowMatrixX3d* directio
   out.light_index.resize(nv);
   std::atomic<std::size_t> done{0};
   std::atomic<bool> cancelled{false};
+  std::atomic<std::int64_t> next_report{0};  // steady_clock ticks
+  const auto report_every = static_cast<std::int64_t>(
+      std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::milliseconds(20)).count());
   std::uint64_t evaluations = 0;
 
 #pragma omp parallel num_threads(num_threads()) reduction(+ : evaluations)
@@ -380,10 +383,19 @@ JndResult jnd(const Mesh& mesh, const Scene& scene, const RowMatrixX3d* directio
       out.light_index[i] = r.light;
       out.decided_by_dark_face[i] = r.dark ? 1 : 0;
       const std::size_t n_done = ++done;
-      if (options.progress && (n_done % 64 == 0 || n_done == static_cast<std::size_t>(nv))) {
+      // Progress at most every 20 ms (and at the end): the Python binding takes the GIL in the callback,
+      // which called every 64 vertices cost the fast search a tenth of its thread scaling.
+      const bool last = n_done == static_cast<std::size_t>(nv);
+      if (options.progress && (n_done % 64 == 0 || last)) {
+        const auto now = std::chrono::steady_clock::now().time_since_epoch().count();
+        if (last || now >= next_report.load(std::memory_order_relaxed)) {
 #pragma omp critical(jndmesh_progress)
-        {
-          if (!cancelled && !options.progress(n_done, static_cast<std::size_t>(nv))) cancelled = true;
+          {
+            if (last || now >= next_report.load(std::memory_order_relaxed)) {
+              next_report.store(now + report_every, std::memory_order_relaxed);
+              if (!cancelled && !options.progress(n_done, static_cast<std::size_t>(nv))) cancelled = true;
+            }
+          }
         }
       }
     }

@@ -77,8 +77,8 @@ struct JndOptions {
   double scan_start = 1e-6;             ///< first scanned displacement, relative to the diagonal D
   double scan_end = 0.1;                ///< largest displacement, relative to D (saturation)
   double bisection_tolerance = 1e-4;    ///< bracket width relative to its upper end
-  /// Called now and then with (vertices done, total); returning false cancels the computation, which
-  /// then throws Cancelled. Called from one thread at a time.
+  /// Called at most every 20 ms, and once at the end, with (vertices done, total); returning false
+  /// cancels the computation, which then throws Cancelled. Called from one thread at a time.
   std::function<bool(std::size_t, std::size_t)> progress;
 };
 
