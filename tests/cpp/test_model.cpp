@@ -119,6 +119,45 @@ TEST_CASE("exact extremes bound a dense sampling of the luminance", "[model][con
   CHECK(worst_gap < 5e-3);  // 861 samples per face
 }
 
+TEST_CASE("batched exact extremes equal the one-light function", "[model][contrast]") {
+  // extremes_exact_cosines shades one face under many lights in a vectorized loop (the light-independent
+  // JND); it must give extremes_exact's cosines, in every case: light inside the cone of the normals,
+  // brightest point on an edge or at a vertex, partly and fully unlit faces, nearly parallel normals.
+  std::mt19937 rng(11);
+  std::normal_distribution<double> g;
+  std::uniform_real_distribution<double> u(0, 1);
+  const std::size_t n = 37;
+  std::vector<double> lx(n), ly(n), lz(n), y_max(n), y_min(n);
+  int cases = 0, inside = 0, dark = 0;
+  for (int t = 0; t < 400; ++t) {
+    const Eigen::Vector3d axis = Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized();
+    const double spread = t % 10 == 0 ? 1e-9 : 1.2 * u(rng);
+    Eigen::Matrix3d N;
+    for (int k = 0; k < 3; ++k) N.col(k) = (axis + spread * Eigen::Vector3d(g(rng), g(rng), g(rng)) / std::sqrt(3.0)).normalized();
+    const PreparedNormals p = prepare_normals(N);
+    if (!p.hemisphere) continue;
+    for (std::size_t k = 0; k < n; ++k) {
+      // Half the lights near the normals' axis, so that some fall inside their cone.
+      const Eigen::Vector3d l = (k % 2 ? Eigen::Vector3d(axis + 0.3 * Eigen::Vector3d(g(rng), g(rng), g(rng)))
+                                       : Eigen::Vector3d(g(rng), g(rng), g(rng))).normalized();
+      lx[k] = l[0], ly[k] = l[1], lz[k] = l[2];
+    }
+    extremes_exact_cosines(p, lx.data(), ly.data(), lz.data(), n, y_max.data(), y_min.data());
+    for (std::size_t k = 0; k < n; ++k) {
+      const FaceExtremes e = extremes_exact(p, Eigen::Vector3d(lx[k], ly[k], lz[k]));
+      CHECK(y_max[k] == Approx(e.y_max).margin(1e-13));
+      CHECK(y_min[k] == Approx(e.y_min).margin(1e-13));
+      CHECK(y_max[k] <= 1.0);
+      ++cases;
+      inside += e.y_max == 1.0 ? 1 : 0;
+      dark += e.y_max == 0.0 ? 1 : 0;
+    }
+  }
+  CHECK(cases > 10000);
+  CHECK(inside > 100);  // every branch is exercised
+  CHECK(dark > 100);
+}
+
 TEST_CASE("frequency follows the viewing geometry and clamps", "[model][frequency]") {
   const Mesh m = testing::tetrahedron();
   Scene s;
