@@ -48,6 +48,19 @@ void vector_property(py::class_<T>& c, const char* name, Vector T::*member, cons
       doc);
 }
 
+/// Binds the row-major Eigen matrix member `member` of T as a read-only (rows, cols) view property.
+template <class T, class Matrix>
+void matrix_property(py::class_<T>& c, const char* name, Matrix T::*member, const char* doc) {
+  static_assert(Matrix::IsRowMajor, "matrix_property views C-ordered (row-major) storage");
+  c.def_property_readonly(
+      name,
+      [member](py::object self) {
+        const Matrix& a = self.cast<const T&>().*member;
+        return readonly_view(a.data(), static_cast<std::size_t>(a.rows()), static_cast<std::size_t>(a.cols()), self);
+      },
+      doc);
+}
+
 void bind_mesh(py::module_& m);
 void bind_model(py::module_& m);
 void bind_jnd(py::module_& m);

@@ -252,15 +252,9 @@ void bind_model(py::module_& m) {
   vector_property(fa, "threshold", &FaceAnalysis::threshold, "Contrast threshold T (Eq. 14); NaN where c = 0.");
   vector_property(fa, "degenerate", &FaceAnalysis::degenerate,
                   "(M,) zero-area faces and faces whose extremes came from the sampling fallback.", true);
-  fa.def_property_readonly("brightest", [](py::object self) {
-      const auto& a = self.cast<const FaceAnalysis&>();
-      return readonly_view(a.brightest.data(), static_cast<std::size_t>(a.brightest.rows()), 3, self);
-    }, "(M, 3) brightest point of each face.")
-    .def_property_readonly("darkest", [](py::object self) {
-      const auto& a = self.cast<const FaceAnalysis&>();
-      return readonly_view(a.darkest.data(), static_cast<std::size_t>(a.darkest.rows()), 3, self);
-    }, "(M, 3) darkest point of each face.")
-    .def_readonly("global_luminance", &FaceAnalysis::global_luminance)
+  matrix_property(fa, "brightest", &FaceAnalysis::brightest, "(M, 3) brightest point of each face.");
+  matrix_property(fa, "darkest", &FaceAnalysis::darkest, "(M, 3) darkest point of each face.");
+  fa.def_readonly("global_luminance", &FaceAnalysis::global_luminance)
     .def_readonly("effective_energy", &FaceAnalysis::effective_energy)
     .def_readonly("energy_capped", &FaceAnalysis::energy_capped)
     .def_readonly("n_degenerate", &FaceAnalysis::n_degenerate)
@@ -276,15 +270,9 @@ void bind_model(py::module_& m) {
   vector_property(ea, "frequency", &EdgeAnalysis::frequency, "Spatial frequency (cpd); NaN where c = 0.");
   vector_property(ea, "normalized_contrast", &EdgeAnalysis::normalized_contrast, "c · csf(f).");
   vector_property(ea, "threshold", &EdgeAnalysis::threshold, "Threshold; NaN where c = 0.");
-  ea.def_property_readonly("edges", [](py::object self) {
-      const auto& a = self.cast<const EdgeAnalysis&>();
-      return readonly_view(a.edges.data(), static_cast<std::size_t>(a.edges.rows()), 2, self);
-    }, "(E, 2) vertex indices of each interior edge.")
-    .def_property_readonly("faces", [](py::object self) {
-      const auto& a = self.cast<const EdgeAnalysis&>();
-      return readonly_view(a.faces.data(), static_cast<std::size_t>(a.faces.rows()), 2, self);
-    }, "(E, 2) the two faces of each edge.")
-    .def_readonly("global_luminance", &EdgeAnalysis::global_luminance)
+  matrix_property(ea, "edges", &EdgeAnalysis::edges, "(E, 2) vertex indices of each interior edge.");
+  matrix_property(ea, "faces", &EdgeAnalysis::faces, "(E, 2) the two faces of each edge.");
+  ea.def_readonly("global_luminance", &EdgeAnalysis::global_luminance)
     .def_readonly("effective_energy", &EdgeAnalysis::effective_energy)
     .def_readonly("energy_capped", &EdgeAnalysis::energy_capped)
     .def_readonly("seconds", &EdgeAnalysis::seconds, "Wall time of the C++ computation.")

@@ -26,11 +26,16 @@ struct Lighting {
   double black;
 };
 
-Lighting lighting(const Scene& scene, const Mesh& mesh) {
+// The lighting of the scene, also recorded in the result (FaceAnalysis or EdgeAnalysis).
+template <class Result>
+Lighting lighting(const Scene& scene, const Mesh& mesh, Result& out) {
   Lighting L{};
   L.energy = effective_energy(scene, mesh, &L.capped);
   L.global_luminance = scene.display.peak_luminance * L.energy;
   L.black = scene.display.black_luminance / L.global_luminance;
+  out.effective_energy = L.energy;
+  out.energy_capped = L.capped;
+  out.global_luminance = L.global_luminance;
   return L;
 }
 
@@ -52,10 +57,7 @@ FaceAnalysis analyze(const Mesh& mesh, const Scene& scene) {
   if (scene.shading == Shading::Flat) throw InvalidInput("analyze: flat shading is analyzed per edge (analyze_flat)");
   const ViewGeometry view = view_geometry(scene, mesh);
   FaceAnalysis out;
-  const Lighting L = lighting(scene, mesh);
-  out.effective_energy = L.energy;
-  out.energy_capped = L.capped;
-  out.global_luminance = L.global_luminance;
+  const Lighting L = lighting(scene, mesh, out);
   const double l = L.global_luminance, b_black = L.black;
 
   const auto nf = static_cast<Eigen::Index>(mesh.n_faces());
@@ -116,10 +118,7 @@ EdgeAnalysis analyze_flat(const Mesh& mesh, const Scene& scene) {
   validate(scene);
   const ViewGeometry view = view_geometry(scene, mesh);
   EdgeAnalysis out;
-  const Lighting L = lighting(scene, mesh);
-  out.effective_energy = L.energy;
-  out.energy_capped = L.capped;
-  out.global_luminance = L.global_luminance;
+  const Lighting L = lighting(scene, mesh, out);
   const double b_black = L.black;
   const auto& F = mesh.faces();
   const auto& A = mesh.face_adjacency();

@@ -117,14 +117,12 @@ def corner_normals(mesh):
 def library_extremes(mesh, scene=None):
     """face_extremes of every face, as arrays (y_max, y_min, b_max, b_min, degenerate)."""
     d = None if scene is None else scene.to_dict()
-    rows = [face_extremes(mesh, f, d) for f in range(mesh.n_faces)]
-    return (
-        np.array([r["y_max"] for r in rows]),
-        np.array([r["y_min"] for r in rows]),
-        np.array([r["b_max"] for r in rows]),
-        np.array([r["b_min"] for r in rows]),
-        np.array([r["degenerate"] for r in rows]),
-    )
+    return _as_arrays([face_extremes(mesh, f, d) for f in range(mesh.n_faces)])
+
+
+def _as_arrays(rows):
+    """Extremes dicts as arrays (y_max, y_min, b_max, b_min, degenerate)."""
+    return tuple(np.array([r[key] for r in rows]) for key in ("y_max", "y_min", "b_max", "b_min", "degenerate"))
 
 
 def random_faces(rng, n, spread_lo=1e-3, spread_hi=1.0):
@@ -154,14 +152,7 @@ def random_lights(rng, axis):
 
 
 def run_extremes(N, L, kind="exact"):
-    rows = [ext(N[m].T.copy(), L[m], kind) for m in range(len(N))]
-    return (
-        np.array([r["y_max"] for r in rows]),
-        np.array([r["y_min"] for r in rows]),
-        np.array([r["b_max"] for r in rows]),
-        np.array([r["b_min"] for r in rows]),
-        np.array([r["degenerate"] for r in rows]),
-    )
+    return _as_arrays([ext(N[m].T.copy(), L[m], kind) for m in range(len(N))])
 
 
 def luminance_at(N, b, l):
