@@ -90,6 +90,24 @@ double smooth_critical_change(double A, double kappa_T) {
   return kappa_T * A / (2.0 * (1.0 + kappa_T));
 }
 
+// sin(phi) for the rotation phi whose chord 2 sin(phi / 2) is delta: delta sqrt(1 - delta^2 / 4) (1 beyond
+// pi / 2).
+double sin_of_chord(double delta) { return delta >= std::sqrt(2.0) ? 1.0 : delta * std::sqrt(1.0 - 0.25 * delta * delta); }
+
+// The smallest displacement at which a rotation bound from t = 0 with rate Q reaches an angle phi <= pi / 2,
+// given sin(phi). Flat (an interpolated normal is not involved, rho = 1 and `interpolated` false):
+// asin(t Q) >= phi. Smooth: asin(2 sin(alpha / 2) / rho) >= phi <=> sin(alpha / 2) >= z = rho sin(phi) / 2,
+// alpha = asin(t Q): t Q >= sin(alpha) = 2 z sqrt(1 - z^2) while alpha <= pi / 2 (z <= 1 / sqrt 2).
+double smallest_displacement(double Q, double rho, bool interpolated, double sin_phi) {
+  if (!(Q > 0)) return kInf;
+  double sin_alpha = sin_phi;
+  if (interpolated) {
+    const double z = 0.5 * rho * sin_phi;
+    sin_alpha = z < std::sqrt(0.5) ? 2.0 * z * std::sqrt(1.0 - z * z) : 1.0;
+  }
+  return sin_alpha / Q * (1.0 - 1e-12);
+}
+
 // Cell shading: Y_q = ceil(K Y) / K changes only when Y crosses a band edge.
 double band_edge_distance(double y, int bands) {
   const double q = std::ceil(bands * y);
@@ -212,8 +230,15 @@ class FastSearch {
   Face& face_at_step(int i);
   // Bound on the rotation of a face's (interpolated) normals between the anchor and the current step.
   Rotation rotation_from(const Face& fc, double anchor_t, double rho) const;
-  // The smallest t at which the rotation bound (from t = 0) reaches an angle phi <= pi / 2, given sin(phi).
-  double smallest_displacement(const Face& fc, double sin_phi) const;
+  // Anchors (UnitLight::anchor_t) at displacement t: smooth, from the face's normals N there and its
+  // brightest cosine; flat, from its two face normals.
+  static void anchor_smooth(UnitLight& x, const Eigen::Matrix3d& N, double y_max, bool degenerate,
+                            const Eigen::Vector3d& l, double t);
+  static void anchor_flat(UnitLight& x, const Eigen::Vector3d& nf, const Eigen::Vector3d& ng, const Eigen::Vector3d& l,
+                          double t);
+  // T = min(T(c0, f0), T(c0, f(t))) of a face past its bound (Eq. 14): the initial one lazily, the one
+  // after the move when it matters (dc below kappa T0, or `always`).
+  double threshold_after(int i, int j, const Face& fc, const FaceExtremes& e, double c, double dc, bool always);
   // Upper bound of the contrast change of a unit at the current step (box over the cosine intervals).
   double contrast_change_bound_smooth(const UnitLight& x, const Rotation& r, const Face& fc) const;
   double contrast_change_bound_flat(const UnitLight& x, const Rotation& rf, const Rotation& rg) const;
@@ -258,6 +283,8 @@ class FastSearch {
   std::vector<UnitLight> unit_light_;
   std::vector<double> light_bound_;
   std::vector<int> hint_;  // per light: the unit that had the largest ratio last time (evaluated first)
+  std::vector<std::pair<double, int>> candidates_;  // (-ratio, light) reaching tau first: the most advanced first
+  std::vector<double> reached_;                     // per light: its ratio at the scan point (light sets)
   // Light sets: the directions as arrays, and one face's extremes under all of them (batched shading).
   std::vector<double> lx_, ly_, lz_, y_max_, y_min_;
   bool batched() const { return !sh_.fixed_light && !sh_.flat && sh_.bounded; }
@@ -371,21 +398,7 @@ void FastSearch::setup_smooth(std::int32_t v, const Eigen::Vector3d& u) {
       x.A = y_max + y_min + 2.0 * ctx_.black;
       x.T_lb = sh_.bound(x.c0);
       if (std::isfinite(x.T0)) x.T_lb = std::min(x.T_lb, x.T0);
-      if (sh_.bounded) {
-        double vc_min = 2.0, vc_max = -2.0;
-        for (int k = 0; k < 3; ++k) {
-          const double vc = std::clamp(fc.N0.col(k).dot(light_dirs_[j]), -1.0, 1.0);
-          vc_min = std::min(vc_min, vc), vc_max = std::max(vc_max, vc);
-          x.vc[k] = vc, x.vs[k] = std::sqrt(1.0 - vc * vc);
-        }
-        x.lit = y_max > 0.0;
-        // Where the face is dark, the brightest cosine is at most the largest vertex cosine (<= 0).
-        x.cos_a = std::clamp(x.lit ? y_max : vc_max, -1.0, 1.0);
-        x.cos_b = std::clamp(vc_min, -1.0, 1.0);
-        x.sin_a = std::sqrt(1.0 - x.cos_a * x.cos_a);
-        x.sin_b = std::sqrt(1.0 - x.cos_b * x.cos_b);
-        x.rho_anchor = degenerate ? 0.0 : fc.rho;
-      }
+      if (sh_.bounded) anchor_smooth(x, fc.N0, y_max, degenerate, light_dirs_[j], 0.0);
       if (!sh_.bounded || fc.rho <= 0.0 || !std::isfinite(fc.Q)) {
         x.t_lb = 0.0;
       } else {
@@ -393,11 +406,9 @@ void FastSearch::setup_smooth(std::int32_t v, const Eigen::Vector3d& u) {
         const double delta = sc.shading == Shading::Cell
                                  ? std::min(band_edge_distance(y_max, sc.cell_bands), band_edge_distance(y_min, sc.cell_bands))
                                  : smooth_critical_change(x.A, sh_.kappa * x.T_lb);
-        // phi = 2 asin(delta / 2), sin(phi) = delta sqrt(1 - delta^2 / 4) (phi beyond pi / 2: sin = 1).
-        const double sin_phi = delta >= std::sqrt(2.0) ? 1.0 : delta * std::sqrt(1.0 - 0.25 * delta * delta);
-        x.t_lb = delta >= 2.0 ? kInf : smallest_displacement(fc, sin_phi);
+        x.t_lb = delta >= 2.0 ? kInf : smallest_displacement(fc.Q, fc.rho, true, sin_of_chord(delta));
         // A dark face stays dark until its brightest normal turns past the terminator.
-        if (!x.lit && x.cos_a < 0.0) x.t_lb = std::max(x.t_lb, smallest_displacement(fc, -x.cos_a));
+        if (!x.lit && x.cos_a < 0.0) x.t_lb = std::max(x.t_lb, smallest_displacement(fc.Q, fc.rho, true, -x.cos_a));
       }
       light_bound_[j] = std::min(light_bound_[j], x.t_lb);
     }
@@ -459,6 +470,17 @@ double FastSearch::initial_threshold_smooth(int i, int j) {
     }
   }
   return x.T0;
+}
+
+double FastSearch::threshold_after(int i, int j, const Face& fc, const FaceExtremes& e, double c, double dc, bool always) {
+  // p >= tau  <=>  dc >= kappa T, with T the smaller of the thresholds at f0 and f(t) (Eq. 15).
+  const UnitLight& x = ul(i, j);
+  double T = initial_threshold_smooth(i, j);
+  if ((dc < sh_.kappa * T || always) && c > 0.0) {
+    const double r0 = x.c0 > 0.0 ? regularity_under(i, j) : 0.0;  // dis(0, r) = 1 for every r
+    T = std::min(T, face_threshold(ctx_, x.c0, r0, spatial_frequency(fc.P * e.b_min, fc.P * e.b_max, ctx_.view)));
+  }
+  return T;
 }
 
 FastSearch::Face& FastSearch::face_at_step(int i) {
@@ -528,29 +550,11 @@ double FastSearch::evaluate_smooth(int j, bool margin, std::int32_t* face, bool*
     const Face& fc = face_at_step(i);
     const FaceExtremes e = sh_.bounded ? extremes_exact(fc.prepared, l)
                                        : extremes(lights_[static_cast<std::size_t>(j)], ctx_.scene.method, fc.N, fc.P);
-    if (sh_.bounded) {  // the new anchor
-      double vc_min = 2.0, vc_max = -2.0, min_dot = 1.0;
-      for (int k = 0; k < 3; ++k) {
-        const double vc = std::clamp(fc.N.col(k).dot(l), -1.0, 1.0);
-        vc_min = std::min(vc_min, vc), vc_max = std::max(vc_max, vc);
-        x.vc[k] = vc, x.vs[k] = std::sqrt(1.0 - vc * vc);
-        min_dot = std::min(min_dot, fc.N.col(k).dot(fc.N.col((k + 1) % 3)));
-      }
-      x.anchor_t = t_;
-      x.lit = e.y_max > 0.0;
-      x.cos_a = std::clamp(x.lit ? e.y_max : vc_max, -1.0, 1.0), x.sin_a = std::sqrt(1.0 - x.cos_a * x.cos_a);
-      x.cos_b = std::clamp(vc_min, -1.0, 1.0), x.sin_b = std::sqrt(1.0 - x.cos_b * x.cos_b);
-      x.rho_anchor = (min_dot > 0.0 && !e.degenerate) ? std::sqrt(min_dot) : 0.0;
-    }
+    if (sh_.bounded) anchor_smooth(x, fc.N, e.y_max, e.degenerate, l, t_);  // the new anchor
     const double c = contrast_of(ctx_, e);
     o.dc = std::fabs(c - x.c0);
     if (o.dc == 0.0 || o.dc < floor * kappa * x.T_lb) return o;
-    // p >= tau  <=>  dc >= kappa T, with T the smaller of the thresholds at f0 and f(t) (Eq. 15).
-    o.T = initial_threshold_smooth(i, j);
-    if ((o.dc < kappa * o.T || margin) && c > 0.0) {
-      const double r0 = x.c0 > 0.0 ? regularity_under(i, j) : 0.0;  // dis(0, r) = 1 for every r
-      o.T = std::min(o.T, face_threshold(ctx_, x.c0, r0, spatial_frequency(fc.P * e.b_min, fc.P * e.b_max, ctx_.view)));
-    }
+    o.T = threshold_after(i, j, fc, e, c, o.dc, margin);
     o.evaluated = true;
     o.ratio = o.dc / (kappa * o.T);
     o.face = fc.id;
@@ -618,23 +622,16 @@ void FastSearch::setup_flat(std::int32_t v, const Eigen::Vector3d& u) {
       x.A = y1 + y2 + 2.0 * ctx_.black;
       x.dark = y1 == 0.0 && y2 == 0.0;
       x.T_lb = sh_.bound(x.c0);
-      if (!point) {
-        const Eigen::Vector3d& l = light_dirs_[j];
-        x.cos_a = std::clamp(ff.n.dot(l), -1.0, 1.0), x.sin_a = std::sqrt(1.0 - x.cos_a * x.cos_a);
-        x.cos_b = std::clamp(fg.n.dot(l), -1.0, 1.0), x.sin_b = std::sqrt(1.0 - x.cos_b * x.cos_b);
-      }
+      if (!point) anchor_flat(x, ff.n, fg.n, light_dirs_[j], 0.0);
       if (!sh_.bounded || !std::isfinite(Q)) {
         x.t_lb = 0.0;
       } else {
         const double delta = smooth_critical_change(x.A, sh_.kappa * x.T_lb);
-        const double sin_phi = delta >= std::sqrt(2.0) ? 1.0 : delta * std::sqrt(1.0 - 0.25 * delta * delta);
-        x.t_lb = delta >= 2.0 || !(Q > 0) ? kInf : sin_phi / Q * (1.0 - 1e-12);
+        x.t_lb = delta >= 2.0 ? kInf : smallest_displacement(Q, 1.0, false, sin_of_chord(delta));
         // Two dark faces stay dark until one of them turns past the terminator.
-        if (x.dark && x.cos_a < 0.0 && x.cos_b < 0.0) {
-          const double tf = ff.Q > 0 ? -x.cos_a / ff.Q : kInf;
-          const double tg = fg.Q > 0 ? -x.cos_b / fg.Q : kInf;
-          x.t_lb = std::max(x.t_lb, std::min(tf, tg) * (1.0 - 1e-12));
-        }
+        if (x.dark && x.cos_a < 0.0 && x.cos_b < 0.0)
+          x.t_lb = std::max(x.t_lb, std::min(smallest_displacement(ff.Q, 1.0, false, -x.cos_a),
+                                             smallest_displacement(fg.Q, 1.0, false, -x.cos_b)));
       }
       light_bound_[j] = std::min(light_bound_[j], x.t_lb);
     }
@@ -665,12 +662,9 @@ double FastSearch::evaluate_flat(int j, bool margin, std::int32_t* face, bool* d
       if (!rf.unbounded && !rg.unbounded && contrast_change_bound_flat(x, rf, rg) < floor * kappa * x.T_lb) return o;
     }
     const double y1 = shade_after(p.f), y2 = shade_after(p.g);
-    if (sh_.bounded) {  // the new anchor
-      const Eigen::Vector3d& l = light_dirs_[static_cast<std::size_t>(j)];
-      x.anchor_t = t_;
-      x.cos_a = std::clamp(faces_[static_cast<std::size_t>(p.f)].n.dot(l), -1.0, 1.0), x.sin_a = std::sqrt(1.0 - x.cos_a * x.cos_a);
-      x.cos_b = std::clamp(faces_[static_cast<std::size_t>(p.g)].n.dot(l), -1.0, 1.0), x.sin_b = std::sqrt(1.0 - x.cos_b * x.cos_b);
-    }
+    if (sh_.bounded)  // the new anchor
+      anchor_flat(x, faces_[static_cast<std::size_t>(p.f)].n, faces_[static_cast<std::size_t>(p.g)].n,
+                  light_dirs_[static_cast<std::size_t>(j)], t_);
     const double c = michelson(std::max(y1, y2), std::min(y1, y2), ctx_.black);
     o.dc = std::fabs(c - x.c0);
     if (o.dc == 0.0 || o.dc < floor * kappa * x.T_lb) return o;
@@ -721,16 +715,28 @@ Rotation FastSearch::rotation_from(const Face& fc, double anchor_t, double rho) 
   return r;
 }
 
-double FastSearch::smallest_displacement(const Face& fc, double sin_phi) const {
-  if (!(fc.Q > 0)) return kInf;
-  // Flat: asin(t Q) >= phi. Smooth: asin(2 sin(alpha / 2) / rho) >= phi <=> sin(alpha / 2) >= z = rho sin(phi) / 2,
-  // alpha = asin(t Q): t Q >= sin(alpha) = 2 z sqrt(1 - z^2) while alpha <= pi / 2 (z <= 1 / sqrt 2).
-  double sin_alpha = sin_phi;
-  if (!sh_.flat) {
-    const double z = 0.5 * fc.rho * sin_phi;
-    sin_alpha = z < std::sqrt(0.5) ? 2.0 * z * std::sqrt(1.0 - z * z) : 1.0;
+void FastSearch::anchor_smooth(UnitLight& x, const Eigen::Matrix3d& N, double y_max, bool degenerate,
+                               const Eigen::Vector3d& l, double t) {
+  double vc_min = 2.0, vc_max = -2.0, min_dot = 1.0;
+  for (int k = 0; k < 3; ++k) {
+    const double vc = std::clamp(N.col(k).dot(l), -1.0, 1.0);
+    vc_min = std::min(vc_min, vc), vc_max = std::max(vc_max, vc);
+    x.vc[k] = vc, x.vs[k] = std::sqrt(1.0 - vc * vc);
+    min_dot = std::min(min_dot, N.col(k).dot(N.col((k + 1) % 3)));
   }
-  return sin_alpha / fc.Q * (1.0 - 1e-12);
+  x.anchor_t = t;
+  x.lit = y_max > 0.0;
+  // Where the face is dark, the brightest cosine is at most the largest vertex cosine (<= 0).
+  x.cos_a = std::clamp(x.lit ? y_max : vc_max, -1.0, 1.0), x.sin_a = std::sqrt(1.0 - x.cos_a * x.cos_a);
+  x.cos_b = std::clamp(vc_min, -1.0, 1.0), x.sin_b = std::sqrt(1.0 - x.cos_b * x.cos_b);
+  x.rho_anchor = (min_dot > 0.0 && !degenerate) ? std::sqrt(min_dot) : 0.0;
+}
+
+void FastSearch::anchor_flat(UnitLight& x, const Eigen::Vector3d& nf, const Eigen::Vector3d& ng, const Eigen::Vector3d& l,
+                             double t) {
+  x.anchor_t = t;
+  x.cos_a = std::clamp(nf.dot(l), -1.0, 1.0), x.sin_a = std::sqrt(1.0 - x.cos_a * x.cos_a);
+  x.cos_b = std::clamp(ng.dot(l), -1.0, 1.0), x.sin_b = std::sqrt(1.0 - x.cos_b * x.cos_b);
 }
 
 double FastSearch::contrast_change_bound_smooth(const UnitLight& x, const Rotation& r, const Face& fc) const {
@@ -838,12 +844,7 @@ void FastSearch::scan_lights(std::vector<double>& reached) {
       const FaceExtremes e = extremes_exact(fc.prepared, light_dirs_[j]);
       const double ce = contrast_of(ctx_, e), dce = std::fabs(ce - x.c0);
       if (dce == 0.0 || dce < kappa * x.T_lb) continue;
-      double T = initial_threshold_smooth(i, static_cast<int>(j));
-      if (dce < kappa * T && ce > 0.0) {
-        const double r0 = x.c0 > 0.0 ? regularity_under(i, static_cast<int>(j)) : 0.0;
-        T = std::min(T, face_threshold(ctx_, x.c0, r0, spatial_frequency(fc.P * e.b_min, fc.P * e.b_max, ctx_.view)));
-      }
-      const double ratio = dce / (kappa * T);
+      const double ratio = dce / (kappa * threshold_after(i, static_cast<int>(j), fc, e, ce, dce, false));
       if (ratio >= 1.0) reached[j] = ratio, hint_[j] = i;
     }
   }
@@ -889,8 +890,10 @@ VertexThreshold FastSearch::run(std::int32_t v, const Eigen::Vector3d& u, const 
   for (const double b : light_bound_) lowest = std::min(lowest, b);
   int k = 0;
   while (grid(k) < lowest && grid(k) < grid.last) ++k;
-  std::vector<std::pair<double, int>> candidates;  // (-ratio, light): the most advanced first
-  std::vector<double> reached(static_cast<std::size_t>(nL), 0.0);
+  std::vector<std::pair<double, int>>& candidates = candidates_;
+  candidates.clear();
+  std::vector<double>& reached = reached_;
+  reached.assign(static_cast<std::size_t>(nL), 0.0);
   if (lowest <= grid.last) {
     for (;; ++k) {
       const double t = grid(k);
