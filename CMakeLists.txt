@@ -41,6 +41,7 @@ add_library(jndmesh
   cpp/src/frequency.cpp
   cpp/src/masking.cpp
   cpp/src/regularity.cpp
+  cpp/src/roughness.cpp
   cpp/src/scene.cpp
   cpp/src/errors.cpp
   cpp/src/io.cpp
@@ -79,7 +80,8 @@ if(JNDMESH_BUILD_PYTHON)
   find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
   find_package(pybind11 CONFIG REQUIRED)
   pybind11_add_module(_core MODULE cpp/bindings/module.cpp cpp/bindings/mesh_bindings.cpp
-                    cpp/bindings/model_bindings.cpp cpp/bindings/jnd_bindings.cpp)
+                    cpp/bindings/model_bindings.cpp cpp/bindings/jnd_bindings.cpp
+                    cpp/bindings/applications_bindings.cpp)
   target_link_libraries(_core PRIVATE jndmesh::jndmesh)
   target_compile_definitions(_core PRIVATE JNDMESH_VERSION_INFO=${PROJECT_VERSION})
   install(TARGETS _core LIBRARY DESTINATION jndmesh COMPONENT python)

@@ -64,6 +64,7 @@ void matrix_property(py::class_<T>& c, const char* name, Matrix T::*member, cons
 void bind_mesh(py::module_& m);
 void bind_model(py::module_& m);
 void bind_jnd(py::module_& m);
+void bind_applications(py::module_& m);
 
 /// The scene dict conversion of model_bindings.cpp (None: the default scene).
 jndmesh::Scene scene_or_default(const py::object& scene);

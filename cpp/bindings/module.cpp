@@ -61,4 +61,5 @@ PYBIND11_MODULE(_core, m) {
   jndmesh_bindings::bind_mesh(m);
   jndmesh_bindings::bind_model(m);
   jndmesh_bindings::bind_jnd(m);
+  jndmesh_bindings::bind_applications(m);
 }

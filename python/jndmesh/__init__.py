@@ -24,7 +24,11 @@ from ._core import (
 )
 from . import data
 from .jnd import GrazingBandLights, HemisphereLights, jnd
-from .visibility import Visibility, visibility
+from .visibility import Visibility, minkowski_score, visibility
+from .distance import SurfaceDistance, hausdorff, mrms, sample_surface, surface_distance
+from .noise import Noise, NoiseCalibration, angle_deficit, calibrate_noise, inject_noise, noise_pattern, roughness
+from .quantization import QuantizationGrid, QuantizationResult, quantization_grid, quantize, select_quantization
+from .draco import DracoResult, draco_roundtrip, encode_draco
 from .model import (
     analyze,
     csf,
@@ -58,6 +62,27 @@ __all__ = [
     "HemisphereLights",
     "Visibility",
     "visibility",
+    "minkowski_score",
+    "SurfaceDistance",
+    "hausdorff",
+    "mrms",
+    "sample_surface",
+    "surface_distance",
+    "Noise",
+    "NoiseCalibration",
+    "angle_deficit",
+    "calibrate_noise",
+    "inject_noise",
+    "noise_pattern",
+    "roughness",
+    "QuantizationGrid",
+    "QuantizationResult",
+    "quantization_grid",
+    "quantize",
+    "select_quantization",
+    "DracoResult",
+    "draco_roundtrip",
+    "encode_draco",
     "BartenCSF",
     "Camera",
     "DalyMasking",

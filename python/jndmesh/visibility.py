@@ -9,7 +9,7 @@ from typing import Optional, Union
 import numpy as np
 
 from . import _core
-from .jnd import jnd
+from .jnd import GrazingBandLights, HemisphereLights, jnd
 from .model import SceneLike
 from .scene import as_scene_dict
 
@@ -18,11 +18,12 @@ from .scene import as_scene_dict
 class Visibility:
     """theta: per-vertex ϑ = |v' - v| / jnd(v; direction of v' - v) (0 for an unmoved vertex);
     score: S = (mean ϑ^p)^(1/p), S <= 1 meaning invisible; probability: each vertex's detection
-    probability, moved alone; threshold: the JND along each vertex's displacement; displaced: v'."""
+    probability under the scene's own light, moved alone (None when not asked for); threshold: the JND along each vertex's
+    displacement (the vertex normal's for an unmoved vertex); displaced: v'."""
 
     theta: np.ndarray
     score: float
-    probability: np.ndarray
+    probability: Optional[np.ndarray]
     threshold: np.ndarray
     displaced: np.ndarray
     p: float
@@ -32,6 +33,12 @@ class Visibility:
         return self.score > 1.0
 
 
+def minkowski_score(theta: np.ndarray, p: float = 2.0) -> float:
+    """S = (mean ϑ^p)^(1/p) (Eq. 19) over all vertices, unmoved ones (ϑ = 0) included."""
+    theta = np.asarray(theta, dtype=np.float64)
+    return float(np.mean(theta**p) ** (1.0 / p)) if theta.size else 0.0
+
+
 def visibility(
     mesh: _core.Mesh,
     distorted: Union[np.ndarray, _core.Mesh],
@@ -39,12 +46,19 @@ def visibility(
     p: float = 2.0,
     tau: float = 0.95,
     dark_faces: str = "count",
+    lights: Optional[Union[GrazingBandLights, HemisphereLights]] = None,
+    probabilities: bool = True,
+    progress=None,
 ) -> Visibility:
     """How visible the change from ``mesh`` to ``distorted`` is.
 
     ``distorted`` is either the displaced vertex array (same connectivity, (N, 3)) or another mesh
     with any connectivity, in which case each reference vertex's closest point on its surface (libigl)
     stands for v'.
+
+    ``lights``: None (the scene's light) or a light set for the light-independent JND (as in `jnd`).
+    ``probabilities=False`` skips the per-vertex detection probabilities (a second pass over the mesh)
+    when only ϑ and S are needed.
     """
     V = np.asarray(mesh.vertices)
     if isinstance(distorted, _core.Mesh):
@@ -67,8 +81,9 @@ def visibility(
     mag = np.linalg.norm(d, axis=1)
     moved = mag > 0
     direction = np.where(moved[:, None], d / np.where(moved, mag, 1.0)[:, None], np.asarray(mesh.vertex_normals))
-    thresholds = np.array(jnd(mesh, scene, direction=direction, tau=tau, dark_faces=dark_faces).threshold)
+    result = jnd(mesh, scene, direction=direction, tau=tau, dark_faces=dark_faces, lights=lights, progress=progress)
+    thresholds = np.array(result.threshold)
     theta = np.where(moved, mag / thresholds, 0.0)
-    score = float(np.mean(theta**p) ** (1.0 / p))
-    prob = np.asarray(_core.displacement_probabilities(mesh, d, as_scene_dict(scene), dark_faces))
+    score = minkowski_score(theta, p)
+    prob = np.asarray(_core.displacement_probabilities(mesh, d, as_scene_dict(scene), dark_faces)) if probabilities else None
     return Visibility(theta=theta, score=score, probability=prob, threshold=thresholds, displaced=displaced, p=p)

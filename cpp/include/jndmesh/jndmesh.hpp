@@ -15,5 +15,6 @@
 #include "jndmesh/normals.hpp"
 #include "jndmesh/parallel.hpp"
 #include "jndmesh/regularity.hpp"
+#include "jndmesh/roughness.hpp"
 #include "jndmesh/scene.hpp"
 #include "jndmesh/version.hpp"

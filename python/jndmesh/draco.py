@@ -1,0 +1,130 @@
+"""Draco encoding at the perceptually optimal quantization level (paper §5.2 with a real encoder).
+
+``encode_draco`` selects the level (`select_quantization`, unless ``bits`` is given), encodes the
+positions with DracoPy on exactly that grid (``quantization_origin`` / ``quantization_range`` set to the
+grid's cube, ``preserve_order=True`` so vertex i stays vertex i), decodes the file back and measures the
+decoded positions with `visibility`. Draco dequantizes in single precision, so the decoded S can differ
+from the selection's in the last digits; if that makes it exceed 1, one more bit is used (reported in
+``bumped``). The file is written atomically: an error leaves no partial file.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Optional, Union
+
+import numpy as np
+
+from . import _core
+from .jnd import GrazingBandLights, HemisphereLights
+from .model import SceneLike
+from .quantization import GLTFPACK_MAX_BITS, QuantizationGrid, QuantizationResult, quantization_grid, select_quantization
+from .visibility import visibility
+
+
+@dataclass(frozen=True)
+class DracoResult:
+    """``path`` written with ``bits`` per coordinate (``size`` bytes); ``score``: S of the decoded
+    positions; ``decoded``: those positions; ``selection``: the level search (None when ``bits`` was
+    given); ``bumped``: levels added because the single-precision decoding crossed S = 1."""
+
+    path: Path
+    bits: int
+    size: int
+    score: float
+    decoded: np.ndarray
+    grid: QuantizationGrid
+    selection: Optional[QuantizationResult]
+    bumped: int = 0
+
+    @property
+    def gltfpack_vp(self) -> Optional[int]:
+        """The equivalent gltfpack ``-vp`` (same grid; None above 16 bits)."""
+        return self.bits if self.bits <= GLTFPACK_MAX_BITS else None
+
+    @property
+    def bits_per_vertex(self) -> float:
+        return 8.0 * self.size / len(self.decoded)
+
+
+def _draco():
+    try:
+        import DracoPy
+    except ImportError as exc:  # pragma: no cover - the test environment has it
+        raise ImportError("encode_draco needs DracoPy: pip install 'jndmesh[draco]'") from exc
+    return DracoPy
+
+
+def draco_roundtrip(mesh: _core.Mesh, bits: int, grid: QuantizationGrid, compression_level: int = 7):
+    """Encode ``mesh``'s positions with Draco at ``bits`` on ``grid`` and decode them: (bytes, decoded (N, 3))."""
+    DracoPy = _draco()
+    V = np.asarray(mesh.vertices, dtype=np.float64)
+    F = np.asarray(mesh.faces, dtype=np.uint32)
+    data = DracoPy.encode(V, F, quantization_bits=int(bits), compression_level=int(compression_level),
+                          quantization_range=float(grid.side), quantization_origin=[float(x) for x in grid.origin],
+                          preserve_order=True)
+    decoded = DracoPy.decode(data)
+    points = np.asarray(decoded.points, dtype=np.float64).reshape(-1, 3)
+    faces = np.asarray(decoded.faces, dtype=np.int64).reshape(-1, 3)
+    if points.shape != V.shape or not np.array_equal(faces, F.astype(np.int64)):
+        raise _core.Error("Draco did not preserve the vertex and face order (preserve_order=True was ignored)")
+    return bytes(data), points
+
+
+def _write_atomically(path: Path, data: bytes) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except FileNotFoundError:
+            pass
+        raise
+
+
+def encode_draco(
+    mesh: _core.Mesh,
+    path: Union[str, os.PathLike],
+    scene: SceneLike = None,
+    bits: Optional[int] = None,
+    lights: Optional[Union[GrazingBandLights, HemisphereLights]] = GrazingBandLights(),
+    grid: Optional[QuantizationGrid] = None,
+    compression_level: int = 7,
+    tau: float = 0.95,
+    dark_faces: str = "count",
+    p: float = 2.0,
+    levels=range(6, 21),
+    progress=None,
+) -> DracoResult:
+    """Write ``mesh`` as a Draco file at the lowest invisible quantization level (or at ``bits``) and
+    check the decoded positions with `visibility` under the same scene and lights."""
+    path = Path(path)
+    grid = grid or quantization_grid(mesh)
+    selection = None
+    if bits is None:
+        selection = select_quantization(mesh, scene, bits=levels, lights=lights, tau=tau, dark_faces=dark_faces, p=p,
+                                        grid=grid, progress=progress)
+        if selection.bits is None:
+            raise _core.Error(f"no quantization level in {min(levels)}..{max(levels)} bits is invisible "
+                              f"(S = {selection.scores[max(levels)]:.3g} at {max(levels)} bits)")
+        bits = selection.bits
+    bumped = 0
+    while True:
+        data, decoded = draco_roundtrip(mesh, bits, grid, compression_level)
+        score = visibility(mesh, decoded, scene, p=p, tau=tau, dark_faces=dark_faces, lights=lights,
+                           probabilities=False, progress=progress).score
+        if score <= 1.0 or selection is None or bits >= 30:
+            break
+        bits, bumped = bits + 1, bumped + 1
+    _write_atomically(path, data)
+    return DracoResult(path=path, bits=bits, size=len(data), score=score, decoded=decoded, grid=grid,
+                       selection=selection, bumped=bumped)

@@ -1,0 +1,196 @@
+"""Automatic vertex quantization level (paper §5.2, MODEL_NOTES §9).
+
+The grid is the one Draco and glTF quantizers use: the bounding cube of the vertices (``side`` = the
+largest extent, ``origin`` = the minimum corner), ``step = side / (2^b - 1)``, and
+``v' = origin + round((v - origin) / step) * step`` with halves rounded up (``floor(x + 0.5)``, as
+Draco and meshoptimizer do; the offsets are non-negative). The optimal level is the lowest ``b`` with
+visibility score S <= 1 (Eq. 19), ϑ being each vertex's displacement over its JND along that
+displacement (light-independent by default: the grazing band of MODEL_NOTES §7).
+
+S falls as bits grow (the step halves with every bit), so the levels are searched, not scanned: each
+evaluation predicts the answer from S proportional to the step, the next level tried is that
+prediction (or the middle of the bracket when a prediction missed), and the search stops when the
+lowest level with S <= 1 sits right above a level with S > 1 (or at an end of the range). Typically
+2-3 JND profiles instead of 15. What does not depend on the level (the grid, the scene, the light set)
+is computed once; each level needs its own JND profile because every vertex moves along a new
+direction.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Dict, List, Optional, Sequence, Union
+
+import numpy as np
+
+from . import _core
+from .jnd import GrazingBandLights, HemisphereLights, jnd
+from .model import SceneLike
+from .visibility import minkowski_score
+
+MeshOrMeshes = Union[_core.Mesh, Sequence[_core.Mesh]]
+#: gltfpack's ``-vp`` accepts 1..16 bits.
+GLTFPACK_MAX_BITS = 16
+
+
+@dataclass(frozen=True)
+class QuantizationGrid:
+    """A uniform grid over a cube: ``origin`` (3,) and ``side``, in scene units."""
+
+    origin: np.ndarray
+    side: float
+
+    def __post_init__(self):
+        origin = np.asarray(self.origin, dtype=np.float64).reshape(-1)
+        if origin.shape != (3,) or not np.all(np.isfinite(origin)):
+            raise _core.InputError(f"grid origin must be 3 finite numbers, got {self.origin!r}")
+        if not (np.isfinite(self.side) and self.side > 0):
+            raise _core.InputError(f"grid side must be a positive finite number, got {self.side!r}")
+        object.__setattr__(self, "origin", origin)
+        object.__setattr__(self, "side", float(self.side))
+
+    def step(self, bits: int) -> float:
+        """Grid spacing at ``bits`` per coordinate: side / (2^bits - 1)."""
+        return self.side / float((1 << _check_bits(bits)) - 1)
+
+    def quantize(self, vertices: np.ndarray, bits: int) -> np.ndarray:
+        """The grid point nearest each vertex (halves rounded up)."""
+        V = np.asarray(vertices, dtype=np.float64)
+        step = self.step(bits)
+        q = np.floor((V - self.origin) / step + 0.5)
+        if np.any(q < 0) or np.any(q > (1 << bits) - 1):
+            raise _core.InputError("vertices lie outside the quantization grid's cube")
+        return self.origin + q * step
+
+
+def _check_bits(bits) -> int:
+    if isinstance(bits, (bool, np.bool_)) or int(bits) != bits or not 1 <= int(bits) <= 30:
+        raise _core.InputError(f"bits must be an integer in [1, 30], got {bits!r}")
+    return int(bits)
+
+
+def _as_list(meshes: MeshOrMeshes) -> List[_core.Mesh]:
+    if isinstance(meshes, _core.Mesh):
+        return [meshes]
+    out = list(meshes)
+    if not out or not all(isinstance(m, _core.Mesh) for m in out):
+        raise _core.InputError("expected a jndmesh.Mesh or a non-empty sequence of them")
+    return out
+
+
+def quantization_grid(meshes: MeshOrMeshes) -> QuantizationGrid:
+    """The bounding cube of every vertex of ``meshes`` (one mesh, or several sharing one grid as in a
+    scene): origin = the minimum corner, side = the largest extent (1 if all vertices coincide)."""
+    V = np.concatenate([np.asarray(m.vertices) for m in _as_list(meshes)])
+    lo, hi = V.min(axis=0), V.max(axis=0)
+    side = float((hi - lo).max())
+    return QuantizationGrid(origin=lo, side=side if side > 0 else 1.0)
+
+
+def quantize(mesh: _core.Mesh, bits: int, grid: Optional[QuantizationGrid] = None) -> np.ndarray:
+    """The vertices of ``mesh`` quantized at ``bits`` per coordinate on ``grid`` (default: its own cube)."""
+    return (grid or quantization_grid(mesh)).quantize(mesh.vertices, bits)
+
+
+@dataclass(frozen=True)
+class QuantizationResult:
+    """``bits``: the optimal level (None when even the finest level tried is visible); ``scores``: S of
+    every level evaluated, in evaluation order; ``theta``: per-vertex ϑ at the optimum (one array per
+    mesh); ``grid``, and ``step`` at the optimum; ``gltfpack_vp``: the equivalent gltfpack/meshoptimizer
+    ``-vp`` value (the same grid; None above 16 bits, which -vp does not offer)."""
+
+    bits: Optional[int]
+    scores: Dict[int, float]
+    theta: List[np.ndarray]
+    grid: QuantizationGrid
+    levels: List[int] = field(default_factory=list)
+
+    @property
+    def step(self) -> Optional[float]:
+        return None if self.bits is None else self.grid.step(self.bits)
+
+    @property
+    def gltfpack_vp(self) -> Optional[int]:
+        return self.bits if self.bits is not None and self.bits <= GLTFPACK_MAX_BITS else None
+
+    @property
+    def score(self) -> Optional[float]:
+        """S at the optimum."""
+        return None if self.bits is None else self.scores[self.bits]
+
+
+def level_visibility(meshes: List[_core.Mesh], grid: QuantizationGrid, bits: int, scene, lights, tau, dark_faces, p,
+                     progress=None):
+    """S (pooled over all vertices of all meshes) and per-mesh ϑ at one level."""
+    thetas = []
+    for mesh in meshes:
+        V = np.asarray(mesh.vertices, dtype=np.float64)
+        d = grid.quantize(V, bits) - V
+        mag = np.linalg.norm(d, axis=1)
+        moved = mag > 0
+        u = np.where(moved[:, None], d / np.where(moved, mag, 1.0)[:, None], np.asarray(mesh.vertex_normals))
+        u[~u.any(axis=1)] = (0.0, 0.0, 1.0)  # an unmoved, unreferenced vertex: its threshold is unused
+        t = np.array(jnd(mesh, scene, direction=u, tau=tau, dark_faces=dark_faces, lights=lights, progress=progress).threshold)
+        thetas.append(np.where(moved, mag / t, 0.0))
+    return minkowski_score(np.concatenate(thetas), p), thetas
+
+
+def select_quantization(
+    mesh: MeshOrMeshes,
+    scene: SceneLike = None,
+    bits: Sequence[int] = range(6, 21),
+    lights: Optional[Union[GrazingBandLights, HemisphereLights]] = GrazingBandLights(),
+    tau: float = 0.95,
+    dark_faces: str = "count",
+    p: float = 2.0,
+    grid: Optional[QuantizationGrid] = None,
+    progress=None,
+) -> QuantizationResult:
+    """The lowest quantization level in ``bits`` whose distortion is invisible (S <= 1).
+
+    ``mesh``: one mesh or several sharing one grid (their bounding cube, or ``grid``), pooled into one
+    score. ``lights``: the light set of the JND (default: light-independent, 64 grazing-band lights);
+    None uses the scene's own light. See the module docstring for the search."""
+    meshes = _as_list(mesh)
+    levels = sorted({_check_bits(b) for b in bits})
+    if not levels:
+        raise _core.InputError("bits must name at least one level")
+    grid = grid or quantization_grid(meshes)
+    scores: Dict[int, float] = {}
+    thetas: Dict[int, List[np.ndarray]] = {}
+
+    def evaluate(i: int) -> float:
+        b = levels[i]
+        scores[b], thetas[b] = level_visibility(meshes, grid, b, scene, lights, tau, dark_faces, p, progress)
+        return scores[b]
+
+    def predicted(i_last: int) -> int:
+        """The lowest level that S proportional to the step predicts invisible, from level i_last."""
+        b_last, s_last = levels[i_last], scores[levels[i_last]]
+        for b in levels:
+            if s_last * ((1 << b_last) - 1) / ((1 << b) - 1) <= 1.0:
+                return b
+        return levels[-1] + 1
+
+    lo, hi = -1, len(levels)  # levels[lo] visible (S > 1), levels[hi] invisible (S <= 1); sentinels outside
+    last, bisect = None, True
+    while hi - lo > 1:
+        if bisect:
+            i, want = (lo + hi) // 2, None
+        else:
+            want = predicted(last)
+            i = min(max(int(np.searchsorted(levels, want)), lo + 1), hi - 1)
+        invisible = evaluate(i) <= 1.0
+        if invisible:
+            hi = i
+        else:
+            lo = i
+        # After a prediction the outcome contradicted (a level predicted invisible was visible, or the
+        # reverse), bisect once: a poor model (S far from proportional to the step) costs bisection steps,
+        # not a scan.
+        bisect = want is not None and invisible != (levels[i] >= want)
+        last = i
+    best = levels[hi] if hi < len(levels) else None
+    theta = thetas[best] if best is not None else []
+    return QuantizationResult(bits=best, scores=scores, theta=theta, grid=grid, levels=levels)
