@@ -17,3 +17,13 @@ def test_readme_python_example_runs(tmp_path, monkeypatch, capsys):
     assert "<jndmesh.Mesh: 2930 vertices, 5856 faces>" in out
     saved = jndmesh.Mesh.load(tmp_path / "spot.obj")
     assert saved.n_faces == 5856
+
+
+def test_readme_applications_example_runs(tmp_path, monkeypatch, capsys):
+    blocks = re.findall(r"```python\n(.*?)```", README.read_text(), flags=re.S)
+    assert len(blocks) >= 2, "the README has no applications example"
+    monkeypatch.chdir(tmp_path)
+    namespace = {"jndmesh": jndmesh, "mesh": jndmesh.Mesh.load(jndmesh.data.sample_mesh_path())}
+    exec(compile(blocks[1], "README.md", "exec"), namespace)
+    assert abs(float(capsys.readouterr().out) - 0.5) < 1e-3  # jnd noise at beta: S = beta
+    assert namespace["q"].bits is not None and (tmp_path / "spot.drc").is_file()
