@@ -43,6 +43,7 @@ add_library(jndmesh
   cpp/src/regularity.cpp
   cpp/src/roughness.cpp
   cpp/src/scene.cpp
+  cpp/src/subdivision.cpp
   cpp/src/errors.cpp
   cpp/src/io.cpp
   cpp/src/jnd.cpp

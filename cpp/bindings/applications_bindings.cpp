@@ -1,7 +1,12 @@
 // Python bindings of the applications' C++ pieces (MODEL_NOTES §9): the [WTM12] roughness and the
-// angle deficit it is built on. Results are NumPy arrays that own the C++ vectors (moved, not copied).
+// angle deficit it is built on, adaptive subdivision. Results are NumPy arrays that own the C++
+// storage (moved, not copied).
 #include <pybind11/eigen.h>
+#include <pybind11/functional.h>
 #include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <optional>
 
 #include <jndmesh/jndmesh.hpp>
 
@@ -12,6 +17,15 @@ namespace jndmesh_bindings {
 using namespace jndmesh;
 
 void bind_applications(py::module_& m) {
+  // jndmesh::Cancelled -> jndmesh.Cancelled (the class bind_jnd created), for every binding below.
+  static PyObject* cancelled = m.attr("Cancelled").ptr();
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const Cancelled& e) {
+      PyErr_SetString(cancelled, e.what());
+    }
+  });
   const RoughnessParameters defaults;
   m.attr("roughness_defaults") = py::dict(py::arg("min_half_weight") = defaults.min_half_weight,
                                           py::arg("max_half_weight") = defaults.max_half_weight);
@@ -31,6 +45,65 @@ void bind_applications(py::module_& m) {
         return angle_deficit(mesh);
       },
       py::arg("mesh"), "Per-vertex angle deficit: 2 pi - sum of corner angles (pi - sum on the boundary).");
+
+  const SubdivisionOptions sd;
+  m.attr("subdivision_defaults") = py::dict(py::arg("max_rounds") = sd.max_rounds, py::arg("alpha") = sd.alpha,
+                                            py::arg("contour_pixels") = sd.contour_pixels,
+                                            py::arg("min_pixels") = sd.min_pixels);
+  m.def(
+      "adaptive_subdivide",
+      [](const Mesh& mesh, const py::object& scene, const std::string& criterion, std::size_t max_faces, int max_rounds,
+         double alpha, double contour_pixels, double min_pixels, const py::object& progress) {
+        SubdivisionOptions o;
+        if (criterion == "visibility") o.criterion = SubdivisionCriterion::Visibility;
+        else if (criterion == "contour") o.criterion = SubdivisionCriterion::Contour;
+        else throw InvalidInput("criterion must be 'visibility' or 'contour', got '" + criterion + "'");
+        o.max_faces = max_faces;
+        o.max_rounds = max_rounds;
+        o.alpha = alpha;
+        o.contour_pixels = contour_pixels;
+        o.min_pixels = min_pixels;
+        // After each round: Ctrl-C (KeyboardInterrupt) and the user's callback; an exception either
+        // raises travels back through the C++ code as error_already_set.
+        o.progress = [progress](int round, std::size_t faces) {
+          py::gil_scoped_acquire gil;
+          if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+          if (progress.is_none()) return true;
+          const py::object r = progress(round, faces);
+          return r.is_none() || r.cast<bool>();
+        };
+        const Scene s = scene_or_default(scene);
+        SubdivisionResult res;
+        {
+          py::gil_scoped_release release;
+          res = adaptive_subdivide(mesh, s, o);
+        }
+        py::dict d;
+        d["vertices"] = py::cast(std::move(res.vertices));
+        d["faces"] = py::cast(std::move(res.faces));
+        d["normals"] = py::cast(std::move(res.normals));
+        d["faces_per_round"] = res.faces_per_round;
+        d["rounds"] = res.rounds;
+        d["budget_reached"] = res.budget_reached;
+        d["selected_faces"] = res.selected_faces;
+        d["visible_faces"] = res.visible_faces;
+        d["seconds"] = res.seconds;
+        return d;
+      },
+      py::arg("mesh"), py::arg("scene"), py::arg("criterion"), py::arg("max_faces"), py::arg("max_rounds"),
+      py::arg("alpha"), py::arg("contour_pixels"), py::arg("min_pixels"), py::arg("progress"),
+      "Perceptually adaptive subdivision (paper §5.3, Eq. 20); see jndmesh.adaptive_subdivide.");
+  m.def(
+      "normalized_contrast",
+      [](const RowMatrixX3d& V, const RowMatrixX3i& F, const py::object& scene, const Mesh& reference,
+         const std::optional<RowMatrixX3d>& normals) {
+        const Scene s = scene_or_default(scene);
+        py::gil_scoped_release release;
+        return normalized_contrast(V, F, s, reference, normals ? &*normals : nullptr);
+      },
+      py::arg("vertices"), py::arg("faces"), py::arg("scene"), py::arg("reference"), py::arg("normals") = py::none(),
+      "Per-face c · csf(f, l) with the given vertex normals (None: area-weighted), camera and luminance "
+      "fixed by `reference`.");
 }
 
 }  // namespace jndmesh_bindings

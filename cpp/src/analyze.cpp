@@ -51,6 +51,23 @@ FaceExtremes face_extremes(const Mesh& mesh, const Scene& scene, Eigen::Index f)
   return extremes(scene.light, scene.method, corner_matrix(mesh.vertex_normals(), F, f), corner_matrix(mesh.vertices(), F, f));
 }
 
+FacePattern face_pattern(const Scene& scene, const ViewGeometry& view, const BartenAtLuminance& sensitivity,
+                         double black, const Eigen::Matrix3d& N, const Eigen::Matrix3d& P) {
+  FacePattern out;
+  out.extremes = extremes(scene.light, scene.method, N, P);
+  apply_shading(out.extremes, scene.shading, scene.cell_bands);
+  out.x_max = P * out.extremes.b_max;
+  out.x_min = P * out.extremes.b_min;
+  out.contrast = michelson(out.extremes.y_max, out.extremes.y_min, black);
+  if (out.contrast > 0.0) {
+    out.frequency = spatial_frequency(out.x_min, out.x_max, view);
+    out.sensitivity = sensitivity(out.frequency);
+  } else {
+    out.frequency = out.sensitivity = kNaN;
+  }
+  return out;
+}
+
 FaceAnalysis analyze(const Mesh& mesh, const Scene& scene) {
   const auto start = std::chrono::steady_clock::now();
   validate(scene);
@@ -78,28 +95,18 @@ FaceAnalysis analyze(const Mesh& mesh, const Scene& scene) {
 #pragma omp parallel for schedule(static) num_threads(num_threads())
   for (Eigen::Index f = 0; f < nf; ++f) {
     const Eigen::Matrix3d P = corner_matrix(V, F, f);
-    FaceExtremes e = extremes(scene.light, scene.method, corner_matrix(mesh.vertex_normals(), F, f), P);
-    apply_shading(e, scene.shading, scene.cell_bands);
-    const double y_max = e.y_max, y_min = e.y_min;
-    const Eigen::Vector3d x_max = P * e.b_max, x_min = P * e.b_min;
-    const double c = michelson(y_max, y_min, b_black);
+    const FacePattern pt = face_pattern(scene, view, sensitivity, b_black, corner_matrix(mesh.vertex_normals(), F, f), P);
+    const double c = pt.contrast;
     out.contrast[f] = c;
-    out.brightest.row(f) = x_max.transpose();
-    out.darkest.row(f) = x_min.transpose();
-    out.luminance_max[f] = scene.display.black_luminance + l * y_max;
-    out.luminance_min[f] = scene.display.black_luminance + l * y_min;
+    out.brightest.row(f) = pt.x_max.transpose();
+    out.darkest.row(f) = pt.x_min.transpose();
+    out.luminance_max[f] = scene.display.black_luminance + l * pt.extremes.y_max;
+    out.luminance_min[f] = scene.display.black_luminance + l * pt.extremes.y_min;
     // Counted as degenerate: extremes found by the sampling fallback, and zero-area faces (MODEL_NOTES §2).
-    out.degenerate[f] = (e.degenerate || mesh.face_areas()[f] == 0.0) ? 1 : 0;
-    if (c > 0.0) {
-      const double freq = spatial_frequency(x_min, x_max, view);
-      out.frequency[f] = freq;
-      S[f] = sensitivity(freq);
-      out.normalized_contrast[f] = c * S[f];
-    } else {
-      out.frequency[f] = kNaN;
-      S[f] = kNaN;
-      out.normalized_contrast[f] = 0.0;
-    }
+    out.degenerate[f] = (pt.extremes.degenerate || mesh.face_areas()[f] == 0.0) ? 1 : 0;
+    out.frequency[f] = pt.frequency;
+    S[f] = pt.sensitivity;
+    out.normalized_contrast[f] = pt.normalized_contrast();
   }
   out.regularity = regularity(mesh, out.contrast, scene);
 #pragma omp parallel for schedule(static) num_threads(num_threads())

@@ -29,6 +29,7 @@ from .distance import SurfaceDistance, hausdorff, mrms, sample_surface, surface_
 from .noise import Noise, NoiseCalibration, angle_deficit, calibrate_noise, inject_noise, noise_pattern, roughness
 from .quantization import QuantizationGrid, QuantizationResult, quantization_grid, quantize, select_quantization
 from .draco import DracoResult, draco_roundtrip, encode_draco
+from .subdivision import Subdivision, adaptive_subdivide, normalized_contrast
 from .model import (
     analyze,
     csf,
@@ -83,6 +84,9 @@ __all__ = [
     "DracoResult",
     "draco_roundtrip",
     "encode_draco",
+    "Subdivision",
+    "adaptive_subdivide",
+    "normalized_contrast",
     "BartenCSF",
     "Camera",
     "DalyMasking",

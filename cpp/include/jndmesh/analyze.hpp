@@ -10,6 +10,7 @@
 #include <Eigen/Core>
 
 #include "jndmesh/contrast.hpp"
+#include "jndmesh/csf.hpp"
 #include "jndmesh/mesh.hpp"
 #include "jndmesh/scene.hpp"
 
@@ -50,6 +51,22 @@ struct EdgeAnalysis {
   bool energy_capped = false;
   double seconds = 0.0;  ///< wall time of the C++ computation
 };
+
+/// What the model sees of one face before regularity (paper §3-4): its extremes (shading applied), the
+/// points x_max and x_min, the Michelson contrast c, and, where c > 0, the frequency f of the pattern
+/// and csf(f, l) (NaN otherwise). The first pass of analyze(); adaptive subdivision's criterion (Eq. 20)
+/// is c · sensitivity > 1.
+struct FacePattern {
+  FaceExtremes extremes;
+  Eigen::Vector3d x_max, x_min;
+  double contrast = 0.0, frequency = 0.0, sensitivity = 0.0;
+  double normalized_contrast() const { return contrast > 0.0 ? contrast * sensitivity : 0.0; }
+};
+
+/// The pattern of the face with corner normals N and points P (columns) under `scene` (its light,
+/// method, shading), seen through `view`, with CSF `sensitivity` and relative black level `black`.
+FacePattern face_pattern(const Scene& scene, const ViewGeometry& view, const BartenAtLuminance& sensitivity,
+                         double black, const Eigen::Matrix3d& N, const Eigen::Matrix3d& P);
 
 /// Analyzes every face (smooth or cell shading). Throws InvalidInput for an invalid scene or for
 /// shading == Flat (use analyze_flat).

@@ -17,4 +17,5 @@
 #include "jndmesh/regularity.hpp"
 #include "jndmesh/roughness.hpp"
 #include "jndmesh/scene.hpp"
+#include "jndmesh/subdivision.hpp"
 #include "jndmesh/version.hpp"
