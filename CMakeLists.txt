@@ -43,6 +43,7 @@ add_library(jndmesh
   cpp/src/regularity.cpp
   cpp/src/roughness.cpp
   cpp/src/scene.cpp
+  cpp/src/simplification.cpp
   cpp/src/subdivision.cpp
   cpp/src/errors.cpp
   cpp/src/io.cpp
@@ -68,7 +69,7 @@ target_include_directories(jndmesh PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 # OpenMesh's headers need _USE_MATH_DEFINES on some platforms; its types appear in our public headers.
 target_compile_definitions(jndmesh PUBLIC _USE_MATH_DEFINES)
-target_link_libraries(jndmesh PUBLIC Eigen3::Eigen OpenMeshCore)
+target_link_libraries(jndmesh PUBLIC Eigen3::Eigen OpenMeshCore OpenMeshTools)
 if(JNDMESH_USE_OPENMP)
   target_link_libraries(jndmesh PUBLIC OpenMP::OpenMP_CXX)
   target_compile_definitions(jndmesh PUBLIC JNDMESH_WITH_OPENMP=1)

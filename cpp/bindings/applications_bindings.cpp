@@ -93,6 +93,46 @@ void bind_applications(py::module_& m) {
       py::arg("mesh"), py::arg("scene"), py::arg("criterion"), py::arg("max_faces"), py::arg("max_rounds"),
       py::arg("alpha"), py::arg("contour_pixels"), py::arg("min_pixels"), py::arg("progress"),
       "Perceptually adaptive subdivision (paper §5.3, Eq. 20); see jndmesh.adaptive_subdivide.");
+  const SimplifyOptions so;
+  m.attr("simplify_defaults") = py::dict(py::arg("margin") = so.margin,
+                                         py::arg("max_normal_deviation_deg") = so.max_normal_deviation_deg);
+  auto simplify_result = [](SimplifyResult&& r) {
+    py::dict d;
+    d["vertices"] = py::cast(std::move(r.vertices));
+    d["faces"] = py::cast(std::move(r.faces));
+    d["collapses"] = r.collapses;
+    d["seconds"] = r.seconds;
+    return d;
+  };
+  m.def(
+      "simplify",
+      [simplify_result](const Mesh& mesh, const Eigen::VectorXd& jnd, std::size_t target_faces, double margin,
+                        double max_normal_deviation_deg) {
+        SimplifyOptions o;
+        o.target_faces = target_faces;
+        o.margin = margin;
+        o.max_normal_deviation_deg = max_normal_deviation_deg;
+        SimplifyResult r;
+        {
+          py::gil_scoped_release release;
+          r = simplify(mesh, jnd, o);
+        }
+        return simplify_result(std::move(r));
+      },
+      py::arg("mesh"), py::arg("jnd"), py::arg("target_faces"), py::arg("margin"), py::arg("max_normal_deviation_deg"),
+      "Perceptual edge-collapse simplification under per-vertex JNDs; see jndmesh.simplify.");
+  m.def(
+      "quadric_decimate",
+      [simplify_result](const Mesh& mesh, std::size_t target_faces, double max_normal_deviation_deg) {
+        SimplifyResult r;
+        {
+          py::gil_scoped_release release;
+          r = quadric_decimate(mesh, target_faces, max_normal_deviation_deg);
+        }
+        return simplify_result(std::move(r));
+      },
+      py::arg("mesh"), py::arg("target_faces"), py::arg("max_normal_deviation_deg"),
+      "Plain quadric-error decimation (OpenMesh ModQuadricT) to target_faces.");
   m.def(
       "normalized_contrast",
       [](const RowMatrixX3d& V, const RowMatrixX3i& F, const py::object& scene, const Mesh& reference,

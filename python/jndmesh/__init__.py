@@ -30,6 +30,7 @@ from .noise import Noise, NoiseCalibration, angle_deficit, calibrate_noise, inje
 from .quantization import QuantizationGrid, QuantizationResult, quantization_grid, quantize, select_quantization
 from .draco import DracoResult, draco_roundtrip, encode_draco
 from .subdivision import Subdivision, adaptive_subdivide, normalized_contrast
+from .simplification import Simplification, normal_jnd, quadric_decimate, simplify
 from .model import (
     analyze,
     csf,
@@ -87,6 +88,10 @@ __all__ = [
     "Subdivision",
     "adaptive_subdivide",
     "normalized_contrast",
+    "Simplification",
+    "normal_jnd",
+    "quadric_decimate",
+    "simplify",
     "BartenCSF",
     "Camera",
     "DalyMasking",

@@ -17,5 +17,6 @@
 #include "jndmesh/regularity.hpp"
 #include "jndmesh/roughness.hpp"
 #include "jndmesh/scene.hpp"
+#include "jndmesh/simplification.hpp"
 #include "jndmesh/subdivision.hpp"
 #include "jndmesh/version.hpp"
