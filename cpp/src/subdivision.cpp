@@ -4,6 +4,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <unordered_map>  // the contour criterion's edge map
 
@@ -109,6 +110,9 @@ struct Work {
   std::vector<Tri> F;
   std::vector<std::int32_t> green_of;  // per face: index into greens, or -1
   std::vector<Green> greens;
+  // Per face, cached: a face's c · csf depends only on its corners' positions and carried normals,
+  // which never change, so only the faces a round creates are evaluated (NaN: not yet).
+  std::vector<double> visible, pixels;
   double alpha = 0.75;
 
   RowMatrixX3d vertices() const {
@@ -180,6 +184,7 @@ struct EdgeTable {
 // the largest score of its faces, and the selected base faces, most selected first.
 struct Round {
   std::vector<Tri> base;
+  std::vector<std::int32_t> source;  // the current face a base face is (-1: a merged green parent)
   std::vector<double> score;
   std::vector<std::int32_t> order;
   std::vector<std::pair<std::int32_t, std::int32_t>> green_split;  // (base face, edge corner k) already split
@@ -200,6 +205,7 @@ Round merge_greens(const Work& w, const Eigen::VectorXd& score) {
     const double s = score[static_cast<Eigen::Index>(f)];
     if (g < 0) {
       r.base.push_back(w.F[f]);
+      r.source.push_back(static_cast<std::int32_t>(f));
       r.score.push_back(s);
       continue;
     }
@@ -208,6 +214,7 @@ Round merge_greens(const Work& w, const Eigen::VectorXd& score) {
       b = static_cast<std::int32_t>(r.base.size());
       const Green& gr = w.greens[static_cast<std::size_t>(g)];
       r.base.push_back(gr.parent);
+      r.source.push_back(-1);
       r.score.push_back(s);
       r.green_split.emplace_back(b, gr.edge);
       r.green_mid.push_back(gr.mid);
@@ -325,8 +332,12 @@ void build(Work& w, const Round& r, EdgeTable& E, const std::vector<char>& red) 
   std::vector<Tri> F;
   std::vector<std::int32_t> green_of;
   std::vector<Green> greens;
+  std::vector<double> visible, pixels;
   F.reserve(r.base.size() * 2);
   green_of.reserve(r.base.size() * 2);
+  visible.reserve(r.base.size() * 2);
+  pixels.reserve(r.base.size() * 2);
+  constexpr double kUnknown = std::numeric_limits<double>::quiet_NaN();
   // A bisection of triangle t at the midpoint m of its edge k (a green pair), orientation kept.
   auto bisect = [&](const Tri& t, int k, std::int32_t m) {
     const std::int32_t a = t[static_cast<std::size_t>(k)], b = t[static_cast<std::size_t>((k + 1) % 3)], c = t[static_cast<std::size_t>((k + 2) % 3)];
@@ -336,6 +347,8 @@ void build(Work& w, const Round& r, EdgeTable& E, const std::vector<char>& red) 
     F.push_back({m, b, c});
     green_of.push_back(g);
     green_of.push_back(g);
+    visible.insert(visible.end(), 2, kUnknown);
+    pixels.insert(pixels.end(), 2, kUnknown);
   };
   std::vector<std::int32_t> green_edge(r.base.size(), -1);  // merged green parents: their split corner k
   for (const auto& [f, k] : r.green_split) green_edge[static_cast<std::size_t>(f)] = k;
@@ -360,6 +373,8 @@ void build(Work& w, const Round& r, EdgeTable& E, const std::vector<char>& red) 
         }
         F.push_back(c);
         green_of.push_back(-1);
+        visible.push_back(kUnknown);
+        pixels.push_back(kUnknown);
       }
       continue;
     }
@@ -369,6 +384,9 @@ void build(Work& w, const Round& r, EdgeTable& E, const std::vector<char>& red) 
     if (k < 0) {
       F.push_back(t);
       green_of.push_back(-1);
+      const std::int32_t src = r.source[i];
+      visible.push_back(src >= 0 ? w.visible[static_cast<std::size_t>(src)] : kUnknown);
+      pixels.push_back(src >= 0 ? w.pixels[static_cast<std::size_t>(src)] : kUnknown);
       continue;
     }
     bisect(t, k, midpoint(i, k));
@@ -376,6 +394,28 @@ void build(Work& w, const Round& r, EdgeTable& E, const std::vector<char>& red) 
   w.F = std::move(F);
   w.green_of = std::move(green_of);
   w.greens = std::move(greens);
+  w.visible = std::move(visible);
+  w.pixels = std::move(pixels);
+}
+
+// Fills the unknown cached values (new faces) in parallel.
+void evaluate_new(Work& w, const FixedView& fv) {
+  const auto nf = static_cast<std::int64_t>(w.F.size());
+  w.visible.resize(w.F.size(), std::numeric_limits<double>::quiet_NaN());
+  w.pixels.resize(w.F.size(), std::numeric_limits<double>::quiet_NaN());
+#pragma omp parallel for schedule(static) num_threads(num_threads())
+  for (std::int64_t f = 0; f < nf; ++f) {
+    const auto uf = static_cast<std::size_t>(f);
+    if (!std::isnan(w.visible[uf])) continue;
+    const Tri& t = w.F[uf];
+    Eigen::Matrix3d N, P;
+    for (int k = 0; k < 3; ++k) N.col(k) = w.N[static_cast<std::size_t>(t[static_cast<std::size_t>(k)])], P.col(k) = w.P[static_cast<std::size_t>(t[static_cast<std::size_t>(k)])];
+    w.visible[uf] = face_pattern(fv.scene, fv.view, fv.sensitivity, fv.black, N, P).normalized_contrast();
+    const Eigen::Vector3d centroid = P.rowwise().mean();
+    double longest = 0.0;
+    for (int k = 0; k < 3; ++k) longest = std::max(longest, (P.col(k) - P.col((k + 1) % 3)).norm());
+    w.pixels[uf] = longest / fv.view.world_per_pixel((fv.view.camera_position - centroid).norm());
+  }
 }
 
 }  // namespace
@@ -422,24 +462,15 @@ SubdivisionResult adaptive_subdivide(const Mesh& mesh, const Scene& scene, const
 
   SubdivisionResult out;
   out.faces_per_round.push_back(w.F.size());
-  auto scores = [&]() {
-    const RowMatrixX3d V = w.vertices();
-    const RowMatrixX3i F = w.faces();
-    return options.criterion == SubdivisionCriterion::Visibility ? visibility_scores(V, F, w.normals(), fv)
-                                                                 : contour_scores(V, F, fv, options.contour_pixels);
-  };
-  Eigen::VectorXd visible;  // c · csf of each face (visibility criterion)
+  // The score a round selects by (> 1): c · csf, 0 for faces at most min_pixels across; or the
+  // contour criterion's (recomputed: it depends on the neighbours' facing).
   auto refinable = [&]() {
-    Eigen::VectorXd sc = scores();
-    if (options.criterion == SubdivisionCriterion::Visibility) {
-      visible = sc;
-      if (options.min_pixels > 0.0) {
-        const RowMatrixX3d V = w.vertices();
-        const RowMatrixX3i F = w.faces();
-        for (Eigen::Index f = 0; f < F.rows(); ++f)
-          if (sc[f] > 1.0 && face_pixels(V, F, f, fv.view) <= options.min_pixels) sc[f] = 0.0;
-      }
-    }
+    evaluate_new(w, fv);
+    if (options.criterion == SubdivisionCriterion::Contour)
+      return contour_scores(w.vertices(), w.faces(), fv, options.contour_pixels);
+    Eigen::VectorXd sc(static_cast<Eigen::Index>(w.F.size()));
+    for (std::size_t f = 0; f < w.F.size(); ++f)
+      sc[static_cast<Eigen::Index>(f)] = w.pixels[f] <= options.min_pixels ? 0.0 : w.visible[f];
     return sc;
   };
   Eigen::VectorXd score = refinable();
@@ -464,9 +495,7 @@ SubdivisionResult adaptive_subdivide(const Mesh& mesh, const Scene& scene, const
     }
   }
   out.selected_faces = static_cast<std::size_t>((score.array() > 1.0).count());
-  out.visible_faces = options.criterion == SubdivisionCriterion::Visibility
-                          ? static_cast<std::size_t>((visible.array() > 1.0).count())
-                          : static_cast<std::size_t>((visibility_scores(w.vertices(), w.faces(), w.normals(), fv).array() > 1.0).count());
+  out.visible_faces = static_cast<std::size_t>(std::count_if(w.visible.begin(), w.visible.end(), [](double x) { return x > 1.0; }));
   out.vertices = w.vertices();
   out.faces = w.faces();
   out.normals = w.normals();
