@@ -134,49 +134,55 @@ struct Work {
 };
 
 // Edges of a triangle list: an id per (face, corner k) edge (F[k], F[k + 1]) and the (one or two)
-// faces of each edge. Built with an open-addressing hash on the sorted vertex pair.
+// faces of each edge. Built as buckets per lower vertex (CSR): faces made in order keep their vertices
+// close, so this walks memory almost in order, unlike a hash table over all edges.
 struct EdgeTable {
-  std::vector<std::int32_t> of;         // 3 per face: edge id
+  std::vector<std::int32_t> of;            // 3 per face: edge id
   std::vector<std::int32_t> face0, face1;  // per edge: its faces (-1: none)
-  std::vector<std::int32_t> mid;        // per edge: its midpoint vertex (-1: not split or not created yet)
+  std::vector<std::int32_t> mid;           // per edge: its midpoint vertex (-1: not split or not created yet)
   std::vector<char> split;
+  std::vector<std::int32_t> offset;        // per vertex: its bucket in `entry`
+  std::vector<std::pair<std::int32_t, std::int32_t>> entry;  // (higher vertex, edge id)
 
-  std::vector<std::uint64_t> keys;
-  std::vector<std::int32_t> ids;
-
-  std::size_t slot(std::uint64_t key) const {
-    std::size_t h = static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ull) >> 20) & (keys.size() - 1);
-    while (keys[h] != key && keys[h] != ~std::uint64_t{0}) h = (h + 1) & (keys.size() - 1);
-    return h;
-  }
   /// The id of edge a-b, or -1.
-  std::int32_t find(std::int32_t a, std::int32_t b) const { return ids[slot(edge_key(a, b))]; }
+  std::int32_t find(std::int32_t a, std::int32_t b) const {
+    if (a > b) std::swap(a, b);
+    if (static_cast<std::size_t>(a) + 1 >= offset.size()) return -1;
+    for (std::int32_t i = offset[static_cast<std::size_t>(a)]; i < offset[static_cast<std::size_t>(a) + 1]; ++i)
+      if (entry[static_cast<std::size_t>(i)].first == b) return entry[static_cast<std::size_t>(i)].second;
+    return -1;
+  }
 
-  explicit EdgeTable(const std::vector<Tri>& F) {
-    std::size_t cap = 16;
-    while (cap < 4 * F.size()) cap <<= 1;
-    keys.assign(cap, ~std::uint64_t{0});
-    ids.assign(cap, -1);
+  EdgeTable(const std::vector<Tri>& F, std::size_t n_vertices) {
+    offset.assign(n_vertices + 1, 0);
+    for (const Tri& t : F)
+      for (int k = 0; k < 3; ++k) ++offset[static_cast<std::size_t>(std::min(t[static_cast<std::size_t>(k)], t[static_cast<std::size_t>((k + 1) % 3)])) + 1];
+    for (std::size_t v = 0; v < n_vertices; ++v) offset[v + 1] += offset[v];
+    std::vector<std::int32_t> fill(offset.begin(), offset.end() - 1);
+    entry.assign(3 * F.size(), {-1, -1});
     of.resize(3 * F.size());
     for (std::size_t f = 0; f < F.size(); ++f)
       for (int k = 0; k < 3; ++k) {
-        const std::uint64_t key = edge_key(F[f][static_cast<std::size_t>(k)], F[f][static_cast<std::size_t>((k + 1) % 3)]);
-        const std::size_t h = slot(key);
-        if (keys[h] != key) {
-          keys[h] = key;
-          ids[h] = static_cast<std::int32_t>(face0.size());
+        std::int32_t a = F[f][static_cast<std::size_t>(k)], b = F[f][static_cast<std::size_t>((k + 1) % 3)];
+        if (a > b) std::swap(a, b);
+        const auto lo = static_cast<std::size_t>(offset[static_cast<std::size_t>(a)]);
+        auto& next = fill[static_cast<std::size_t>(a)];
+        std::int32_t id = -1;
+        for (std::size_t i = lo; i < static_cast<std::size_t>(next); ++i)
+          if (entry[i].first == b) id = entry[i].second;
+        if (id < 0) {
+          id = static_cast<std::int32_t>(face0.size());
           face0.push_back(static_cast<std::int32_t>(f));
           face1.push_back(-1);
+          entry[static_cast<std::size_t>(next++)] = {b, id};
         } else {
-          face1[static_cast<std::size_t>(ids[h])] = static_cast<std::int32_t>(f);
+          face1[static_cast<std::size_t>(id)] = static_cast<std::int32_t>(f);
         }
-        of[3 * f + static_cast<std::size_t>(k)] = ids[h];
+        of[3 * f + static_cast<std::size_t>(k)] = id;
       }
+    // Shared edges leave unused entries (-1) at the ends of their buckets.
     mid.assign(face0.size(), -1);
     split.assign(face0.size(), 0);
-  }
-  std::int32_t other(std::int32_t e, std::int32_t f) const {
-    return face0[static_cast<std::size_t>(e)] == f ? face1[static_cast<std::size_t>(e)] : face0[static_cast<std::size_t>(e)];
   }
 };
 
@@ -224,10 +230,13 @@ Round merge_greens(const Work& w, const Eigen::VectorXd& score) {
   }
   for (std::size_t i = 0; i < r.base.size(); ++i)
     if (r.score[i] > 1.0) r.order.push_back(static_cast<std::int32_t>(i));
-  // Most selected first; ties by index (deterministic).
+  return r;
+}
+
+// Most selected first; ties by index (deterministic). Only a budget needs the order.
+void sort_by_score(Round& r) {
   std::stable_sort(r.order.begin(), r.order.end(),
                    [&](std::int32_t a, std::int32_t b) { return r.score[static_cast<std::size_t>(a)] > r.score[static_cast<std::size_t>(b)]; });
-  return r;
 }
 
 // Red-green closure, one selected face at a time: a refined (red) face splits its three edges; a face
@@ -309,6 +318,31 @@ bool close(const Round& r, EdgeTable& E, std::vector<char>& red, std::size_t max
     }
   }
   return true;
+}
+
+// The face count the red set and split edges produce (red 4, one split edge 2, else 1).
+bool fits(const Round& r, const EdgeTable& E, const std::vector<char>& red, std::size_t max_faces) {
+  std::size_t faces = 0;
+  for (std::size_t i = 0; i < r.base.size(); ++i) {
+    if (red[i]) {
+      faces += 4;
+      continue;
+    }
+    int n = 0;
+    for (int k = 0; k < 3; ++k) n += E.split[static_cast<std::size_t>(E.of[3 * i + static_cast<std::size_t>(k)])];
+    faces += n == 1 ? 2 : 1;
+  }
+  // A merged green parent turned red bisects its child along each split half: one more face each.
+  for (std::size_t i = 0; i < r.green_split.size(); ++i) {
+    const auto [f, k] = r.green_split[i];
+    if (!red[static_cast<std::size_t>(f)]) continue;
+    const Tri& t = r.base[static_cast<std::size_t>(f)];
+    for (const std::int32_t end : {t[static_cast<std::size_t>(k)], t[static_cast<std::size_t>((k + 1) % 3)]}) {
+      const std::int32_t h = E.find(end, r.green_mid[i]);
+      if (h >= 0 && E.split[static_cast<std::size_t>(h)]) ++faces;
+    }
+  }
+  return faces <= max_faces;
 }
 
 void build(Work& w, const Round& r, EdgeTable& E, const std::vector<char>& red) {
@@ -476,10 +510,20 @@ SubdivisionResult adaptive_subdivide(const Mesh& mesh, const Scene& scene, const
   Eigen::VectorXd score = refinable();
   std::vector<char> red;
   for (int round = 0; round < options.max_rounds; ++round) {
-    const Round r = merge_greens(w, score);
+    Round r = merge_greens(w, score);
     if (r.order.empty()) break;
-    EdgeTable E(r.base);
-    const bool all = close(r, E, red, options.max_faces);
+    EdgeTable E(r.base, w.P.size());
+    // All selected faces at once when that fits the budget (the closure does not depend on the order);
+    // otherwise the most selected first, until the budget.
+    // (Refining every selected face adds at least 3 faces each: past the budget, go straight to the order.)
+    const bool over = options.max_faces > 0 && r.base.size() + 3 * r.order.size() > options.max_faces;
+    bool all = !over && close(r, E, red, 0);
+    if (options.max_faces > 0 && (over || !fits(r, E, red, options.max_faces))) {
+      sort_by_score(r);
+      std::fill(E.split.begin(), E.split.end(), 0);
+      std::fill(E.mid.begin(), E.mid.end(), -1);
+      all = close(r, E, red, options.max_faces);
+    }
     if (std::find(red.begin(), red.end(), 1) == red.end()) {
       out.budget_reached = true;
       break;
