@@ -66,6 +66,10 @@ def test_refined_mesh_is_manifold_watertight_and_invisible(bimba):
     sample = np.concatenate([sample, np.argsort(nc)[-20:]])  # and the most visible ones
     np.testing.assert_allclose(independent_normalized_contrast(s.mesh, s.normals, scene, bimba, sample), nc[sample],
                                rtol=1e-9, atol=1e-12)
+    # Eq. 20 alone (no pixel stop) converges here too, to the same kind of result.
+    pure = jndmesh.adaptive_subdivide(bimba, scene, min_pixels=0)
+    assert not pure.budget_reached and pure.visible_faces == 0 and pure.mesh.n_faces >= s.mesh.n_faces
+    assert jndmesh.normalized_contrast(pure.mesh, scene, reference=bimba, normals=pure.normals).max() <= 1.0
     # The input had visible faces, and the independent check agrees on it too.
     nc0 = jndmesh.normalized_contrast(bimba, scene)
     assert (nc0 > 1).sum() > 100
