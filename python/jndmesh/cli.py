@@ -1,27 +1,247 @@
 """Command line: ``jndmesh`` (console script) and ``python -m jndmesh``.
 
 Every command runs without arguments on the bundled sample mesh. Errors go to stderr with exit
-status 1 (2 for usage errors), without a traceback unless ``--debug`` is given.
+status 1 (2 for usage errors), without a traceback unless ``--debug`` is given. ``--json`` prints one
+JSON object on stdout and nothing else. Output files are written to a temporary name and renamed, so an
+interrupted run leaves no partial file.
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
+import os
+import re
 import sys
+import tempfile
+import time
 from pathlib import Path
 
 import numpy as np
 
-from . import Error, Mesh, __version__, num_threads
+from . import Error, InputError, Mesh, __version__, num_threads
 from .data import sample_mesh_path
 from .model import analyze
-from .scene import Scene
+from .scene import Camera, DirectionalLight, Display, PointLight, Scene, Viewer
 
 
 def _load(path: str | None) -> tuple[Path, Mesh]:
     p = Path(path) if path else sample_mesh_path()
     return p, Mesh.load(p)
+
+
+def _scene(args: argparse.Namespace) -> Scene:
+    """The scene: --config, then the individual options over it."""
+    scene = Scene.load(args.config) if getattr(args, "config", None) else Scene()
+    if getattr(args, "distance_cm", None) is not None:
+        scene.viewer = Viewer(distance_cm=args.distance_cm)
+    display = {}
+    if getattr(args, "display", None):
+        m = re.fullmatch(r"(\d+)x(\d+)@([0-9.]+)(?:in)?", args.display)
+        if not m:
+            raise InputError(f"--display must look like 1600x1200@20in, got {args.display!r}")
+        display.update(width_px=int(m[1]), height_px=int(m[2]), diagonal_in=float(m[3]))
+    if getattr(args, "luminance", None) is not None:
+        display["peak_luminance"] = args.luminance
+    if display:
+        scene.display = dataclasses.replace(scene.display, **display)
+    light = scene.light
+    if getattr(args, "light", None):
+        kind, _, xyz = args.light.partition(":")
+        try:
+            v = tuple(float(x) for x in xyz.split(","))
+        except ValueError:
+            v = ()
+        if kind not in ("dir", "point") or len(v) != 3:
+            raise InputError(f"--light must be dir:x,y,z or point:x,y,z, got {args.light!r}")
+        light = DirectionalLight(direction=v, energy=light.energy) if kind == "dir" else PointLight(position=v, energy=light.energy)
+    if getattr(args, "energy", None) is not None:
+        light = dataclasses.replace(light, energy=args.energy)
+    scene.light = light
+    if getattr(args, "fov", None) is not None:
+        scene.camera = dataclasses.replace(scene.camera, fov_deg=args.fov)
+    Scene.from_dict(scene.to_dict())  # validates the combination (C++ rules)
+    return scene
+
+
+def _lights(args: argparse.Namespace):
+    from .jnd import GrazingBandLights, HemisphereLights
+
+    kind = getattr(args, "lights", "scene")
+    n = getattr(args, "n_lights", 64)
+    return None if kind == "scene" else GrazingBandLights(n=n) if kind == "band" else HemisphereLights(n=n)
+
+
+def _progress(args: argparse.Namespace, label: str):
+    """A tqdm bar on a terminal (stderr), nothing when piped or with --json."""
+    if getattr(args, "json", False) or not sys.stderr.isatty():
+        return None
+    try:
+        from tqdm import tqdm
+    except ImportError:  # pragma: no cover - tqdm is a dependency
+        return None
+    bar = tqdm(total=0, desc=label, unit="vertex", file=sys.stderr, leave=False)
+
+    def update(done, total):
+        bar.total = total
+        bar.n = done
+        bar.refresh()
+        return True
+
+    return update
+
+
+def _write_atomically(path: Path, write) -> None:
+    """write(tmp_path) then rename: no partial file on error or interruption."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=path.suffix, dir=path.parent)
+    os.close(fd)
+    try:
+        write(Path(tmp))
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def _save_mesh(path: str, vertices, faces) -> None:
+    mesh = Mesh(np.asarray(vertices), np.asarray(faces))
+    mesh.save(path)  # Mesh.save is atomic itself
+
+
+def _save_npz(path: str, **arrays) -> None:
+    def write(tmp: Path):
+        with open(tmp, "wb") as f:
+            np.savez(f, **{k: np.asarray(v) for k, v in arrays.items()})
+
+    _write_atomically(Path(path), write)
+
+
+def _emit(args: argparse.Namespace, info: dict, lines: list[str]) -> int:
+    if args.json:
+        print(json.dumps(info))
+    else:
+        for line in lines:
+            print(line)
+    return 0
+
+
+def cmd_jnd(args: argparse.Namespace) -> int:
+    from .jnd import jnd
+
+    path, mesh = _load(args.mesh)
+    t0 = time.perf_counter()
+    r = jnd(mesh, _scene(args), lights=_lights(args), tau=args.tau, dark_faces=args.dark_faces,
+            progress=_progress(args, "jnd"))
+    seconds = time.perf_counter() - t0
+    t = np.asarray(r.threshold)
+    info = {"mesh": str(path), "vertices": mesh.n_vertices, "lights": args.lights, "seconds": seconds,
+            "saturated": int(np.count_nonzero(r.saturated)), "threshold": _summary(t),
+            "threshold_relative": _summary(t / mesh.diagonal), "decided_by_dark_face": int(np.count_nonzero(r.decided_by_dark_face))}
+    if args.npz:
+        _save_npz(args.npz, threshold=t, saturated=np.asarray(r.saturated), light_index=np.asarray(r.light_index),
+                  deciding_face=np.asarray(r.deciding_face))
+        info["npz"] = args.npz
+    st = info["threshold_relative"]
+    return _emit(args, info, [f"{path}: {mesh.n_vertices:,} vertices, {args.lights} light(s), {seconds:.2f} s",
+                              f"JND / D: median {st['median']:.3g}, p5 {st['p5']:.3g}, p95 {st['p95']:.3g}; "
+                              f"{info['saturated']:,} saturated"])
+
+
+def cmd_visibility(args: argparse.Namespace) -> int:
+    from .visibility import visibility
+
+    path, mesh = _load(args.mesh)
+    other = Mesh.load(args.distorted)
+    distorted = np.asarray(other.vertices) if (other.n_vertices == mesh.n_vertices and
+                                                np.array_equal(other.faces, mesh.faces)) else other
+    v = visibility(mesh, distorted, _scene(args), p=args.p, tau=args.tau, dark_faces=args.dark_faces,
+                   lights=_lights(args), probabilities=False)
+    info = {"mesh": str(path), "distorted": args.distorted, "score": v.score, "visible": v.visible,
+            "same_connectivity": not isinstance(distorted, Mesh), "theta": _summary(v.theta)}
+    if args.npz:
+        _save_npz(args.npz, theta=v.theta, threshold=v.threshold, displaced=v.displaced)
+        info["npz"] = args.npz
+    return _emit(args, info, [f"S = {v.score:.4g} ({'visible' if v.visible else 'invisible'}); "
+                              f"theta median {info['theta'].get('median', 0):.3g}, max {info['theta'].get('max', 0):.3g}"])
+
+
+def cmd_noise(args: argparse.Namespace) -> int:
+    from .noise import calibrate_noise, inject_noise
+
+    path, mesh = _load(args.mesh)
+    scene = _scene(args)
+    if args.calibrate:
+        cal = calibrate_noise(mesh, args.mode or "all", scene, direction=args.direction,
+                              seed=args.seed, lights=_lights(args), verify=True)
+        info = {"mesh": str(path), "calibration": {m: {"beta": c.beta, "score": c.score, "mrms": c.mrms,
+                                                        "mrms_relative": c.mrms_relative, "hausdorff": c.hausdorff}
+                                                    for m, c in cal.items()}}
+        lines = [f"{'mode':<10}{'beta':>11}{'S':>8}{'MRMS/D':>11}"] + [
+            f"{m:<10}{c.beta:>11.4g}{c.score:>8.4f}{c.mrms_relative:>11.3g}" for m, c in cal.items()]
+        return _emit(args, info, lines)
+    if args.mode == "all":
+        raise InputError("noise: --mode all needs --calibrate")
+    args.mode = args.mode or "jnd"
+    noise = inject_noise(mesh, args.mode, args.beta, direction=args.direction, seed=args.seed, scene=scene,
+                         lights=_lights(args))
+    info = {"mesh": str(path), "mode": args.mode, "beta": args.beta, "seed": args.seed,
+            "magnitude": _summary(noise.magnitude)}
+    if args.out:
+        _save_mesh(args.out, noise.vertices, mesh.faces)
+        info["out"] = args.out
+    return _emit(args, info, [f"{args.mode} noise, beta {args.beta:g}: magnitude median {info['magnitude']['median']:.3g}"
+                              + (f" -> {args.out}" if args.out else "")])
+
+
+def cmd_quantize(args: argparse.Namespace) -> int:
+    from .quantization import select_quantization
+
+    path, mesh = _load(args.mesh)
+    q = select_quantization(mesh, _scene(args), bits=range(args.min_bits, args.max_bits + 1), lights=_lights(args),
+                            dark_faces=args.dark_faces)
+    info = {"mesh": str(path), "bits": q.bits, "scores": {str(b): s for b, s in q.scores.items()},
+            "step": q.step, "origin": q.grid.origin.tolist(), "side": q.grid.side, "gltfpack_vp": q.gltfpack_vp}
+    if args.out and q.bits is not None:
+        _save_mesh(args.out, q.grid.quantize(mesh.vertices, q.bits), mesh.faces)
+        info["out"] = args.out
+    if args.draco and q.bits is not None:
+        from .draco import encode_draco
+
+        d = encode_draco(mesh, args.draco, _scene(args), bits=q.bits, lights=_lights(args), grid=q.grid,
+                         dark_faces=args.dark_faces)
+        info["draco"] = {"path": args.draco, "bytes": d.size, "score": d.score}
+    scores = ", ".join(f"{b}: {s:.3g}" for b, s in sorted(q.scores.items()))
+    return _emit(args, info, [f"optimal level: {q.bits} bits per coordinate (gltfpack -vp {q.gltfpack_vp})",
+                              f"S by level tried: {scores}"])
+
+
+def cmd_subdivide(args: argparse.Namespace) -> int:
+    from .subdivision import adaptive_subdivide
+
+    path, mesh = _load(args.mesh)
+    s = adaptive_subdivide(mesh, _scene(args), max_faces=args.max_faces, criterion=args.criterion)
+    info = {"mesh": str(path), "faces_per_round": s.faces_per_round, "vertices": s.mesh.n_vertices,
+            "budget_reached": s.budget_reached, "selected_faces": s.selected_faces, "seconds": s.seconds}
+    if args.out:
+        _save_mesh(args.out, s.mesh.vertices, s.mesh.faces)
+        info["out"] = args.out
+    return _emit(args, info, [f"{mesh.n_faces:,} -> {s.mesh.n_faces:,} faces in {s.rounds} rounds, {s.seconds * 1e3:.1f} ms"
+                              + (" (budget reached)" if s.budget_reached else "")])
+
+
+def cmd_simplify(args: argparse.Namespace) -> int:
+    from .simplification import simplify
+
+    path, mesh = _load(args.mesh)
+    s = simplify(mesh, _scene(args), target_faces=args.target_faces, lights=_lights(args), dark_faces=args.dark_faces)
+    info = {"mesh": str(path), "faces": s.mesh.n_faces, "score": s.score, "margin": s.margin}
+    if args.out:
+        _save_mesh(args.out, s.mesh.vertices, s.mesh.faces)
+        info["out"] = args.out
+    return _emit(args, info, [f"{mesh.n_faces:,} -> {s.mesh.n_faces:,} faces, S = {s.score:.3g}"])
 
 
 def cmd_info(args: argparse.Namespace) -> int:
@@ -73,7 +293,7 @@ def _summary(values: np.ndarray) -> dict:
 
 def cmd_analyze(args: argparse.Namespace) -> int:
     path, mesh = _load(args.mesh)
-    scene = Scene.load(args.config) if args.config else Scene()
+    scene = _scene(args)
     result = analyze(mesh, scene)
     per_face = getattr(result, "regularity", None) is not None
     fields = ["contrast", "frequency", "normalized_contrast", "threshold"] + (["regularity"] if per_face else [])
@@ -114,11 +334,68 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     p.set_defaults(func=cmd_info)
     p = sub.add_parser("analyze", help="per-face contrast, frequency, regularity and threshold (paper §3-4)")
-    p.add_argument("mesh", nargs="?", help="mesh file (default: the bundled sample mesh)")
-    p.add_argument("--config", help="scene file (.toml or .json, see jndmesh.Scene.save)")
-    p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    _common(p)
     p.set_defaults(func=cmd_analyze)
+
+    p = sub.add_parser("jnd", help="per-vertex JND profile (paper §5.1)")
+    _common(p, model=True)
+    p.add_argument("--npz", help="write threshold, saturated, light_index, deciding_face to this .npz")
+    p.set_defaults(func=cmd_jnd)
+    p = sub.add_parser("visibility", help="visibility score S of a distorted mesh against the reference (Eqs. 18-19)")
+    _common(p, model=True)
+    p.add_argument("distorted", help="the distorted mesh (same connectivity, or any: closest points)")
+    p.add_argument("--p", type=float, default=2.0, help="Minkowski exponent (default 2)")
+    p.add_argument("--npz", help="write theta, threshold, displaced to this .npz")
+    p.set_defaults(func=cmd_visibility)
+    p = sub.add_parser("noise", help="inject noise (Eqs. 16-17), or --calibrate it to S = 1")
+    _common(p, model=True)
+    p.add_argument("--mode", choices=["uniform", "roughness", "jnd", "all"],
+                   help="default: jnd (injection), all (--calibrate)")
+    p.add_argument("--beta", type=float, default=1.0)
+    p.add_argument("--direction", choices=["normal", "random"], default="normal")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--calibrate", action="store_true", help="find each mode's beta at S = 1 and its MRMS")
+    p.add_argument("--out", help="write the noisy mesh here")
+    p.set_defaults(func=cmd_noise)
+    p = sub.add_parser("quantize", help="lowest invisible quantization level (paper §5.2)")
+    _common(p, model=True, default_lights="band")
+    p.add_argument("--min-bits", type=int, default=6)
+    p.add_argument("--max-bits", type=int, default=20)
+    p.add_argument("--out", help="write the quantized mesh here")
+    p.add_argument("--draco", help="also write a Draco file at that level (checked after decoding)")
+    p.set_defaults(func=cmd_quantize)
+    p = sub.add_parser("subdivide", help="perceptually adaptive subdivision (paper §5.3)")
+    _common(p)
+    p.add_argument("--max-faces", type=int, help="face budget")
+    p.add_argument("--criterion", choices=["visibility", "contour"], default="visibility")
+    p.add_argument("--out", help="write the refined mesh here")
+    p.set_defaults(func=cmd_subdivide)
+    p = sub.add_parser("simplify", help="perceptual simplification (the paper's supplementary)")
+    _common(p, model=True)
+    p.add_argument("--target-faces", type=int)
+    p.add_argument("--out", help="write the simplified mesh here")
+    p.set_defaults(func=cmd_simplify)
     return parser
+
+
+def _common(p: argparse.ArgumentParser, model: bool = False, default_lights: str = "scene") -> None:
+    """The mesh, --json and the scene options every model command takes."""
+    p.add_argument("mesh", nargs="?", help="mesh file (default: the bundled sample mesh)")
+    p.add_argument("--json", action="store_true", help="print one JSON object on stdout and nothing else")
+    g = p.add_argument_group("scene (over --config)")
+    g.add_argument("--config", help="scene file (.toml or .json, see jndmesh.Scene.save)")
+    g.add_argument("--distance-cm", type=float, help="eye to display distance")
+    g.add_argument("--display", help="WIDTHxHEIGHT@DIAGONALin, e.g. 1600x1200@20in")
+    g.add_argument("--luminance", type=float, help="display peak luminance, cd/m²")
+    g.add_argument("--light", help="dir:x,y,z (towards the light) or point:x,y,z")
+    g.add_argument("--energy", type=float, help="light energy")
+    g.add_argument("--fov", type=float, help="camera vertical field of view, degrees")
+    if model:
+        g.add_argument("--lights", choices=["scene", "band", "hemisphere"], default=default_lights,
+                       help=f"the JND's lights: the scene's, or light-independent (default: {default_lights})")
+        g.add_argument("--n-lights", type=int, default=64)
+        g.add_argument("--tau", type=float, default=0.95)
+        g.add_argument("--dark-faces", choices=["count", "ignore"], default="count")
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -126,7 +403,10 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         return args.func(args)
-    except (Error, OSError) as exc:
+    except KeyboardInterrupt:
+        print(f"jndmesh {args.command}: interrupted", file=sys.stderr)
+        return 130
+    except (Error, OSError, ValueError) as exc:
         if args.debug:
             raise
         print(f"jndmesh {args.command}: error: {exc}", file=sys.stderr)

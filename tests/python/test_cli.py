@@ -205,3 +205,57 @@ def test_analyze_table_and_bad_config(tmp_path):
     assert proc.returncode == 1
     assert "viewer distance must be positive" in proc.stderr
     assert "Traceback" not in proc.stderr
+
+
+# ---- the application commands (issue #7, first part) -------------------------------------------
+
+def run_json(*args, cwd):
+    r = run_module(*args, "--json", cwd=cwd)
+    assert r.returncode == 0, r.stderr
+    assert r.stderr == "" or "Warning" in r.stderr
+    return json.loads(r.stdout)  # one JSON object and nothing else
+
+
+def test_jnd_command_matches_the_api_and_writes_npz(tmp_path, sample_mesh):
+    info = run_json("jnd", "--npz", tmp_path / "j.npz", cwd=tmp_path)
+    expected = np.asarray(jndmesh.jnd(sample_mesh).threshold)
+    assert info["vertices"] == sample_mesh.n_vertices
+    assert info["threshold"]["median"] == pytest.approx(float(np.median(expected)), rel=1e-12)
+    with np.load(tmp_path / "j.npz") as z:
+        np.testing.assert_array_equal(z["threshold"], expected)
+    band = run_json("jnd", "--lights", "band", "--n-lights", "8", cwd=tmp_path)
+    assert band["threshold"]["median"] < info["threshold"]["median"]
+
+
+def test_noise_quantize_subdivide_simplify_write_their_meshes(tmp_path, sample_mesh):
+    noise = run_json("noise", "--mode", "uniform", "--beta", "0.001", "--seed", "3", "--out", tmp_path / "n.ply", cwd=tmp_path)
+    noisy = jndmesh.Mesh.load(tmp_path / "n.ply")
+    np.testing.assert_array_equal(noisy.faces, sample_mesh.faces)
+    # PLY stores single precision: the displacement is 1e-3 to float32 rounding.
+    d = np.linalg.norm(np.asarray(noisy.vertices) - np.asarray(sample_mesh.vertices), axis=1)
+    np.testing.assert_allclose(d, 1e-3, rtol=1e-3)
+    assert noise["magnitude"]["median"] == pytest.approx(1e-3)
+    vis = run_json("visibility", tmp_path / "n.ply", cwd=tmp_path)
+    assert vis["same_connectivity"] and vis["score"] > 0
+    q = run_json("quantize", "--lights", "scene", "--out", tmp_path / "q.obj", cwd=tmp_path)
+    assert q["bits"] == jndmesh.select_quantization(sample_mesh, lights=None).bits and q["gltfpack_vp"] == q["bits"]
+    assert jndmesh.Mesh.load(tmp_path / "q.obj").n_faces == sample_mesh.n_faces
+    s = run_json("subdivide", "--max-faces", "15000", "--out", tmp_path / "s.ply", cwd=tmp_path)
+    assert s["budget_reached"] and jndmesh.Mesh.load(tmp_path / "s.ply").n_faces <= 15000
+    simp = run_json("simplify", "--out", tmp_path / "simp.ply", cwd=tmp_path)
+    assert simp["score"] <= 1.0 and jndmesh.Mesh.load(tmp_path / "simp.ply").n_faces == simp["faces"]
+    cal = run_json("noise", "--calibrate", "--mode", "uniform", cwd=tmp_path)
+    assert cal["calibration"]["uniform"]["score"] == pytest.approx(1.0, rel=2e-4)
+    # No temporary file is left behind.
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["n.ply", "q.obj", "s.ply", "simp.ply"]
+
+
+def test_scene_options_change_the_result_and_bad_ones_fail_cleanly(tmp_path):
+    base = run_json("analyze", cwd=tmp_path)
+    side = run_json("analyze", "--light", "dir:1,0,1", "--display", "1920x1080@24in", "--luminance", "100", cwd=tmp_path)
+    assert side["global_luminance"] == pytest.approx(100.0) and side["visible"] != base["visible"]
+    for bad in (["--light", "sun:1,2,3"], ["--display", "big"], ["--energy", "-1"]):
+        r = run_module("analyze", *bad, cwd=tmp_path)
+        assert r.returncode == 1 and "error" in r.stderr and "Traceback" not in r.stderr
+    r = run_module("noise", "--mode", "all", cwd=tmp_path)
+    assert r.returncode == 1 and "--calibrate" in r.stderr
