@@ -41,6 +41,7 @@ add_library(jndmesh
   cpp/src/frequency.cpp
   cpp/src/masking.cpp
   cpp/src/regularity.cpp
+  cpp/src/render.cpp
   cpp/src/roughness.cpp
   cpp/src/scene.cpp
   cpp/src/simplification.cpp

@@ -3,6 +3,7 @@
 // storage (moved, not copied).
 #include <pybind11/eigen.h>
 #include <pybind11/functional.h>
+#include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
@@ -15,6 +16,16 @@
 namespace jndmesh_bindings {
 
 using namespace jndmesh;
+
+namespace {
+// A NumPy array that owns `v` (moved to the heap, freed with the array): no copy.
+template <class T>
+py::array owning_array(std::vector<T>&& v, std::vector<py::ssize_t> shape) {
+  auto* heap = new std::vector<T>(std::move(v));
+  py::capsule owner(heap, [](void* p) { delete static_cast<std::vector<T>*>(p); });
+  return py::array_t<T>(shape, heap->data(), owner);
+}
+}  // namespace
 
 void bind_applications(py::module_& m) {
   // jndmesh::Cancelled -> jndmesh.Cancelled (the class bind_jnd created), for every binding below.
@@ -133,6 +144,28 @@ void bind_applications(py::module_& m) {
       },
       py::arg("mesh"), py::arg("target_faces"), py::arg("max_normal_deviation_deg"),
       "Plain quadric-error decimation (OpenMesh ModQuadricT) to target_faces.");
+  m.def(
+      "render",
+      [](const Mesh& mesh, const py::object& scene, int width, int height, const std::optional<RowMatrixX3d>& normals) {
+        const Scene s = scene_or_default(scene);
+        RenderOptions o;
+        o.width = width;
+        o.height = height;
+        RenderImage img;
+        {
+          py::gil_scoped_release release;
+          img = render(mesh, s, o, normals ? &*normals : nullptr);
+        }
+        const py::ssize_t h = img.height, w = img.width;
+        py::dict d;
+        d["shading"] = owning_array(std::move(img.shading), {h, w});
+        d["face"] = owning_array(std::move(img.face), {h, w});
+        d["barycentric"] = owning_array(std::move(img.barycentric), {h, w, 3});
+        d["seconds"] = img.seconds;
+        return d;
+      },
+      py::arg("mesh"), py::arg("scene"), py::arg("width"), py::arg("height"), py::arg("normals") = py::none(),
+      "Z-buffer rendering as the model sees the mesh: per-pixel shading, face and barycentrics.");
   m.def(
       "normalized_contrast",
       [](const RowMatrixX3d& V, const RowMatrixX3i& F, const py::object& scene, const Mesh& reference,

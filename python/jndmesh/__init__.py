@@ -31,6 +31,7 @@ from .quantization import QuantizationGrid, QuantizationResult, quantization_gri
 from .draco import DracoResult, draco_roundtrip, encode_draco
 from .subdivision import Subdivision, adaptive_subdivide, normalized_contrast
 from .simplification import Simplification, normal_jnd, quadric_decimate, simplify
+from .render import rasterize, render
 from .model import (
     analyze,
     csf,
@@ -92,6 +93,8 @@ __all__ = [
     "normal_jnd",
     "quadric_decimate",
     "simplify",
+    "rasterize",
+    "render",
     "BartenCSF",
     "Camera",
     "DalyMasking",

@@ -15,6 +15,7 @@
 #include "jndmesh/normals.hpp"
 #include "jndmesh/parallel.hpp"
 #include "jndmesh/regularity.hpp"
+#include "jndmesh/render.hpp"
 #include "jndmesh/roughness.hpp"
 #include "jndmesh/scene.hpp"
 #include "jndmesh/simplification.hpp"

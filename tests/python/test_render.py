@@ -1,0 +1,89 @@
+"""The rasterizer (render.hpp) against the model: every pixel's shading within its face's analytic
+[Ymin, Ymax] (MODEL_NOTES §2), visibility of the right faces, determinism, and the PNG output."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import jndmesh
+
+pytest.importorskip("PIL")
+
+
+def relative_extremes(mesh, scene):
+    a = jndmesh.analyze(mesh, scene)
+    lum = scene.display.peak_luminance * scene.light.energy
+    return ((np.asarray(a.luminance_min) - scene.display.black_luminance) / lum,
+            (np.asarray(a.luminance_max) - scene.display.black_luminance) / lum)
+
+
+@pytest.mark.parametrize("light", [(0.0, 0.0, 1.0), (0.6, 0.3, 0.75)])
+def test_pixels_stay_within_each_faces_analytic_luminance_bounds(sample_mesh, light):
+    scene = jndmesh.Scene(light=jndmesh.DirectionalLight(light))
+    r = jndmesh.rasterize(sample_mesh, scene)
+    assert r["shading"].shape == (1200, 1600)
+    face, Y = r["face"], r["shading"]
+    seen = face >= 0
+    assert 0.02 < seen.mean() < 0.9  # neither blank nor filled
+    assert np.all(np.isnan(Y[~seen])) and np.all(np.isfinite(Y[seen]))
+    lo, hi = relative_extremes(sample_mesh, scene)
+    f = face[seen]
+    tol = 2e-6  # float32 storage of the shading
+    assert np.all(Y[seen] >= lo[f] - tol) and np.all(Y[seen] <= hi[f] + tol)
+    bc = r["barycentric"][seen]
+    assert bc.min() >= -1e-6 and np.allclose(bc.sum(axis=1), 1.0, atol=1e-5)
+    # The extremes are reached: somewhere on the image each bound is approached (the brightest pixels
+    # near 1 under a light the mesh faces somewhere).
+    assert Y[seen].max() > 0.98 and np.unique(f).size > 0.3 * sample_mesh.n_faces
+
+
+def test_nearest_faces_win(sample_mesh):
+    # The sample mesh is closed: what the camera sees faces it (silhouette pixels aside).
+    r = jndmesh.rasterize(sample_mesh)
+    seen = r["face"] >= 0
+    V, F = np.asarray(sample_mesh.vertices), np.asarray(sample_mesh.faces)
+    eye = np.asarray(jndmesh.view_geometry(sample_mesh)["camera_position"])
+    f = r["face"][seen]
+    n = np.cross(V[F[f, 1]] - V[F[f, 0]], V[F[f, 2]] - V[F[f, 0]])
+    facing = np.einsum("ij,ij->i", n, eye - V[F[f]].mean(axis=1)) > 0
+    assert facing.mean() > 0.995
+    # Two squares, the nearer one in front: its face index wherever both project.
+    quad = np.array([[-1, -1, 0], [1, -1, 0], [1, 1, 0], [-1, 1, 0]], float)
+    V2 = np.vstack([quad, quad * 0.5 + [0, 0, 0.5]])
+    F2 = np.array([[0, 1, 2], [0, 2, 3], [4, 5, 6], [4, 6, 7]])
+    scene = jndmesh.Scene(camera=jndmesh.Camera(position=(0, 0, 5)))
+    r2 = jndmesh.rasterize(jndmesh.Mesh(V2, F2), scene, width=200, height=200)
+    centre = r2["face"][95:105, 95:105]
+    assert np.all(centre >= 2)
+
+
+def test_deterministic_across_threads_and_point_light(sample_mesh, restore_threads):
+    jndmesh.set_num_threads(1)
+    a = jndmesh.rasterize(sample_mesh, width=640, height=480)
+    jndmesh.set_num_threads(2)
+    b = jndmesh.rasterize(sample_mesh, width=640, height=480)
+    np.testing.assert_array_equal(a["face"], b["face"])
+    np.testing.assert_array_equal(a["shading"], b["shading"])
+    scene = jndmesh.Scene(light=jndmesh.PointLight(position=(0.0, 1.0, 3.0)))
+    p = jndmesh.rasterize(sample_mesh, scene, width=640, height=480)
+    assert np.nanmax(p["shading"]) > 0.5 and not np.array_equal(p["shading"], a["shading"], equal_nan=True)
+
+
+def test_png_pictures_with_values_and_colour_bar(sample_mesh, tmp_path):
+    from PIL import Image
+
+    img = jndmesh.render(sample_mesh, path=tmp_path / "shade.png", width=400, height=300)
+    back = np.asarray(Image.open(tmp_path / "shade.png"))
+    assert back.shape == (300, 400, 3) and 0 < back.mean() < 255 and back.min() < 100
+    np.testing.assert_array_equal(back, np.asarray(img))
+    t = np.asarray(jndmesh.jnd(sample_mesh).threshold)
+    per_vertex = jndmesh.render(sample_mesh, values=t, path=tmp_path / "jnd.png", width=400, height=300)
+    assert per_vertex.size[0] > 400  # the colour bar widens it
+    per_face = jndmesh.render(sample_mesh, values=np.arange(sample_mesh.n_faces), width=400, height=300)
+    assert len(np.unique(np.asarray(per_face).reshape(-1, 3), axis=0)) > 50
+    with pytest.raises(jndmesh.InputError, match="one entry per vertex"):
+        jndmesh.render(sample_mesh, values=np.ones(7))
+    with pytest.raises(jndmesh.InputError, match="image size"):
+        jndmesh.rasterize(sample_mesh, width=100000, height=10)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["jnd.png", "shade.png"]
