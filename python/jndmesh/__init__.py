@@ -32,6 +32,7 @@ from .draco import DracoResult, draco_roundtrip, encode_draco
 from .subdivision import Subdivision, adaptive_subdivide, normalized_contrast
 from .simplification import Simplification, normal_jnd, quadric_decimate, simplify
 from .render import rasterize, render
+from . import plots
 from .model import (
     analyze,
     csf,
@@ -95,6 +96,7 @@ __all__ = [
     "simplify",
     "rasterize",
     "render",
+    "plots",
     "BartenCSF",
     "Camera",
     "DalyMasking",

@@ -144,6 +144,13 @@ def cmd_jnd(args: argparse.Namespace) -> int:
         _save_npz(args.npz, threshold=t, saturated=np.asarray(r.saturated), light_index=np.asarray(r.light_index),
                   deciding_face=np.asarray(r.deciding_face))
         info["npz"] = args.npz
+    if args.ply:
+        from .ply import write_ply
+
+        write_ply(args.ply, mesh.vertices, mesh.faces,
+                  vertex_properties={"jnd": t, "jnd_relative": t / mesh.diagonal,
+                                     "saturated": np.asarray(r.saturated, dtype=np.float64)})
+        info["ply"] = args.ply
     st = info["threshold_relative"]
     return _emit(args, info, [f"{path}: {mesh.n_vertices:,} vertices, {args.lights} light(s), {seconds:.2f} s",
                               f"JND / D: median {st['median']:.3g}, p5 {st['p5']:.3g}, p95 {st['p95']:.3g}; "
@@ -164,6 +171,11 @@ def cmd_visibility(args: argparse.Namespace) -> int:
     if args.npz:
         _save_npz(args.npz, theta=v.theta, threshold=v.threshold, displaced=v.displaced)
         info["npz"] = args.npz
+    if args.ply:
+        from .ply import write_ply
+
+        write_ply(args.ply, mesh.vertices, mesh.faces, vertex_properties={"theta": v.theta, "jnd": v.threshold})
+        info["ply"] = args.ply
     return _emit(args, info, [f"S = {v.score:.4g} ({'visible' if v.visible else 'invisible'}); "
                               f"theta median {info['theta'].get('median', 0):.3g}, max {info['theta'].get('max', 0):.3g}"])
 
@@ -244,6 +256,49 @@ def cmd_simplify(args: argparse.Namespace) -> int:
     return _emit(args, info, [f"{mesh.n_faces:,} -> {s.mesh.n_faces:,} faces, S = {s.score:.3g}"])
 
 
+RENDER_VALUES = ("shading", "jnd", "contrast", "normalized_contrast", "regularity", "threshold", "frequency")
+
+
+def cmd_render(args: argparse.Namespace) -> int:
+    from .render import render
+
+    path, mesh = _load(args.mesh)
+    scene = _scene(args)
+    values, label = None, args.values
+    if args.values == "jnd":
+        from .jnd import jnd
+
+        values = np.asarray(jnd(mesh, scene, lights=_lights(args), progress=_progress(args, "jnd")).threshold) / mesh.diagonal
+        label = "JND / D"
+    elif args.values != "shading":
+        values = np.asarray(getattr(analyze(mesh, scene), args.values))
+        if args.values in ("normalized_contrast", "threshold", "contrast"):
+            values = np.log10(np.where(values > 0, values, np.nan))
+            label = f"log10 {args.values}"
+    out = args.out or f"{path.stem}_{args.values}.png"
+    img = render(mesh, scene, values=values, colormap=args.colormap, path=out, width=args.width, height=args.height,
+                 label=label)
+    info = {"mesh": str(path), "png": out, "values": args.values, "width": img.width, "height": img.height}
+    return _emit(args, info, [f"{out}: {img.width} x {img.height}, {args.values}"])
+
+
+def cmd_csf(args: argparse.Namespace) -> int:
+    from .model import csf_peak
+    from .plots import plot_csf, plot_masking
+
+    scene = _scene(args)
+    out = args.out or "csf.png"
+    plot_csf(scene, path=out)
+    files = [out]
+    if args.masking:
+        plot_masking(scene, path=args.masking)
+        files.append(args.masking)
+    lum = scene.display.peak_luminance * scene.light.energy
+    f, S = csf_peak(lum, scene)
+    info = {"png": files, "global_luminance": lum, "peak_frequency": f, "peak_sensitivity": S}
+    return _emit(args, info, [f"CSF at {lum:g} cd/m²: peak {S:.4g} at {f:.3g} cpd; wrote {', '.join(files)}"])
+
+
 def cmd_info(args: argparse.Namespace) -> int:
     path, mesh = _load(args.mesh)
     stats = mesh.statistics()
@@ -308,6 +363,18 @@ def cmd_analyze(args: argparse.Namespace) -> int:
     }
     if per_face:
         info["degenerate"] = result.n_degenerate
+    arrays = {name: np.asarray(getattr(result, name)) for name in fields}
+    if args.npz:
+        _save_npz(args.npz, **arrays)
+        info["npz"] = args.npz
+    if args.ply:
+        if not per_face:
+            raise InputError("analyze --ply: flat shading is analyzed per edge; use --npz")
+        from .ply import write_ply
+
+        order = ["normalized_contrast"] + [n for n in fields if n != "normalized_contrast"]
+        write_ply(args.ply, mesh.vertices, mesh.faces, face_properties={n: arrays[n] for n in order})
+        info["ply"] = args.ply
     if args.json:
         print(json.dumps(info))
         return 0
@@ -335,17 +402,21 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_info)
     p = sub.add_parser("analyze", help="per-face contrast, frequency, regularity and threshold (paper §3-4)")
     _common(p)
+    p.add_argument("--ply", help="write the mesh with the per-face results (and a colour map) to this PLY")
+    p.add_argument("--npz", help="write the per-face (per-edge, flat) arrays to this .npz")
     p.set_defaults(func=cmd_analyze)
 
     p = sub.add_parser("jnd", help="per-vertex JND profile (paper §5.1)")
     _common(p, model=True)
     p.add_argument("--npz", help="write threshold, saturated, light_index, deciding_face to this .npz")
+    p.add_argument("--ply", help="write the mesh with per-vertex jnd (and a colour map) to this PLY")
     p.set_defaults(func=cmd_jnd)
     p = sub.add_parser("visibility", help="visibility score S of a distorted mesh against the reference (Eqs. 18-19)")
     _common(p, model=True)
     p.add_argument("distorted", help="the distorted mesh (same connectivity, or any: closest points)")
     p.add_argument("--p", type=float, default=2.0, help="Minkowski exponent (default 2)")
     p.add_argument("--npz", help="write theta, threshold, displaced to this .npz")
+    p.add_argument("--ply", help="write the reference mesh with per-vertex theta (and a colour map) to this PLY")
     p.set_defaults(func=cmd_visibility)
     p = sub.add_parser("noise", help="inject noise (Eqs. 16-17), or --calibrate it to S = 1")
     _common(p, model=True)
@@ -375,6 +446,23 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--target-faces", type=int)
     p.add_argument("--out", help="write the simplified mesh here")
     p.set_defaults(func=cmd_simplify)
+    p = sub.add_parser("render", help="PNG of the mesh as the model sees it, or a map of a per-face/vertex result")
+    _common(p, model=True)
+    p.add_argument("--values", choices=RENDER_VALUES, default="shading")
+    p.add_argument("--colormap", default="viridis")
+    p.add_argument("--width", type=int)
+    p.add_argument("--height", type=int)
+    p.add_argument("--out", help="PNG path (default: MESH_VALUES.png)")
+    p.set_defaults(func=cmd_render)
+    p = sub.add_parser("csf", help="plot the contrast sensitivity (Eq. 9) and, with --masking, the masking (Eq. 13)")
+    p.add_argument("--json", action="store_true", help="print one JSON object on stdout and nothing else")
+    g = p.add_argument_group("scene")
+    g.add_argument("--config")
+    g.add_argument("--luminance", type=float)
+    g.add_argument("--energy", type=float)
+    p.add_argument("--out", help="CSF plot (default: csf.png)")
+    p.add_argument("--masking", help="also plot the masking curves to this PNG")
+    p.set_defaults(func=cmd_csf)
     return parser
 
 

@@ -259,3 +259,34 @@ def test_scene_options_change_the_result_and_bad_ones_fail_cleanly(tmp_path):
         assert r.returncode == 1 and "error" in r.stderr and "Traceback" not in r.stderr
     r = run_module("noise", "--mode", "all", cwd=tmp_path)
     assert r.returncode == 1 and "--calibrate" in r.stderr
+
+
+def test_ply_outputs_keep_geometry_and_carry_the_results(tmp_path, sample_mesh):
+    trimesh = pytest.importorskip("trimesh")
+    info = run_json("analyze", "--ply", tmp_path / "a.ply", "--npz", tmp_path / "a.npz", cwd=tmp_path)
+    a = jndmesh.analyze(sample_mesh)
+    back = jndmesh.Mesh.load(tmp_path / "a.ply")  # geometry unchanged
+    np.testing.assert_array_equal(back.vertices, sample_mesh.vertices)
+    np.testing.assert_array_equal(back.faces, sample_mesh.faces)
+    raw = trimesh.load(tmp_path / "a.ply", process=False).metadata["_ply_raw"]["face"]["data"]
+    np.testing.assert_allclose(raw["contrast"], np.asarray(a.contrast, dtype=np.float32))
+    np.testing.assert_allclose(raw["quality"], np.asarray(a.normalized_contrast, dtype=np.float32))  # MeshLab's scalar
+    assert {"red", "green", "blue"} <= set(raw.dtype.names)
+    with np.load(tmp_path / "a.npz") as z:
+        np.testing.assert_array_equal(z["regularity"], a.regularity)
+    run_json("jnd", "--ply", tmp_path / "j.ply", cwd=tmp_path)
+    vraw = trimesh.load(tmp_path / "j.ply", process=False).metadata["_ply_raw"]["vertex"]["data"]
+    np.testing.assert_allclose(vraw["jnd"], np.asarray(jndmesh.jnd(sample_mesh).threshold, dtype=np.float32))
+    assert info["ply"].endswith("a.ply")
+
+
+def test_render_and_csf_commands_write_pictures(tmp_path):
+    from PIL import Image
+
+    run_json("render", "--out", tmp_path / "s.png", "--width", "320", "--height", "240", cwd=tmp_path)
+    assert Image.open(tmp_path / "s.png").size == (320, 240)
+    info = run_json("render", "--values", "jnd", "--out", tmp_path / "j.png", "--width", "320", "--height", "240", cwd=tmp_path)
+    assert info["width"] > 320  # the colour bar
+    c = run_json("csf", "--out", tmp_path / "c.png", "--masking", tmp_path / "m.png", cwd=tmp_path)
+    assert c["peak_sensitivity"] == pytest.approx(jndmesh.csf_peak(300.0)[1])
+    assert Image.open(tmp_path / "c.png").size[0] > 100 and (tmp_path / "m.png").is_file()
