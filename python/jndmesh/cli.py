@@ -212,6 +212,17 @@ def cmd_quantize(args: argparse.Namespace) -> int:
     from .quantization import select_quantization
 
     path, mesh = _load(args.mesh)
+    if args.bits is not None:
+        # One given level: its score, and the quantized mesh.
+        from .quantization import level_visibility, quantization_grid
+
+        grid = quantization_grid(mesh)
+        score, _ = level_visibility([mesh], grid, args.bits, _scene(args), _lights(args), 0.95, args.dark_faces, 2.0)
+        info = {"mesh": str(path), "bits": args.bits, "score": score, "visible": score > 1.0, "step": grid.step(args.bits)}
+        if args.out:
+            _save_mesh(args.out, grid.quantize(mesh.vertices, args.bits), mesh.faces)
+            info["out"] = args.out
+        return _emit(args, info, [f"{args.bits} bits per coordinate: S = {score:.4g} ({'visible' if score > 1 else 'invisible'})"])
     q = select_quantization(mesh, _scene(args), bits=range(args.min_bits, args.max_bits + 1), lights=_lights(args),
                             dark_faces=args.dark_faces)
     info = {"mesh": str(path), "bits": q.bits, "scores": {str(b): s for b, s in q.scores.items()},
@@ -432,6 +443,7 @@ def build_parser() -> argparse.ArgumentParser:
     _common(p, model=True, default_lights="band")
     p.add_argument("--min-bits", type=int, default=6)
     p.add_argument("--max-bits", type=int, default=20)
+    p.add_argument("--bits", type=int, help="evaluate only this level (score, and --out the quantized mesh)")
     p.add_argument("--out", help="write the quantized mesh here")
     p.add_argument("--draco", help="also write a Draco file at that level (checked after decoding)")
     p.set_defaults(func=cmd_quantize)
