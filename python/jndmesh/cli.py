@@ -224,7 +224,7 @@ def cmd_quantize(args: argparse.Namespace) -> int:
             info["out"] = args.out
         return _emit(args, info, [f"{args.bits} bits per coordinate: S = {score:.4g} ({'visible' if score > 1 else 'invisible'})"])
     q = select_quantization(mesh, _scene(args), bits=range(args.min_bits, args.max_bits + 1), lights=_lights(args),
-                            dark_faces=args.dark_faces)
+                            dark_faces=args.dark_faces, progress=_progress(args, "quantize (JND per level)"))
     info = {"mesh": str(path), "bits": q.bits, "scores": {str(b): s for b, s in q.scores.items()},
             "step": q.step, "origin": q.grid.origin.tolist(), "side": q.grid.side, "gltfpack_vp": q.gltfpack_vp}
     if args.out and q.bits is not None:
@@ -236,6 +236,11 @@ def cmd_quantize(args: argparse.Namespace) -> int:
         d = encode_draco(mesh, args.draco, _scene(args), bits=q.bits, lights=_lights(args), grid=q.grid,
                          dark_faces=args.dark_faces)
         info["draco"] = {"path": args.draco, "bytes": d.size, "score": d.score}
+    if args.plot:
+        from .plots import plot_quantization
+
+        plot_quantization(q, path=args.plot, title=f"{path.name}: visibility score by quantization level")
+        info["plot"] = args.plot
     scores = ", ".join(f"{b}: {s:.3g}" for b, s in sorted(q.scores.items()))
     return _emit(args, info, [f"optimal level: {q.bits} bits per coordinate (gltfpack -vp {q.gltfpack_vp})",
                               f"S by level tried: {scores}"])
@@ -245,7 +250,9 @@ def cmd_subdivide(args: argparse.Namespace) -> int:
     from .subdivision import adaptive_subdivide
 
     path, mesh = _load(args.mesh)
-    s = adaptive_subdivide(mesh, _scene(args), max_faces=args.max_faces, criterion=args.criterion)
+    bar = _progress(args, "subdivide")
+    s = adaptive_subdivide(mesh, _scene(args), max_faces=args.max_faces, criterion=args.criterion,
+                           progress=(lambda r, n: bar(r, args.max_rounds)) if bar else None, max_rounds=args.max_rounds)
     info = {"mesh": str(path), "faces_per_round": s.faces_per_round, "vertices": s.mesh.n_vertices,
             "budget_reached": s.budget_reached, "selected_faces": s.selected_faces, "seconds": s.seconds}
     if args.out:
@@ -446,11 +453,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--bits", type=int, help="evaluate only this level (score, and --out the quantized mesh)")
     p.add_argument("--out", help="write the quantized mesh here")
     p.add_argument("--draco", help="also write a Draco file at that level (checked after decoding)")
+    p.add_argument("--plot", help="plot S against the levels tried, the optimum marked (Fig. 10), to this PNG")
     p.set_defaults(func=cmd_quantize)
     p = sub.add_parser("subdivide", help="perceptually adaptive subdivision (paper §5.3)")
     _common(p)
     p.add_argument("--max-faces", type=int, help="face budget")
     p.add_argument("--criterion", choices=["visibility", "contour"], default="visibility")
+    p.add_argument("--max-rounds", type=int, default=10)
     p.add_argument("--out", help="write the refined mesh here")
     p.set_defaults(func=cmd_subdivide)
     p = sub.add_parser("simplify", help="perceptual simplification (the paper's supplementary)")

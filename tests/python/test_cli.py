@@ -237,7 +237,7 @@ def test_noise_quantize_subdivide_simplify_write_their_meshes(tmp_path, sample_m
     assert noise["magnitude"]["median"] == pytest.approx(1e-3)
     vis = run_json("visibility", tmp_path / "n.ply", cwd=tmp_path)
     assert vis["same_connectivity"] and vis["score"] > 0
-    q = run_json("quantize", "--lights", "scene", "--out", tmp_path / "q.obj", cwd=tmp_path)
+    q = run_json("quantize", "--lights", "scene", "--out", tmp_path / "q.obj", "--plot", tmp_path / "q.png", cwd=tmp_path)
     assert q["bits"] == jndmesh.select_quantization(sample_mesh, lights=None).bits and q["gltfpack_vp"] == q["bits"]
     assert jndmesh.Mesh.load(tmp_path / "q.obj").n_faces == sample_mesh.n_faces
     s = run_json("subdivide", "--max-faces", "15000", "--out", tmp_path / "s.ply", cwd=tmp_path)
@@ -247,7 +247,7 @@ def test_noise_quantize_subdivide_simplify_write_their_meshes(tmp_path, sample_m
     cal = run_json("noise", "--calibrate", "--mode", "uniform", cwd=tmp_path)
     assert cal["calibration"]["uniform"]["score"] == pytest.approx(1.0, rel=2e-4)
     # No temporary file is left behind.
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["n.ply", "q.obj", "s.ply", "simp.ply"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["n.ply", "q.obj", "q.png", "s.ply", "simp.ply"]
 
 
 def test_scene_options_change_the_result_and_bad_ones_fail_cleanly(tmp_path):
