@@ -27,7 +27,9 @@ from .scene import Camera, DirectionalLight, Display, PointLight, Scene, Viewer
 
 
 def _load(path: str | None) -> tuple[Path, Mesh]:
+    global _INPUT_SUFFIX
     p = Path(path) if path else sample_mesh_path()
+    _INPUT_SUFFIX = p.suffix or ".ply"
     return p, Mesh.load(p)
 
 
@@ -106,9 +108,17 @@ def _write_atomically(path: Path, write) -> None:
         raise
 
 
-def _save_mesh(path: str, vertices, faces) -> None:
+_INPUT_SUFFIX = ".ply"
+
+
+def _save_mesh(path: str, vertices, faces) -> str:
+    """Write a processed mesh; a path without extension gets the input's format."""
+    p = Path(path)
+    if not p.suffix:
+        p = p.with_suffix(_INPUT_SUFFIX)
     mesh = Mesh(np.asarray(vertices), np.asarray(faces))
-    mesh.save(path)  # Mesh.save is atomic itself
+    mesh.save(str(p))  # Mesh.save is atomic itself
+    return str(p)
 
 
 def _save_npz(path: str, **arrays) -> None:
@@ -187,7 +197,7 @@ def cmd_noise(args: argparse.Namespace) -> int:
     scene = _scene(args)
     if args.calibrate:
         cal = calibrate_noise(mesh, args.mode or "all", scene, direction=args.direction,
-                              seed=args.seed, lights=_lights(args), verify=True)
+                              seed=args.seed, lights=_lights(args), verify=True, progress=_progress(args, "noise (JND)"))
         info = {"mesh": str(path), "calibration": {m: {"beta": c.beta, "score": c.score, "mrms": c.mrms,
                                                         "mrms_relative": c.mrms_relative, "hausdorff": c.hausdorff}
                                                     for m, c in cal.items()}}
@@ -198,14 +208,13 @@ def cmd_noise(args: argparse.Namespace) -> int:
         raise InputError("noise: --mode all needs --calibrate")
     args.mode = args.mode or "jnd"
     noise = inject_noise(mesh, args.mode, args.beta, direction=args.direction, seed=args.seed, scene=scene,
-                         lights=_lights(args))
+                         lights=_lights(args), progress=_progress(args, "noise (JND)"))
     info = {"mesh": str(path), "mode": args.mode, "beta": args.beta, "seed": args.seed,
             "magnitude": _summary(noise.magnitude)}
     if args.out:
-        _save_mesh(args.out, noise.vertices, mesh.faces)
-        info["out"] = args.out
+        info["out"] = _save_mesh(args.out, noise.vertices, mesh.faces)
     return _emit(args, info, [f"{args.mode} noise, beta {args.beta:g}: magnitude median {info['magnitude']['median']:.3g}"
-                              + (f" -> {args.out}" if args.out else "")])
+                              + (f" -> {info['out']}" if args.out else "")])
 
 
 def cmd_quantize(args: argparse.Namespace) -> int:
@@ -220,16 +229,14 @@ def cmd_quantize(args: argparse.Namespace) -> int:
         score, _ = level_visibility([mesh], grid, args.bits, _scene(args), _lights(args), 0.95, args.dark_faces, 2.0)
         info = {"mesh": str(path), "bits": args.bits, "score": score, "visible": score > 1.0, "step": grid.step(args.bits)}
         if args.out:
-            _save_mesh(args.out, grid.quantize(mesh.vertices, args.bits), mesh.faces)
-            info["out"] = args.out
+            info["out"] = _save_mesh(args.out, grid.quantize(mesh.vertices, args.bits), mesh.faces)
         return _emit(args, info, [f"{args.bits} bits per coordinate: S = {score:.4g} ({'visible' if score > 1 else 'invisible'})"])
     q = select_quantization(mesh, _scene(args), bits=range(args.min_bits, args.max_bits + 1), lights=_lights(args),
                             dark_faces=args.dark_faces, progress=_progress(args, "quantize (JND per level)"))
     info = {"mesh": str(path), "bits": q.bits, "scores": {str(b): s for b, s in q.scores.items()},
             "step": q.step, "origin": q.grid.origin.tolist(), "side": q.grid.side, "gltfpack_vp": q.gltfpack_vp}
     if args.out and q.bits is not None:
-        _save_mesh(args.out, q.grid.quantize(mesh.vertices, q.bits), mesh.faces)
-        info["out"] = args.out
+        info["out"] = _save_mesh(args.out, q.grid.quantize(mesh.vertices, q.bits), mesh.faces)
     if args.draco and q.bits is not None:
         from .draco import encode_draco
 
@@ -256,8 +263,7 @@ def cmd_subdivide(args: argparse.Namespace) -> int:
     info = {"mesh": str(path), "faces_per_round": s.faces_per_round, "vertices": s.mesh.n_vertices,
             "budget_reached": s.budget_reached, "selected_faces": s.selected_faces, "seconds": s.seconds}
     if args.out:
-        _save_mesh(args.out, s.mesh.vertices, s.mesh.faces)
-        info["out"] = args.out
+        info["out"] = _save_mesh(args.out, s.mesh.vertices, s.mesh.faces)
     return _emit(args, info, [f"{mesh.n_faces:,} -> {s.mesh.n_faces:,} faces in {s.rounds} rounds, {s.seconds * 1e3:.1f} ms"
                               + (" (budget reached)" if s.budget_reached else "")])
 
@@ -266,11 +272,11 @@ def cmd_simplify(args: argparse.Namespace) -> int:
     from .simplification import simplify
 
     path, mesh = _load(args.mesh)
-    s = simplify(mesh, _scene(args), target_faces=args.target_faces, lights=_lights(args), dark_faces=args.dark_faces)
+    s = simplify(mesh, _scene(args), target_faces=args.target_faces, lights=_lights(args), dark_faces=args.dark_faces,
+                 progress=_progress(args, "simplify (JND)"))
     info = {"mesh": str(path), "faces": s.mesh.n_faces, "score": s.score, "margin": s.margin}
     if args.out:
-        _save_mesh(args.out, s.mesh.vertices, s.mesh.faces)
-        info["out"] = args.out
+        info["out"] = _save_mesh(args.out, s.mesh.vertices, s.mesh.faces)
     return _emit(args, info, [f"{mesh.n_faces:,} -> {s.mesh.n_faces:,} faces, S = {s.score:.3g}"])
 
 

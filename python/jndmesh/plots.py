@@ -40,14 +40,23 @@ def _save(fig, path: Optional[Union[str, os.PathLike]]):
 
 
 def plot_csf(scene: SceneLike = None, luminances: Sequence[float] = (1, 10, 100, 300, 1000), path=None):
-    """csf(f, l) against frequency (log axes) for several global luminances (Eq. 9, Fig. 5)."""
+    """csf(f, l) against frequency (log axes) for several global luminances, and the CSF surface over
+    frequency and luminance (Eq. 9, Fig. 5)."""
     fig = _figure()
-    ax = fig.add_subplot()
+    fig.set_size_inches(11.0, 4.4)
+    ax, sf = fig.add_subplot(1, 2, 1), fig.add_subplot(1, 2, 2)
     f = np.logspace(np.log10(0.5), np.log10(30), 200)
     for l in luminances:
         ax.plot(f, csf(f, np.full_like(f, float(l)), scene), label=f"{l:g} cd/m²")
     ax.set(xscale="log", yscale="log", xlabel="spatial frequency (cpd)", ylabel="sensitivity", title="Contrast sensitivity (Eq. 9)")
     ax.legend()
+    fg, lg = np.meshgrid(np.logspace(np.log10(0.5), np.log10(30), 120), np.logspace(-1, 3, 100))
+    S = csf(fg.ravel(), lg.ravel(), scene).reshape(fg.shape)
+    mesh = sf.pcolormesh(fg, lg, np.log10(np.maximum(S, 1e-3)), shading="auto", cmap="viridis")
+    sf.contour(fg, lg, np.log10(np.maximum(S, 1e-3)), levels=[0, 1, 2], colors="white", linewidths=0.8)
+    sf.set(xscale="log", yscale="log", xlabel="spatial frequency (cpd)", ylabel="global luminance (cd/m²)",
+           title="log10 csf(f, l)")
+    fig.colorbar(mesh, ax=sf)
     return _save(fig, path)
 
 

@@ -41,12 +41,12 @@ class Simplification:
 
 
 def normal_jnd(mesh: _core.Mesh, scene: SceneLike = None, lights=None, tau: float = 0.95,
-               dark_faces: str = "count") -> np.ndarray:
+               dark_faces: str = "count", progress=None) -> np.ndarray:
     """Per-vertex min(jnd along +n, jnd along -n)."""
     n = np.asarray(mesh.vertex_normals, dtype=np.float64).copy()
     n[~n.any(axis=1)] = (0.0, 0.0, 1.0)
-    up = np.asarray(jnd(mesh, scene, direction=n, tau=tau, dark_faces=dark_faces, lights=lights).threshold)
-    down = np.asarray(jnd(mesh, scene, direction=-n, tau=tau, dark_faces=dark_faces, lights=lights).threshold)
+    up = np.asarray(jnd(mesh, scene, direction=n, tau=tau, dark_faces=dark_faces, lights=lights, progress=progress).threshold)
+    down = np.asarray(jnd(mesh, scene, direction=-n, tau=tau, dark_faces=dark_faces, lights=lights, progress=progress).threshold)
     return np.minimum(up, down)
 
 
@@ -61,6 +61,7 @@ def simplify(
     max_normal_deviation_deg: float = _D["max_normal_deviation_deg"],
     verify: bool = True,
     max_attempts: int = 8,
+    progress=None,
 ) -> Simplification:
     """Remove as many faces as stay invisible (or down to ``target_faces``, never past margin x JND).
 
@@ -70,7 +71,7 @@ def simplify(
     (``max_attempts`` decimations in all)."""
     if target_faces is not None and (int(target_faces) != target_faces or target_faces < 1):
         raise _core.InputError(f"target_faces must be a positive integer, got {target_faces!r}")
-    thresholds = normal_jnd(mesh, scene, lights, tau, dark_faces)
+    thresholds = normal_jnd(mesh, scene, lights, tau, dark_faces, progress)
     attempts: List[float] = []
 
     def attempt(m: float):

@@ -244,6 +244,10 @@ def test_noise_quantize_subdivide_simplify_write_their_meshes(tmp_path, sample_m
     assert s["budget_reached"] and jndmesh.Mesh.load(tmp_path / "s.ply").n_faces <= 15000
     simp = run_json("simplify", "--out", tmp_path / "simp.ply", cwd=tmp_path)
     assert simp["score"] <= 1.0 and jndmesh.Mesh.load(tmp_path / "simp.ply").n_faces == simp["faces"]
+    # An output path without extension takes the input's format.
+    plain = run_json("noise", "--mode", "uniform", "--beta", "0.001", "--out", tmp_path / "noisy", cwd=tmp_path)
+    assert plain["out"].endswith("noisy.ply")
+    (tmp_path / "noisy.ply").unlink()
     cal = run_json("noise", "--calibrate", "--mode", "uniform", cwd=tmp_path)
     assert cal["calibration"]["uniform"]["score"] == pytest.approx(1.0, rel=2e-4)
     # No temporary file is left behind.
