@@ -16,6 +16,12 @@ option(JNDMESH_BUILD_PYTHON "Build the pybind11 extension module jndmesh._core" 
 option(JNDMESH_BUILD_TESTS "Build the C++ unit tests (Catch2) and register them with CTest" OFF)
 option(JNDMESH_USE_OPENMP "Parallelize with OpenMP (results are identical without it)" ON)
 option(JNDMESH_INSTALL "Install headers, library and the CMake package config" ON)
+# Sanitizers for every target of this build, e.g. -DJNDMESH_SANITIZE=address,undefined (GCC/Clang).
+set(JNDMESH_SANITIZE "" CACHE STRING "Comma-separated -fsanitize= list for all targets (empty: none)")
+if(JNDMESH_SANITIZE)
+  add_compile_options(-fsanitize=${JNDMESH_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=${JNDMESH_SANITIZE})
+endif()
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
