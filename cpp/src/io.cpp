@@ -521,7 +521,11 @@ void read_om(const std::string& path, SoupImporter& soup, CapturedDiagnostics& d
     std::uint32_t nv = 0, nf = 0;
     std::memcpy(&nv, h + 4, 4);
     std::memcpy(&nf, h + 8, 4);
-    soup.reserve(nv, 0, nf);
+    // Reserve only what the file can hold (a position takes at least 12 bytes, a face 12): a header
+    // claiming billions of elements must not allocate them.
+    in.seekg(0, std::ios::end);
+    const auto bytes = static_cast<std::uint64_t>(std::max<std::streamoff>(0, in.tellg()));
+    if (12ull * nv <= bytes && 12ull * nf <= bytes) soup.reserve(nv, 0, nf);
   }
   PolyMesh pm;
   OpenMesh::IO::Options opt;

@@ -17,7 +17,13 @@ get_filename_component(JNDMESH_DEFAULT_MESHES "${PROJECT_SOURCE_DIR}/../shared/m
 target_compile_definitions(jndmesh_tests PRIVATE
   JNDMESH_DEFAULT_MESHES="${JNDMESH_DEFAULT_MESHES}"
   JNDMESH_SAMPLE_MESH="${PROJECT_SOURCE_DIR}/python/jndmesh/data/spot_2930.ply")
-catch_discover_tests(jndmesh_tests)
+if(JNDMESH_SANITIZE)
+  # OpenMesh leaks its diagnostic-stream targets (cmake/lsan.supp); everything else must be clean.
+  catch_discover_tests(jndmesh_tests PROPERTIES ENVIRONMENT
+    "LSAN_OPTIONS=suppressions=${PROJECT_SOURCE_DIR}/cmake/lsan.supp;ASAN_OPTIONS=detect_leaks=1;UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1")
+else()
+  catch_discover_tests(jndmesh_tests)
+endif()
 
 # The installed package works for a separate project: cmake --install, then find_package(jndmesh).
 add_test(NAME install_and_find_package

@@ -1,0 +1,18 @@
+# Fuzzing (issue #8). The replay test is part of every test build; the libFuzzer targets need Clang:
+#   bash scripts/fuzz.sh [SECONDS]   (installs clang if needed, builds build/fuzz, runs both targets)
+add_library(jndmesh_fuzz_targets STATIC fuzz_targets.cpp)
+target_link_libraries(jndmesh_fuzz_targets PUBLIC jndmesh::jndmesh)
+add_executable(jndmesh_fuzz_replay replay.cpp)
+target_link_libraries(jndmesh_fuzz_replay PRIVATE jndmesh_fuzz_targets)
+add_test(NAME fuzz_regressions COMMAND jndmesh_fuzz_replay ${CMAKE_CURRENT_SOURCE_DIR}/regressions)
+
+if(JNDMESH_BUILD_FUZZERS)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "JNDMESH_BUILD_FUZZERS needs Clang (libFuzzer): CXX=clang++")
+  endif()
+  foreach(target read_mesh mesh)
+    add_executable(fuzz_${target} fuzz_${target}.cpp)
+    target_link_libraries(fuzz_${target} PRIVATE jndmesh_fuzz_targets)
+    target_link_options(fuzz_${target} PRIVATE -fsanitize=fuzzer)
+  endforeach()
+endif()

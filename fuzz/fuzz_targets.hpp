@@ -1,0 +1,18 @@
+// The functions the fuzzers drive (fuzz/*.cpp, libFuzzer) and the regression test replays
+// (fuzz/replay.cpp, ordinary builds): each takes arbitrary bytes and must either succeed or throw a
+// jndmesh::Error; anything else (a crash, a sanitizer report, another exception) is a bug.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+namespace jndmesh_fuzz {
+
+/// The bytes after the first are a mesh file; the first byte picks the format (ply, obj, off, stl, om).
+void read_mesh_bytes(const std::uint8_t* data, std::size_t size);
+
+/// The bytes are a tiny mesh: vertex and face counts, float32 coordinates, int32 indices; a valid one is
+/// analyzed and its JND profile computed.
+void mesh_from_bytes(const std::uint8_t* data, std::size_t size);
+
+}  // namespace jndmesh_fuzz
