@@ -14,7 +14,13 @@ namespace jndmesh_fuzz {
 
 void read_mesh_bytes(const std::uint8_t* data, std::size_t size) {
   if (size < 1) return;
+  // OM is not fuzzed in-process: OpenMesh's OM reader is not memory-safe on malformed files, so jndmesh
+  // runs it in a child process (io.cpp), whose sanitizer reports a fuzzer would count as its own.
+  // The replay (ordinary build) still feeds OM inputs through the child: first byte 4.
   static const char* kExt[] = {".ply", ".obj", ".off", ".stl", ".om"};
+#ifdef JNDMESH_FUZZING
+  if (data[0] % 5 == 4) return;
+#endif
   const std::string path = (std::filesystem::temp_directory_path() /
                             ("jndmesh_fuzz_" + std::to_string(::getpid()) + kExt[data[0] % 5])).string();
   {

@@ -8,7 +8,8 @@
 
 namespace jndmesh_fuzz {
 
-/// The bytes after the first are a mesh file; the first byte picks the format (ply, obj, off, stl, om).
+/// The bytes after the first are a mesh file; the first byte picks the format (ply, obj, off, stl, om;
+/// om only outside the fuzzer build, see fuzz_targets.cpp).
 void read_mesh_bytes(const std::uint8_t* data, std::size_t size);
 
 /// The bytes are a tiny mesh: vertex and face counts, float32 coordinates, int32 indices; a valid one is

@@ -20,6 +20,8 @@
 #include <OpenMesh/Core/IO/importer/BaseImporter.hh>
 #include <OpenMesh/Core/Mesh/PolyMesh_ArrayKernelT.hh>
 #include <OpenMesh/Core/System/omstream.hh>
+#include <csignal>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include "jndmesh/errors.hpp"
@@ -527,14 +529,107 @@ void read_om(const std::string& path, SoupImporter& soup, CapturedDiagnostics& d
     const auto bytes = static_cast<std::uint64_t>(std::max<std::streamoff>(0, in.tellg()));
     if (12ull * nv <= bytes && 12ull * nf <= bytes) soup.reserve(nv, 0, nf);
   }
-  PolyMesh pm;
-  OpenMesh::IO::Options opt;
-  if (!OpenMesh::IO::read_mesh(pm, path, opt)) throw IOError(quoted(path) + ": not a readable OM file" + diag.suffix());
-  for (const auto vh : pm.vertices()) soup.add_vertex(pm.point(vh));
-  for (const auto fh : pm.faces()) {
-    SoupImporter::VHandles idx;
-    for (const auto vh : pm.fv_range(fh)) idx.push_back(vh);
-    soup.add_face(idx);
+  // OpenMesh's OM reader stops the process (an assert in read_binary_vertex_chunk, found by fuzzing)
+  // on some malformed files: it runs in a child process, whose death becomes an IOError here. The
+  // child sends back the diagnostics, then the points and the polygons, through a pipe.
+  int fds[2];
+  if (::pipe(fds) != 0) throw IOError(quoted(path) + ": cannot create a pipe to read the OM file");
+  const pid_t pid = ::fork();
+  if (pid < 0) {
+    ::close(fds[0]), ::close(fds[1]);
+    throw IOError(quoted(path) + ": cannot start the OM reader process");
+  }
+  if (pid == 0) {  // child: no exceptions, no return; only _exit
+    ::close(fds[0]);
+    // The default actions, whatever handlers the parent installed (Python's faulthandler, a fuzzer's):
+    // a crash here must only end this child.
+    for (const int sig : {SIGABRT, SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGALRM}) std::signal(sig, SIG_DFL);
+    ::alarm(600);  // a reader caught in a loop ends too
+    auto put = [&](const void* data, std::size_t n) {
+      const char* c = static_cast<const char*>(data);
+      while (n > 0) {
+        const ssize_t k = ::write(fds[1], c, n);
+        if (k <= 0) ::_exit(3);
+        c += k, n -= static_cast<std::size_t>(k);
+      }
+    };
+    std::uint8_t ok = 0;
+    PolyMesh pm;
+    OpenMesh::IO::Options opt;
+    try {
+      ok = OpenMesh::IO::read_mesh(pm, path, opt) ? 1 : 0;
+    } catch (...) {
+      ok = 0;
+    }
+    const std::string text = diag.suffix();
+    const std::uint64_t tn = text.size();
+    put(&ok, 1), put(&tn, 8), put(text.data(), text.size());
+    if (ok) {
+      const std::uint64_t nv = pm.n_vertices(), nf = pm.n_faces();
+      put(&nv, 8);
+      for (const auto vh : pm.vertices()) put(pm.point(vh).data(), 3 * sizeof(double));
+      put(&nf, 8);
+      for (const auto fh : pm.faces()) {
+        std::vector<std::int32_t> idx;
+        for (const auto vh : pm.fv_range(fh)) {
+          // A corrupt half-edge cycle never closes: a face cannot have more corners than vertices exist.
+          if (idx.size() >= pm.n_vertices()) ::_exit(4);
+          idx.push_back(vh.idx());
+        }
+        const std::uint32_t n = static_cast<std::uint32_t>(idx.size());
+        put(&n, 4), put(idx.data(), 4 * idx.size());
+      }
+    }
+    ::close(fds[1]);
+    ::_exit(0);
+  }
+  ::close(fds[1]);
+  std::string bytes;
+  char buf[1 << 16];
+  for (ssize_t k; (k = ::read(fds[0], buf, sizeof buf)) != 0;) {
+    if (k < 0) {
+      if (errno == EINTR) continue;
+      break;
+    }
+    bytes.append(buf, static_cast<std::size_t>(k));
+  }
+  ::close(fds[0]);
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
+    throw IOError(quoted(path) + ": malformed OM file (OpenMesh's OM reader failed on it)");
+  std::size_t at = 0;
+  auto get = [&](void* out, std::size_t n) {
+    if (at + n > bytes.size()) throw IOError(quoted(path) + ": malformed OM file (incomplete data)");
+    std::memcpy(out, bytes.data() + at, n);
+    at += n;
+  };
+  std::uint8_t ok = 0;
+  std::uint64_t tn = 0;
+  get(&ok, 1), get(&tn, 8);
+  if (tn > bytes.size()) throw IOError(quoted(path) + ": malformed OM file (incomplete data)");
+  const std::string text = bytes.substr(at, static_cast<std::size_t>(tn));
+  at += static_cast<std::size_t>(tn);
+  if (!ok) throw IOError(quoted(path) + ": not a readable OM file" + text);
+  std::uint64_t nv = 0, nf = 0;
+  get(&nv, 8);
+  if (nv > bytes.size() / 24) throw IOError(quoted(path) + ": malformed OM file (incomplete data)");
+  for (std::uint64_t i = 0; i < nv; ++i) {
+    OpenMesh::Vec3d p;
+    get(p.data(), 3 * sizeof(double));
+    soup.add_vertex(p);
+  }
+  get(&nf, 8);
+  for (std::uint64_t f = 0; f < nf; ++f) {
+    std::uint32_t n = 0;
+    get(&n, 4);
+    if (n > bytes.size() / 4) throw IOError(quoted(path) + ": malformed OM file (incomplete data)");
+    std::vector<std::int32_t> idx(n);
+    get(idx.data(), 4 * static_cast<std::size_t>(n));
+    SoupImporter::VHandles h;
+    for (const std::int32_t i : idx) h.push_back(OpenMesh::VertexHandle(i));
+    soup.add_face(h);
   }
 }
 

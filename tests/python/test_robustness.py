@@ -175,3 +175,18 @@ def test_cut_or_malformed_face_lines_are_reported(tmp_path, name):
     (tmp_path / name).write_text(text)
     with pytest.raises(exc, match=message):
         jndmesh.Mesh.load(tmp_path / name)
+
+
+def test_malformed_om_file_that_aborted_openmesh_is_an_io_error(tmp_path):
+    # Found by fuzzing (fuzz/regressions/read_mesh/om_reader_assert): OpenMesh's OM reader asserts on it;
+    # jndmesh reads OM files in a child process, so the abort becomes a MeshIOError, not a crash.
+    from pathlib import Path
+
+    data = (Path(__file__).resolve().parents[2] / "fuzz" / "regressions" / "read_mesh" / "om_reader_assert").read_bytes()
+    path = tmp_path / "bad.om"
+    path.write_bytes(data[1:])  # the first byte chose the format
+    with pytest.raises(jndmesh.MeshIOError, match="bad.om"):
+        jndmesh.Mesh.load(path)
+    good = tmp_path / "good.om"
+    jndmesh.Mesh.load(jndmesh.data.sample_mesh_path()).save(good)
+    assert jndmesh.Mesh.load(good).n_faces == 5856
