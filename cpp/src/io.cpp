@@ -327,8 +327,11 @@ void check_ply_header(const std::string& path, std::uint64_t file_size) {
     if (key == "end_header") break;
     if (key == "comment" || key == "obj_info" || key.empty()) continue;
     if (key == "format") {
-      std::string f, version;
-      ls >> f >> version;
+      std::string f, version, extra;
+      ls >> f >> version >> extra;
+      // OpenMesh's PLY reader runs out of memory on a bad format line (found by fuzzing): exactly
+      // "format <kind> 1.0".
+      if (version != "1.0" || !extra.empty()) fail("bad format line '" + line + "' (expected version 1.0)");
       if (f == "ascii")
         binary = false;
       else if (f == "binary_little_endian" || f == "binary_big_endian")
@@ -389,7 +392,11 @@ void check_off_header(const std::string& path, std::uint64_t file_size) {
   std::ifstream in(path, std::ios::binary);
   std::string word;
   in >> word;
-  if (word.find("OFF") == std::string::npos) throw IOError(quoted(path) + ": not a valid OFF file: no 'OFF' keyword");
+  // The keyword is [ST][C][N][4][n]OFF, printable: OpenMesh's reader reads a keyword with other bytes in
+  // it differently from this check (found by fuzzing: it then reserved billions of elements).
+  const bool printable = std::all_of(word.begin(), word.end(), [](char ch) { return ch > ' ' && ch < 127; });
+  if (!printable || word.size() < 3 || word.compare(word.size() - 3, 3, "OFF") != 0 || word.size() > 8)
+    throw IOError(quoted(path) + ": not a valid OFF file: no 'OFF' keyword");
   std::string rest;
   std::getline(in, rest);
   const bool binary = rest.find("BINARY") != std::string::npos;
