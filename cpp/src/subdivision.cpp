@@ -53,21 +53,25 @@ struct FixedView {
   }
 };
 
-// Longest edge of face f in pixels on screen, at its centroid's distance from the camera.
-double face_pixels(const RowMatrixX3d& V, const RowMatrixX3i& F, Eigen::Index f, const ViewGeometry& view) {
-  const Eigen::Vector3d centroid = (V.row(F(f, 0)) + V.row(F(f, 1)) + V.row(F(f, 2))).transpose() / 3.0;
+// Longest edge of the triangle with corners P (columns) in pixels on screen, at its centroid's distance
+// from the camera.
+double face_pixels(const Eigen::Matrix3d& P, const ViewGeometry& view) {
   double longest = 0.0;
-  for (int k = 0; k < 3; ++k) longest = std::max(longest, (V.row(F(f, k)) - V.row(F(f, (k + 1) % 3))).norm());
-  return longest / view.world_per_pixel((view.camera_position - centroid).norm());
+  for (int k = 0; k < 3; ++k) longest = std::max(longest, (P.col(k) - P.col((k + 1) % 3)).norm());
+  return longest / view.world_per_pixel((view.camera_position - P.rowwise().mean()).norm());
+}
+
+Eigen::Matrix3d corners(const RowMatrixX3d& V, const RowMatrixX3i& F, Eigen::Index f) {
+  Eigen::Matrix3d P;
+  for (int k = 0; k < 3; ++k) P.col(k) = V.row(F(f, k)).transpose();
+  return P;
 }
 
 Eigen::VectorXd visibility_scores(const RowMatrixX3d& V, const RowMatrixX3i& F, const RowMatrixX3d& N, const FixedView& fv) {
   Eigen::VectorXd score(F.rows());
 #pragma omp parallel for schedule(static) num_threads(num_threads())
   for (Eigen::Index f = 0; f < F.rows(); ++f) {
-    Eigen::Matrix3d Nf, Pf;
-    for (int k = 0; k < 3; ++k) Nf.col(k) = N.row(F(f, k)).transpose(), Pf.col(k) = V.row(F(f, k)).transpose();
-    score[f] = face_pattern(fv.scene, fv.view, fv.sensitivity, fv.black, Nf, Pf).normalized_contrast();
+    score[f] = face_pattern(fv.scene, fv.view, fv.sensitivity, fv.black, corners(N, F, f), corners(V, F, f)).normalized_contrast();
   }
   return score;
 }
@@ -92,7 +96,7 @@ Eigen::VectorXd contour_scores(const RowMatrixX3d& V, const RowMatrixX3i& F, con
     }
   Eigen::VectorXd score = Eigen::VectorXd::Zero(nf);
   for (Eigen::Index f = 0; f < nf; ++f)
-    if (contour[static_cast<std::size_t>(f)]) score[f] = face_pixels(V, F, f, fv.view) / pixels;
+    if (contour[static_cast<std::size_t>(f)]) score[f] = face_pixels(corners(V, F, f), fv.view) / pixels;
   return score;
 }
 
@@ -445,10 +449,7 @@ void evaluate_new(Work& w, const FixedView& fv) {
     Eigen::Matrix3d N, P;
     for (int k = 0; k < 3; ++k) N.col(k) = w.N[static_cast<std::size_t>(t[static_cast<std::size_t>(k)])], P.col(k) = w.P[static_cast<std::size_t>(t[static_cast<std::size_t>(k)])];
     w.visible[uf] = face_pattern(fv.scene, fv.view, fv.sensitivity, fv.black, N, P).normalized_contrast();
-    const Eigen::Vector3d centroid = P.rowwise().mean();
-    double longest = 0.0;
-    for (int k = 0; k < 3; ++k) longest = std::max(longest, (P.col(k) - P.col((k + 1) % 3)).norm());
-    w.pixels[uf] = longest / fv.view.world_per_pixel((fv.view.camera_position - centroid).norm());
+    w.pixels[uf] = face_pixels(P, fv.view);
   }
 }
 

@@ -11,16 +11,15 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
-import os
 import re
 import sys
-import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
 
 from . import Error, InputError, Mesh, __version__, num_threads
+from ._files import atomic_write
 from .data import sample_mesh_path
 from .model import analyze
 from .scene import Camera, DirectionalLight, Display, PointLight, Scene, Viewer
@@ -94,20 +93,6 @@ def _progress(args: argparse.Namespace, label: str):
     return update
 
 
-def _write_atomically(path: Path, write) -> None:
-    """write(tmp_path) then rename: no partial file on error or interruption."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=path.suffix, dir=path.parent)
-    os.close(fd)
-    try:
-        write(Path(tmp))
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-
-
 _INPUT_SUFFIX = ".ply"
 
 
@@ -126,7 +111,7 @@ def _save_npz(path: str, **arrays) -> None:
         with open(tmp, "wb") as f:
             np.savez(f, **{k: np.asarray(v) for k, v in arrays.items()})
 
-    _write_atomically(Path(path), write)
+    atomic_write(path, write)
 
 
 def _emit(args: argparse.Namespace, info: dict, lines: list[str]) -> int:

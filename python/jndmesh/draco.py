@@ -11,7 +11,6 @@ from the selection's in the last digits; if that makes it exceed 1, one more bit
 from __future__ import annotations
 
 import os
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Optional, Union
@@ -19,6 +18,7 @@ from typing import Optional, Union
 import numpy as np
 
 from . import _core
+from ._files import atomic_write
 from .jnd import GrazingBandLights, HemisphereLights
 from .model import SceneLike
 from .quantization import GLTFPACK_MAX_BITS, QuantizationGrid, QuantizationResult, quantization_grid, select_quantization
@@ -74,23 +74,6 @@ def draco_roundtrip(mesh: _core.Mesh, bits: int, grid: QuantizationGrid, compres
     return bytes(data), points
 
 
-def _write_atomically(path: Path, data: bytes) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except FileNotFoundError:
-            pass
-        raise
-
-
 def encode_draco(
     mesh: _core.Mesh,
     path: Union[str, os.PathLike],
@@ -125,6 +108,6 @@ def encode_draco(
         if score <= 1.0 or selection is None or bits >= 30:
             break
         bits, bumped = bits + 1, bumped + 1
-    _write_atomically(path, data)
+    atomic_write(path, lambda tmp: tmp.write_bytes(data))
     return DracoResult(path=path, bits=bits, size=len(data), score=score, decoded=decoded, grid=grid,
                        selection=selection, bumped=bumped)

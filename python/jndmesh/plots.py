@@ -6,12 +6,11 @@ atomically."""
 from __future__ import annotations
 
 import os
-import tempfile
-from pathlib import Path
 from typing import Optional, Sequence, Union
 
 import numpy as np
 
+from ._files import atomic_write
 from .model import SceneLike, csf, discrimination
 
 
@@ -26,16 +25,7 @@ def _figure():
 
 def _save(fig, path: Optional[Union[str, os.PathLike]]):
     if path is not None:
-        path = Path(path)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=".png", dir=path.parent)
-        os.close(fd)
-        try:
-            fig.savefig(tmp, format="png")
-            os.replace(tmp, path)
-        except BaseException:
-            Path(tmp).unlink(missing_ok=True)
-            raise
+        atomic_write(path, lambda tmp: fig.savefig(tmp, format="png"))
     return fig
 
 

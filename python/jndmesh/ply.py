@@ -4,15 +4,13 @@ colour map, so that MeshLab shows a map at once: the first vertex (or face) prop
 
 from __future__ import annotations
 
-import os
 import re
-import tempfile
-from pathlib import Path
 from typing import Dict, Optional
 
 import numpy as np
 
 from . import _core
+from ._files import atomic_write
 
 
 def _colours(values: np.ndarray, colormap: str) -> np.ndarray:
@@ -72,15 +70,11 @@ def write_ply(path, vertices: np.ndarray, faces: np.ndarray, vertex_properties: 
     header += [f"element face {len(F)}", "property list uchar int vertex_indices"]
     header += [f"property {names[d[1]]} {d[0]}" for d in fdt[2:]]
     header.append("end_header")
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=".ply", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as f:
+
+    def write(tmp):
+        with open(tmp, "wb") as f:
             f.write(("\n".join(header) + "\n").encode("ascii"))
             f.write(va.tobytes())
             f.write(fa.tobytes())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+
+    atomic_write(path, write)

@@ -9,13 +9,12 @@ encoded with the sRGB-like gamma 1/2.2 that a monitor undoes.
 from __future__ import annotations
 
 import os
-import tempfile
-from pathlib import Path
 from typing import Optional, Union
 
 import numpy as np
 
 from . import _core
+from ._files import atomic_write
 from .model import SceneLike
 from .scene import Scene, as_scene_dict
 
@@ -100,14 +99,5 @@ def render(
             draw.text((img.width + pad, pad // 2), label, fill="black")
         img = canvas
     if path is not None:
-        path = Path(path)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=".png", dir=path.parent)
-        os.close(fd)
-        try:
-            img.save(tmp, format="PNG")
-            os.replace(tmp, path)
-        except BaseException:
-            Path(tmp).unlink(missing_ok=True)
-            raise
+        atomic_write(path, lambda tmp: img.save(tmp, format="PNG"))
     return img

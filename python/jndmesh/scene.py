@@ -11,12 +11,12 @@ import dataclasses
 import json
 import math
 import os
-import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Optional, Union
 
 from . import _core
+from ._files import atomic_write
 
 _D = _core.scene_defaults()
 
@@ -234,17 +234,8 @@ class Scene:
         text = {".json": self.to_json, ".toml": self.to_toml}.get(path.suffix.lower())
         if text is None:
             raise _core.MeshIOError(f"'{path}': scene files are .json or .toml")
-        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".jndmesh-tmp-", suffix=path.suffix)
-        try:
-            with os.fdopen(fd, "w") as fh:
-                fh.write(text())
-            umask = os.umask(0)
-            os.umask(umask)
-            os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; a saved study is an ordinary file
-            os.replace(tmp, path)
-        except BaseException:
-            os.unlink(tmp)
-            raise
+        data = text()
+        atomic_write(path, lambda tmp: tmp.write_text(data), parents=False)
 
     @classmethod
     def load(cls, path: Union[str, os.PathLike]) -> "Scene":
