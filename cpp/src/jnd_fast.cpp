@@ -143,6 +143,20 @@ struct FastShared {
   double S_max;      // the largest csf value a pattern can have (before `bound`, which uses it)
   BoundTable bound;  // lower bound of the threshold over unknown frequency (and regularity), by c0
 
+  // The smallest T(c0, f, l, r) over every regularity r and both frequencies f0, f_t (NaN: none)
+  // (Eq. 14): dis is monotone in s, so its extremes over r are at the ends of s's range.
+  double threshold_any_regularity(const Context& c, double c0, double f0, double f_t) const {
+    const Masking& m = c.scene.masking;
+    const double s_lo = std::min(m.gamma, 1.0 - m.delta), s_hi = std::max(m.gamma, 1.0 - m.delta);
+    double T = kInf;
+    for (const double f : {f0, f_t}) {
+      if (std::isnan(f)) continue;
+      const double S = c.sensitivity(f);
+      T = std::min({T, discrimination_at_slope(c0 * S, s_lo, m) / S, discrimination_at_slope(c0 * S, s_hi, m) / S});
+    }
+    return T * (1.0 - 1e-12);
+  }
+
   FastShared(const Context& c, const FaceAnalysis* a)
       : ctx(c), analysis(a), fixed_light(std::holds_alternative<std::monostate>(c.options.lights)),
         flat(c.scene.shading == Shading::Flat), bounded(fast_search_bounded(c.scene)),
@@ -207,6 +221,7 @@ class FastSearch {
     double T_lb = 0.0;   // lower bound of the threshold (any frequency after the move)
     double T0 = kNaN;    // T(c0, f0, ...), lazily; +inf when c0 = 0 (no initial frequency)
     double r0 = kNaN;    // regularity, lazily (light sets)
+    double f0 = kNaN;    // initial frequency, lazily (light sets; NaN until needed)
     double t_lb = 0.0;   // below this displacement the unit cannot reach tau under this light
     bool dark = false;
     // Cosines (and sines) of the angles from the light: smooth, the brightest point's (an upper bound
@@ -258,7 +273,14 @@ class FastSearch {
   // The crossing of light j in (lo, hi] by bisection to the tolerance; false when it cannot beat `best`.
   bool solve(int j, double lo, double hi, double best, double* threshold);
   double initial_threshold_smooth(int i, int j);
+  double initial_frequency(int i, int j);  // f0 of face i under light j (light sets), lazily
   double regularity_under(int i, int j);
+  struct Row {
+    Eigen::Vector3d a = Eigen::Vector3d::Zero();
+    double c = 0.0;
+    std::uint32_t stamp = 0;  // valid when equal to row_stamp_
+  };
+  const Row& row_under(std::int32_t g, int j);
   double base_contrast(std::int32_t g, int j);  // contrast of any face under light j before the move (light sets)
   std::int32_t slot_for(std::int32_t g);         // that face's entry in the per-vertex cache
   UnitLight& ul(int i, int j) { return unit_light_[static_cast<std::size_t>(i) * lights_.size() + static_cast<std::size_t>(j)]; }
@@ -296,6 +318,9 @@ class FastSearch {
   std::vector<std::int32_t> slot_faces_;
   std::vector<PreparedNormals> slot_prepared_;
   std::vector<double> slot_contrast_;
+  std::vector<Row> slot_row_;                       // per slot and light: regularity rows
+  std::uint32_t row_stamp_ = 0;                     // one per vertex search
+  std::vector<std::vector<std::int32_t>> neighborhoods_;  // per two-ring face: its regularity neighbourhood
   std::uint32_t evaluations_ = 0;
 };
 
@@ -324,6 +349,8 @@ void FastSearch::setup_smooth(std::int32_t v, const Eigen::Vector3d& u) {
   }
   const auto& ring2 = mesh_.two_ring_faces()[static_cast<std::size_t>(v)];
   faces_.resize(ring2.size());
+  if (neighborhoods_.size() < faces_.size()) neighborhoods_.resize(faces_.size());
+  for (auto& nb : neighborhoods_) nb.clear();
   for (std::size_t i = 0; i < ring2.size(); ++i) {
     Face& fc = faces_[i];
     fc.id = ring2[i];
@@ -446,11 +473,45 @@ double FastSearch::base_contrast(std::int32_t g, int j) {
   return c;
 }
 
+// A face's row of the regularity fit under light j (Eq. 11): its descending neighbour contrasts and its
+// own contrast, kept per slot and light for this vertex's search (neighbourhoods overlap).
+const FastSearch::Row& FastSearch::row_under(std::int32_t g, int j) {
+  const std::int32_t slot = slot_for(g);
+  const std::size_t at = static_cast<std::size_t>(slot) * lights_.size() + static_cast<std::size_t>(j);
+  if (slot_row_.size() < slot_contrast_.size()) slot_row_.resize(slot_contrast_.size());
+  Row& row = slot_row_[at];
+  if (row.stamp != row_stamp_) {
+    for (int k = 0; k < 3; ++k) {
+      const std::int32_t h = mesh_.face_adjacency()(g, k);
+      row.a[k] = h >= 0 ? base_contrast(h, j) : 0.0;  // a missing neighbour counts as 0 (MODEL_NOTES §5)
+    }
+    std::sort(row.a.data(), row.a.data() + 3, std::greater<double>());
+    row.c = base_contrast(g, j);
+    row.stamp = row_stamp_;
+  }
+  return row;
+}
+
+// The regularity of face i under light j, as LocalRegularity computes it (the same rows in the same
+// order), from this search's cached neighbourhoods and rows.
 double FastSearch::regularity_under(int i, int j) {
   UnitLight& x = ul(i, j);
   if (std::isnan(x.r0)) {
     if (!regularity_) regularity_.emplace(mesh_, ctx_.scene);
-    x.r0 = (*regularity_)(faces_[static_cast<std::size_t>(i)].id, [&](std::int32_t g) { return base_contrast(g, j); });
+    const std::int32_t f = faces_[static_cast<std::size_t>(i)].id;
+    const Row own = row_under(f, j);
+    if (own.a.isZero(0.0)) {
+      x.r0 = std::fabs(own.c);  // the prediction is 0 whatever the fit
+    } else {
+      std::vector<std::int32_t>& nb = neighborhoods_[static_cast<std::size_t>(i)];
+      if (nb.empty()) regularity_->neighborhood(f, nb);
+      RegularityFit fit;
+      for (const std::int32_t g : nb) {
+        const Row& r = row_under(g, j);
+        fit.add(r.a, r.c);
+      }
+      x.r0 = fit.residual(own.c, own.a);
+    }
   }
   return x.r0;
 }
@@ -461,24 +522,41 @@ double FastSearch::initial_threshold_smooth(int i, int j) {
     if (!(x.c0 > 0.0)) {
       x.T0 = kInf;
     } else {
-      const Face& fc = faces_[static_cast<std::size_t>(i)];
-      const FaceExtremes e = sh_.bounded ? extremes_exact(slot_prepared_[static_cast<std::size_t>(face_slot_[static_cast<std::size_t>(fc.id)])],
-                                                          light_dirs_[static_cast<std::size_t>(j)])
-                                         : extremes(lights_[static_cast<std::size_t>(j)], ctx_.scene.method, fc.N0, fc.P0);
-      const double f0 = spatial_frequency(fc.P0 * e.b_min, fc.P0 * e.b_max, ctx_.view);
-      x.T0 = face_threshold(ctx_, x.c0, regularity_under(i, j), f0);
+      x.T0 = face_threshold(ctx_, x.c0, regularity_under(i, j), initial_frequency(i, j));
     }
   }
   return x.T0;
 }
 
+double FastSearch::initial_frequency(int i, int j) {
+  UnitLight& x = ul(i, j);
+  if (std::isnan(x.f0)) {
+    const Face& fc = faces_[static_cast<std::size_t>(i)];
+    const FaceExtremes e = sh_.bounded ? extremes_exact(slot_prepared_[static_cast<std::size_t>(face_slot_[static_cast<std::size_t>(fc.id)])],
+                                                        light_dirs_[static_cast<std::size_t>(j)])
+                                       : extremes(lights_[static_cast<std::size_t>(j)], ctx_.scene.method, fc.N0, fc.P0);
+    x.f0 = spatial_frequency(fc.P0 * e.b_min, fc.P0 * e.b_max, ctx_.view);
+  }
+  return x.f0;
+}
+
 double FastSearch::threshold_after(int i, int j, const Face& fc, const FaceExtremes& e, double c, double dc, bool always) {
   // p >= tau  <=>  dc >= kappa T, with T the smaller of the thresholds at f0 and f(t) (Eq. 15).
-  const UnitLight& x = ul(i, j);
+  UnitLight& x = ul(i, j);
+  const bool known = !std::isnan(x.T0);  // fixed light, or computed before
+  const double f_t = c > 0.0 ? spatial_frequency(fc.P * e.b_min, fc.P * e.b_max, ctx_.view) : kNaN;
+  if (!known && !always && x.c0 > 0.0) {
+    // Light sets: the regularity r0 (a least-squares fit over the face's neighbourhood under this
+    // light) is the costly part of T. T is monotone in the masking slope s(r), which lies between
+    // s_lo and s_hi whatever r0: the smaller of T at both ends, at f0 and f(t), bounds T from below,
+    // and a change below kappa times that bound cannot reach tau (Eqs. 13-15).
+    const double T_lo = sh_.threshold_any_regularity(ctx_, x.c0, initial_frequency(i, j), f_t);
+    if (dc < sh_.kappa * T_lo) return T_lo;
+  }
   double T = initial_threshold_smooth(i, j);
   if ((dc < sh_.kappa * T || always) && c > 0.0) {
     const double r0 = x.c0 > 0.0 ? regularity_under(i, j) : 0.0;  // dis(0, r) = 1 for every r
-    T = std::min(T, face_threshold(ctx_, x.c0, r0, spatial_frequency(fc.P * e.b_min, fc.P * e.b_max, ctx_.view)));
+    T = std::min(T, face_threshold(ctx_, x.c0, r0, f_t));
   }
   return T;
 }
@@ -876,6 +954,7 @@ VertexThreshold FastSearch::run(std::int32_t v, const Eigen::Vector3d& u, const 
   // Faces whose initial contrast under the set's lights is computed here (the two-ring first).
   slot_faces_.clear();
   slot_contrast_.clear();
+  ++row_stamp_;
   if (!sh_.flat && !(sh_.fixed_light && sh_.analysis))
     for (const std::int32_t g : mesh_.two_ring_faces()[static_cast<std::size_t>(v)]) slot_for(g);
 

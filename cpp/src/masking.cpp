@@ -23,6 +23,10 @@ double discrimination(double c_normalized, double r, const Masking& m) {
   return masked(c_normalized, masking_slope(r, m), m.k1, m.k2, m.b);
 }
 
+double discrimination_at_slope(double c_normalized, double s, const Masking& m) {
+  return masked(c_normalized, s, m.k1, m.k2, m.b);
+}
+
 double threshold(double c, double f, double l, double r, const BartenCSF& csf_params, const Masking& m) {
   const double S = csf(f, l, csf_params);
   return discrimination(c * S, r, m) / S;

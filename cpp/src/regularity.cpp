@@ -108,6 +108,9 @@ double face_radius(const Centroids& C, Eigen::Index f, const ViewGeometry& view,
 
 }  // namespace
 
+void RegularityFit::add(const Eigen::Vector3d& a, double c) { accumulate(s_, a, c); }
+double RegularityFit::residual(double c, const Eigen::Vector3d& a) const { return jndmesh::residual(s_, c, a); }
+
 Eigen::Vector3d neighbor_contrasts(const Mesh& mesh, const Eigen::VectorXd& contrast, Eigen::Index f) {
   Eigen::Vector3d c;
   for (int k = 0; k < 3; ++k) {
@@ -129,6 +132,16 @@ std::vector<std::int32_t> regularity_neighborhood(const Mesh& mesh, const Centro
 LocalRegularity::LocalRegularity(const Mesh& mesh, const Scene& scene)
     : mesh_(mesh), view_(view_geometry(scene, mesh)), frequency_(scene.regularity_frequency),
       centroids_(face_centroids(mesh)), mark_(mesh.n_faces(), -1) {}
+
+void LocalRegularity::neighborhood(Eigen::Index f, std::vector<std::int32_t>& out) {
+  if (++stamp_ == std::numeric_limits<std::int32_t>::max()) {
+    std::fill(mark_.begin(), mark_.end(), -1);
+    stamp_ = 0;
+  }
+  out.clear();
+  for_each_in_neighborhood(mesh_, centroids_, f, face_radius(centroids_, f, view_, frequency_), mark_, stamp_, queue_,
+                           [&](std::int32_t g) { out.push_back(g); });
+}
 
 double LocalRegularity::operator()(Eigen::Index f, const std::function<double(std::int32_t)>& contrast_of) {
   auto row = [&](std::int32_t g) {

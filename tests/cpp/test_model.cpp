@@ -3,6 +3,7 @@
 // flat-shaded model (§8), determinism.
 #include <cmath>
 #include <random>
+#include <algorithm>
 #include <functional>
 #include <set>
 
@@ -287,4 +288,26 @@ TEST_CASE("local regularity equals the mesh-wide one", "[model][regularity]") {
   LocalRegularity local(m, s);
   const std::function<double(std::int32_t)> contrast = [&](std::int32_t g) { return a.contrast[g]; };
   for (Eigen::Index f = 0; f < a.contrast.size(); f += 7) CHECK(local(f, contrast) == Approx(a.regularity[f]).margin(1e-15));
+}
+
+TEST_CASE("a fit over the returned neighbourhood equals the local regularity", "[model][regularity]") {
+  // The JND under light sets fits from LocalRegularity::neighborhood and its own cached rows.
+  const Mesh m = read_mesh(testing::sample_mesh());
+  Scene s;
+  s.light = DirectionalLight{Eigen::Vector3d(-0.2, 0.6, 0.7), 1.0};
+  const FaceAnalysis a = analyze(m, s);
+  LocalRegularity local(m, s);
+  std::vector<std::int32_t> nb;
+  int fitted = 0;
+  for (Eigen::Index f = 0; f < a.contrast.size(); f += 5) {
+    const Eigen::Vector3d own = neighbor_contrasts(m, a.contrast, f);
+    if (own.isZero(0.0)) continue;
+    local.neighborhood(f, nb);
+    REQUIRE(std::find(nb.begin(), nb.end(), static_cast<std::int32_t>(f)) != nb.end());
+    RegularityFit fit;
+    for (const std::int32_t g : nb) fit.add(neighbor_contrasts(m, a.contrast, g), a.contrast[g]);
+    CHECK(fit.residual(a.contrast[f], own) == a.regularity[f]);  // same rows, same order: bit-identical
+    ++fitted;
+  }
+  CHECK(fitted > 100);
 }

@@ -17,6 +17,10 @@ double masking_slope(double r, const Masking& m = {});
 /// Normalized discrimination threshold dis(ĉ, r) (Eq. 13).
 double discrimination(double c_normalized, double r, const Masking& m = {});
 
+/// dis(ĉ) at a given masking slope s instead of s(r) (Eq. 13): for bounds over every regularity, since
+/// dis is monotone in s (rising where k2 ĉ > 1) and s(r) lies between γ and 1 - δ.
+double discrimination_at_slope(double c_normalized, double s, const Masking& m = {});
+
 /// Contrast threshold T (Eq. 14) of a pattern with contrast c, frequency f (cpd), global luminance
 /// l (cd/m²) and regularity r.
 double threshold(double c, double f, double l, double r, const BartenCSF& csf = {}, const Masking& m = {});

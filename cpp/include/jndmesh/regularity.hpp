@@ -24,6 +24,18 @@ Eigen::Vector3d neighbor_contrasts(const Mesh& mesh, const Eigen::VectorXd& cont
 std::vector<std::int32_t> regularity_neighborhood(const Mesh& mesh, const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>& centroids,
                                                   Eigen::Index f, double radius);
 
+/// The least-squares fit of Eq. (11) from its rows: add each neighbourhood face's descending neighbour
+/// contrasts `a` and its own contrast `c`, in a fixed order (the sums then do not depend on threads),
+/// then `residual` gives r = |c - x · a| for the face itself (minimum-norm x when rank-deficient).
+class RegularityFit {
+ public:
+  void add(const Eigen::Vector3d& a, double c);
+  double residual(double c, const Eigen::Vector3d& a) const;
+
+ private:
+  double s_[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};  // the six distinct entries of A^T A, then A^T b
+};
+
 /// Regularity of single faces under contrasts supplied by the caller (`contrast_of(face)`), for code
 /// that evaluates contrast locally, such as the JND under a set of lights. Keeps scratch space: use
 /// one object per thread.
@@ -31,6 +43,9 @@ class LocalRegularity {
  public:
   LocalRegularity(const Mesh& mesh, const Scene& scene);
   double operator()(Eigen::Index f, const std::function<double(std::int32_t)>& contrast_of);
+  /// Face f's neighbourhood in the fit's order (breadth-first, then the faces sharing a vertex),
+  /// replacing `out`: it does not depend on the light, so callers fitting under many lights keep it.
+  void neighborhood(Eigen::Index f, std::vector<std::int32_t>& out);
 
  private:
   const Mesh& mesh_;
