@@ -50,6 +50,7 @@ add_library(jndmesh
   cpp/src/csf.cpp
   cpp/src/frequency.cpp
   cpp/src/masking.cpp
+  cpp/src/memory.cpp
   cpp/src/regularity.cpp
   cpp/src/render.cpp
   cpp/src/roughness.cpp

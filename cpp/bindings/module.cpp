@@ -37,9 +37,14 @@ PYBIND11_MODULE(_core, m) {
                                                 "An index out of range, e.g. a face naming a missing vertex.");
   static PyObject* io_error = make_exception(m, "MeshIOError", error, PyExc_OSError,
                                              "A mesh file that cannot be opened, parsed or written.");
+  static PyObject* memory_error =
+      make_exception(m, "OutOfMemoryError", error, PyExc_MemoryError,
+                     "A request that would not fit in the memory this process can use (checked before allocating).");
   py::register_exception_translator([](std::exception_ptr p) {
     try {
       if (p) std::rethrow_exception(p);
+    } catch (const jndmesh::OutOfMemory& e) {
+      PyErr_SetString(memory_error, e.what());
     } catch (const jndmesh::IndexOutOfRange& e) {
       PyErr_SetString(index_error, e.what());
     } catch (const jndmesh::InvalidInput& e) {
@@ -56,6 +61,12 @@ PYBIND11_MODULE(_core, m) {
   m.def("set_num_threads", &jndmesh::set_num_threads, py::arg("n"),
         "Set the thread count of jndmesh's parallel loops for the whole process (0: OpenMP's default). "
         "Results do not depend on it.");
+  m.def("available_memory", &jndmesh::available_memory,
+        "Bytes this process can still allocate: the smallest of the system's MemAvailable, the cgroup's "
+        "limit less its usage, RLIMIT_AS/RLIMIT_DATA less the mapped size, and $JNDMESH_MEMORY_LIMIT less the "
+        "resident set (2**64 - 1 where none is known).");
+  m.def("require_memory", &jndmesh::require_memory, py::arg("nbytes"), py::arg("what"),
+        "Raise OutOfMemoryError naming `what` when `nbytes` exceed available_memory().");
   m.def("has_openmp", &jndmesh::has_openmp, "True when the core was built with OpenMP.");
 
   jndmesh_bindings::bind_mesh(m);

@@ -9,6 +9,7 @@
 #include "jndmesh/errors.hpp"
 #include "jndmesh/frequency.hpp"
 #include "jndmesh/masking.hpp"
+#include "jndmesh/memory.hpp"
 #include "jndmesh/parallel.hpp"
 #include "jndmesh/regularity.hpp"
 
@@ -78,6 +79,7 @@ FaceAnalysis analyze(const Mesh& mesh, const Scene& scene) {
   const double l = L.global_luminance, b_black = L.black;
 
   const auto nf = static_cast<Eigen::Index>(mesh.n_faces());
+  require_memory(memory_cost::analysis(mesh.n_faces()), "analyze on " + std::to_string(mesh.n_faces()) + " faces");
   out.contrast.resize(nf);
   out.brightest.resize(nf, 3);
   out.darkest.resize(nf, 3);
@@ -131,6 +133,7 @@ EdgeAnalysis analyze_flat(const Mesh& mesh, const Scene& scene) {
   const auto& A = mesh.face_adjacency();
   const auto V = mesh.vertices();
   const auto FN = mesh.face_normals();
+  require_memory(memory_cost::analysis(mesh.n_faces()), "analyze_flat on " + std::to_string(mesh.n_faces()) + " faces");
 
   // Interior edges, each once (from its lower-numbered face), in face order.
   std::vector<std::array<std::int32_t, 3>> list;  // face, corner, other face

@@ -14,6 +14,7 @@
 #include "jndmesh/errors.hpp"
 #include "jndmesh/frequency.hpp"
 #include "jndmesh/masking.hpp"
+#include "jndmesh/memory.hpp"
 #include "jndmesh/parallel.hpp"
 #include "jndmesh/regularity.hpp"
 
@@ -332,6 +333,8 @@ JndResult jnd(const Mesh& mesh, const Scene& scene, const RowMatrixX3d* directio
     throw InvalidInput("jnd: directions must be a finite (N, 3) array with one row per vertex");
 
   validate(scene);
+  require_memory(memory_cost::jnd(mesh.n_vertices(), mesh.n_faces(), static_cast<std::uint64_t>(std::max(1, num_threads()))),
+                 "jnd on " + std::to_string(mesh.n_vertices()) + " vertices");
   const bool fixed_light = std::holds_alternative<std::monostate>(options.lights);
   const bool fast = options.search == JndSearch::Fast;
   const FaceAnalysis base = (fixed_light && scene.shading != Shading::Flat) ? analyze(mesh, scene) : FaceAnalysis{};

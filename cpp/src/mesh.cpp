@@ -1,5 +1,7 @@
 #include "jndmesh/mesh.hpp"
 
+#include "jndmesh/memory.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -8,6 +10,7 @@
 #include <vector>
 
 #include "jndmesh/errors.hpp"
+#include "jndmesh/memory.hpp"
 #include "jndmesh/parallel.hpp"
 
 namespace jndmesh {
@@ -108,6 +111,9 @@ Mesh::Mesh(const ArrayView2D& V, const ArrayView2D& F) : om_(std::make_shared<Tr
     throw InvalidInput("mesh too large: " + std::to_string(V.rows) + " vertices (at most 2^31 - 1)");
   if (F.rows > static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max() / 3))
     throw InvalidInput("mesh too large: " + std::to_string(F.rows) + " faces (at most (2^31 - 1) / 3)");
+  // Before anything large is allocated: a clear error rather than the out-of-memory killer.
+  require_memory(memory_cost::mesh(V.rows, F.rows), "a mesh of " + std::to_string(V.rows) + " vertices and " +
+                                                        std::to_string(F.rows) + " faces");
   n_vertices_ = V.rows;
 
   // --- faces: range check on the full 64-bit value, before narrowing to int32 --------------------

@@ -8,6 +8,7 @@
 
 #include "jndmesh/contrast.hpp"
 #include "jndmesh/errors.hpp"
+#include "jndmesh/memory.hpp"
 #include "jndmesh/parallel.hpp"
 
 namespace jndmesh {
@@ -44,6 +45,8 @@ RenderImage render(const Mesh& mesh, const Scene& scene, const RenderOptions& op
   if (img.width > 16384 || img.height > 16384 || img.width < 1 || img.height < 1)
     throw InvalidInput("render: image size must be within 1..16384 pixels per side");
   if (options.tile < 4) throw InvalidInput("render: tile must be at least 4 pixels");
+  require_memory(memory_cost::render(static_cast<std::uint64_t>(img.width) * static_cast<std::uint64_t>(img.height)),
+                 "render at " + std::to_string(img.width) + "x" + std::to_string(img.height));
   if (normals && static_cast<std::size_t>(normals->rows()) != mesh.n_vertices())
     throw InvalidInput("render: normals must have one row per vertex");
   const RowMatrixX3d N = normals ? *normals : RowMatrixX3d(mesh.vertex_normals());

@@ -13,6 +13,7 @@
 #include <OpenMesh/Tools/Decimater/ModQuadricT.hh>
 
 #include "jndmesh/errors.hpp"
+#include "jndmesh/memory.hpp"
 
 namespace jndmesh {
 
@@ -208,6 +209,8 @@ SimplifyResult simplify(const Mesh& mesh, const Eigen::VectorXd& jnd, const Simp
   if (!(options.margin > 0 && std::isfinite(options.margin))) throw InvalidInput("simplify: margin must be positive");
   if (!(options.max_normal_deviation_deg > 0 && options.max_normal_deviation_deg <= 180))
     throw InvalidInput("simplify: max_normal_deviation_deg must be in (0, 180]");
+  // The Decimater's working copy with its status, quadric and tracking properties.
+  require_memory(2 * memory_cost::mesh(mesh.n_vertices(), mesh.n_faces()), "simplify on " + std::to_string(mesh.n_faces()) + " faces");
   TriMesh m = working_copy(mesh);
   const RowMatrixX3d original = mesh.vertices();  // the tracked points
   Eigen::VectorXd limit(jnd.size());

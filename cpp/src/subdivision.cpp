@@ -11,6 +11,7 @@
 #include "jndmesh/analyze.hpp"
 #include "jndmesh/csf.hpp"
 #include "jndmesh/errors.hpp"
+#include "jndmesh/memory.hpp"
 #include "jndmesh/parallel.hpp"
 
 namespace jndmesh {
@@ -529,6 +530,12 @@ SubdivisionResult adaptive_subdivide(const Mesh& mesh, const Scene& scene, const
       out.budget_reached = true;
       break;
     }
+    // A red face becomes 4, a green one (beside a split edge) 2: at most base + 3 red + 2 split edges.
+    const auto n_red = static_cast<std::uint64_t>(std::count(red.begin(), red.end(), 1));
+    const auto n_split = static_cast<std::uint64_t>(std::count(E.split.begin(), E.split.end(), 1));
+    const std::uint64_t next = r.base.size() + 3 * n_red + 2 * n_split;
+    require_memory(memory_cost::subdivision(next), "adaptive_subdivide round " + std::to_string(round + 1) + " (" +
+                                                       std::to_string(next) + " faces at most; set max_faces)");
     build(w, r, E, red);
     ++out.rounds;
     out.faces_per_round.push_back(w.F.size());

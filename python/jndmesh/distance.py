@@ -43,6 +43,8 @@ def sample_surface(vertices: np.ndarray, faces: np.ndarray, n: int, seed: int = 
     total = area.sum()
     if not total > 0:
         raise _core.InputError("cannot sample a surface of zero area")
+    # Points, their faces, three weights and libigl's closest points and distances: ~120 bytes each.
+    _core.require_memory(120 * int(n), f"sampling {int(n):,} surface points")
     rng = np.random.default_rng(seed)
     face = rng.choice(len(F), size=n, p=area / total)
     r1, r2 = rng.random(n), rng.random(n)

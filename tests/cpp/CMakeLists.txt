@@ -11,6 +11,7 @@ add_executable(jndmesh_tests
   test_subdivision.cpp
   test_render.cpp
   test_bad_input.cpp
+  test_memory.cpp
 )
 target_link_libraries(jndmesh_tests PRIVATE jndmesh::jndmesh Catch2::Catch2)
 # Real meshes: JNDMESH_MESHES at test time, else ../shared/meshes beside the source tree.

@@ -34,6 +34,13 @@ class IOError : public Error {
   using Error::Error;
 };
 
+/// A request that would not fit in the memory this process can use (checked before allocating; see
+/// memory.hpp). Python: jndmesh.OutOfMemoryError, a MemoryError.
+class OutOfMemory : public Error {
+ public:
+  using Error::Error;
+};
+
 /// A long computation stopped because its progress callback asked it to.
 /// Python: jndmesh.Cancelled (or the KeyboardInterrupt that caused it).
 class Cancelled : public Error {

@@ -11,6 +11,7 @@
 #include "jndmesh/io.hpp"
 #include "jndmesh/jnd.hpp"
 #include "jndmesh/masking.hpp"
+#include "jndmesh/memory.hpp"
 #include "jndmesh/mesh.hpp"
 #include "jndmesh/normals.hpp"
 #include "jndmesh/parallel.hpp"

@@ -5,7 +5,9 @@
 //
 // Construction validates its input and throws (never crashes, never stores NaN):
 //   InvalidInput    wrong shape or scalar type, empty mesh, non-finite coordinate, a face that repeats
-//                   a vertex, a non-manifold edge or inconsistent orientation, a non-manifold vertex;
+//                   a vertex, a non-manifold edge or inconsistent orientation, a closed fan of faces
+//                   meeting another fan at a vertex (open fans meeting at a boundary vertex, a bow-tie,
+//                   are accepted: the half-edge mesh holds them and every result stays finite);
 //   IndexOutOfRange a face index < 0 or >= the vertex count (checked before any narrowing to int32).
 // Vertex and face order are kept exactly as given: vertex i and face j of the input are vertex i and
 // face j of the mesh. Unreferenced vertices are kept (their normal is zero).
