@@ -61,6 +61,27 @@ void bind_jnd(py::module_& m) {
                     "Probability evaluations spent (one per light and search step), summed over the vertices.")
       .def_readonly("seconds", &JndResult::seconds)
       .def("__len__", [](const JndResult& r) { return r.threshold.size(); })
+      // Pickles (batch processing sends results between processes, e.g. Dask workers): the arrays and
+      // settings, restored into a new C++ result.
+      .def(py::pickle(
+          [](const JndResult& r) {
+            return py::make_tuple(r.threshold, r.saturated, r.deciding_face, r.decided_by_dark_face, r.light_index, r.tau,
+                                  r.search == JndSearch::Fast, r.evaluations, r.seconds);
+          },
+          [](const py::tuple& t) {
+            if (t.size() != 9) throw InvalidInput("JndResult: bad pickled state");
+            JndResult r;
+            r.threshold = t[0].cast<Eigen::VectorXd>();
+            r.saturated = t[1].cast<Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 1>>();
+            r.deciding_face = t[2].cast<Eigen::VectorXi>();
+            r.decided_by_dark_face = t[3].cast<Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 1>>();
+            r.light_index = t[4].cast<Eigen::VectorXi>();
+            r.tau = t[5].cast<double>();
+            r.search = t[6].cast<bool>() ? JndSearch::Fast : JndSearch::Reference;
+            r.evaluations = t[7].cast<std::uint64_t>();
+            r.seconds = t[8].cast<double>();
+            return r;
+          }))
       .def("__repr__", [](const JndResult& r) {
         return "<jndmesh.JndResult: " + std::to_string(r.threshold.size()) + " vertices, tau = " + std::to_string(r.tau) + ">";
       });

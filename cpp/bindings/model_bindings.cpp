@@ -260,6 +260,32 @@ void bind_model(py::module_& m) {
     .def_readonly("n_degenerate", &FaceAnalysis::n_degenerate)
     .def_readonly("seconds", &FaceAnalysis::seconds, "Wall time of the C++ computation.")
     .def("__len__", [](const FaceAnalysis& a) { return a.contrast.size(); })
+    .def(py::pickle(
+        [](const FaceAnalysis& a) {
+          return py::make_tuple(a.contrast, a.brightest, a.darkest, a.luminance_max, a.luminance_min, a.frequency,
+                                a.regularity, a.normalized_contrast, a.threshold, a.degenerate, a.global_luminance,
+                                a.effective_energy, a.energy_capped, a.n_degenerate, a.seconds);
+        },
+        [](const py::tuple& t) {
+          if (t.size() != 15) throw InvalidInput("FaceAnalysis: bad pickled state");
+          FaceAnalysis a;
+          a.contrast = t[0].cast<Eigen::VectorXd>();
+          a.brightest = t[1].cast<RowMatrixX3d>();
+          a.darkest = t[2].cast<RowMatrixX3d>();
+          a.luminance_max = t[3].cast<Eigen::VectorXd>();
+          a.luminance_min = t[4].cast<Eigen::VectorXd>();
+          a.frequency = t[5].cast<Eigen::VectorXd>();
+          a.regularity = t[6].cast<Eigen::VectorXd>();
+          a.normalized_contrast = t[7].cast<Eigen::VectorXd>();
+          a.threshold = t[8].cast<Eigen::VectorXd>();
+          a.degenerate = t[9].cast<Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 1>>();
+          a.global_luminance = t[10].cast<double>();
+          a.effective_energy = t[11].cast<double>();
+          a.energy_capped = t[12].cast<bool>();
+          a.n_degenerate = t[13].cast<std::size_t>();
+          a.seconds = t[14].cast<double>();
+          return a;
+        }))
     .def("__repr__", [](const FaceAnalysis& a) {
       return "<jndmesh.FaceAnalysis: " + std::to_string(a.contrast.size()) + " faces, l = " +
              std::to_string(a.global_luminance) + " cd/m², " + std::to_string(a.n_degenerate) + " degenerate>";
@@ -277,6 +303,26 @@ void bind_model(py::module_& m) {
     .def_readonly("energy_capped", &EdgeAnalysis::energy_capped)
     .def_readonly("seconds", &EdgeAnalysis::seconds, "Wall time of the C++ computation.")
     .def("__len__", [](const EdgeAnalysis& a) { return a.contrast.size(); })
+    .def(py::pickle(
+        [](const EdgeAnalysis& a) {
+          return py::make_tuple(a.edges, a.faces, a.contrast, a.frequency, a.normalized_contrast, a.threshold,
+                                a.global_luminance, a.effective_energy, a.energy_capped, a.seconds);
+        },
+        [](const py::tuple& t) {
+          if (t.size() != 10) throw InvalidInput("EdgeAnalysis: bad pickled state");
+          EdgeAnalysis a;
+          a.edges = t[0].cast<RowMatrixX2i>();
+          a.faces = t[1].cast<RowMatrixX2i>();
+          a.contrast = t[2].cast<Eigen::VectorXd>();
+          a.frequency = t[3].cast<Eigen::VectorXd>();
+          a.normalized_contrast = t[4].cast<Eigen::VectorXd>();
+          a.threshold = t[5].cast<Eigen::VectorXd>();
+          a.global_luminance = t[6].cast<double>();
+          a.effective_energy = t[7].cast<double>();
+          a.energy_capped = t[8].cast<bool>();
+          a.seconds = t[9].cast<double>();
+          return a;
+        }))
     .def("__repr__", [](const EdgeAnalysis& a) { return "<jndmesh.EdgeAnalysis: " + std::to_string(a.contrast.size()) + " edges>"; });
 
   m.def(
