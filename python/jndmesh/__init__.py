@@ -16,7 +16,9 @@ from ._core import (
     InputIndexError,
     Mesh,
     MeshIOError,
+    OutOfMemoryError,
     __version__,
+    available_memory,
     has_openmp,
     num_threads,
     set_num_threads,
@@ -32,7 +34,7 @@ from .draco import DracoResult, draco_roundtrip, encode_draco
 from .subdivision import Subdivision, adaptive_subdivide, normalized_contrast
 from .simplification import Simplification, normal_jnd, quadric_decimate, simplify
 from .render import rasterize, render
-from . import plots
+from . import batch, plots
 from .model import (
     analyze,
     csf,
@@ -96,6 +98,7 @@ __all__ = [
     "simplify",
     "rasterize",
     "render",
+    "batch",
     "plots",
     "BartenCSF",
     "Camera",
@@ -123,7 +126,9 @@ __all__ = [
     "InputIndexError",
     "Mesh",
     "MeshIOError",
+    "OutOfMemoryError",
     "__version__",
+    "available_memory",
     "data",
     "has_openmp",
     "num_threads",

@@ -400,6 +400,65 @@ def cmd_analyze(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_batch(args: argparse.Namespace) -> int:
+    from . import batch
+
+    scene = _scene(args)
+    lights = "default" if args.lights == "default" else _lights(args)
+    if args.min_bits > args.max_bits:
+        raise InputError("--min-bits must not exceed --max-bits")
+    bar = None
+    if not args.json and sys.stderr.isatty():
+        from tqdm import tqdm
+
+        bar = tqdm(total=0, desc=f"batch {args.task}", unit="mesh", file=sys.stderr, leave=False)
+
+    def progress(done, total, row):
+        if bar is not None:
+            bar.total, bar.n = total, done
+            bar.set_postfix_str(row["name"][:24])
+            bar.refresh()
+
+    client = cluster = None
+    try:
+        if args.dask or args.scheduler:
+            from distributed import Client, LocalCluster
+
+            if args.scheduler:
+                client = Client(args.scheduler)
+            else:
+                cluster = LocalCluster(n_workers=args.workers or 2, threads_per_worker=1, processes=True,
+                                       dashboard_address=None)
+                client = Client(cluster)
+        rows = batch.run(args.input, args.task, scene, client=client, out_dir=args.out, workers=args.workers,
+                         threads=args.threads, lights=lights, bits=range(args.min_bits, args.max_bits + 1),
+                         tau=args.tau, dark_faces=args.dark_faces, progress=progress)
+    finally:
+        if bar is not None:
+            bar.close()
+        if client is not None:
+            client.close()
+        if cluster is not None:
+            cluster.close()
+    failed = [r for r in rows if r["status"] != "ok"]
+    info = {"task": args.task, "out": args.out, "meshes": len(rows), "failed": len(failed),
+            "cached": sum(bool(r["cached"]) for r in rows), "rows": rows}
+    key = {"analyze": "visible_faces", "jnd": "median_jnd", "quantize": "bits"}[args.task]
+    lines = [f"{'mesh':<28}{'status':<8}{'vertices':>10}{key:>15}{'seconds':>10}"]
+    for r in rows:
+        value = r.get(key)
+        shown = "" if value is None else f"{value:.4g}" if isinstance(value, float) else str(value)
+        lines.append(f"{r['name'][:27]:<28}{r['status'] + ('*' if r['cached'] else ''):<8}"
+                     f"{'' if r['vertices'] is None else r['vertices']:>10}{shown:>15}"
+                     f"{'' if r['seconds'] is None else format(r['seconds'], '.2f'):>10}")
+    lines.append(f"{len(rows)} meshes, {len(failed)} failed, {info['cached']} reused (*); summary in "
+                 f"{Path(args.out) / 'summary.csv'}")
+    for r in failed:
+        lines.append(f"  {r['name']}: {r['error']}")
+    _emit(args, info, lines)
+    return 1 if failed else 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="jndmesh", description="Visibility of geometric changes on 3D meshes.")
     parser.add_argument("--version", action="version", version=f"jndmesh {__version__}")
@@ -466,6 +525,24 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--height", type=int)
     p.add_argument("--out", help="PNG path (default: MESH_VALUES.png)")
     p.set_defaults(func=cmd_render)
+    p = sub.add_parser("batch", help="one task per mesh over a directory or manifest, locally or on Dask",
+                       description="Run --task on every mesh of DIR (files with a supported extension) or of a "
+                                   "MANIFEST (one path per line); write NAME.TASK.json/.npz per mesh and "
+                                   "summary.csv/.json to --out. A re-run skips complete results (resumes).")
+    p.add_argument("input", help="directory of meshes, or a manifest file")
+    p.add_argument("--task", choices=["analyze", "jnd", "quantize"], required=True)
+    p.add_argument("--out", required=True, help="results directory")
+    p.add_argument("--json", action="store_true", help="print the summary rows as one JSON object on stdout")
+    e = p.add_argument_group("engine (default: a local process pool)")
+    e.add_argument("--workers", type=int, help="local worker processes (default: one per core; 1: in this process)")
+    e.add_argument("--threads", type=int, help="OpenMP threads per worker (default: cores / workers; Dask: 1)")
+    x = e.add_mutually_exclusive_group()
+    x.add_argument("--dask", choices=["local"], help="run on a Dask LocalCluster of --workers processes")
+    x.add_argument("--scheduler", help="run on the Dask scheduler at this address (tcp://host:port)")
+    _scene_options(p, model=True, default_lights="default")
+    p.add_argument("--min-bits", type=int, default=6)
+    p.add_argument("--max-bits", type=int, default=20)
+    p.set_defaults(func=cmd_batch)
     p = sub.add_parser("csf", help="plot the contrast sensitivity (Eq. 9) and, with --masking, the masking (Eq. 13)")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout and nothing else")
     g = p.add_argument_group("scene")
@@ -482,6 +559,10 @@ def _common(p: argparse.ArgumentParser, model: bool = False, default_lights: str
     """The mesh, --json and the scene options every model command takes."""
     p.add_argument("mesh", nargs="?", help="mesh file (default: the bundled sample mesh)")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout and nothing else")
+    _scene_options(p, model, default_lights)
+
+
+def _scene_options(p: argparse.ArgumentParser, model: bool = False, default_lights: str = "scene") -> None:
     g = p.add_argument_group("scene (over --config)")
     g.add_argument("--config", help="scene file (.toml or .json, see jndmesh.Scene.save)")
     g.add_argument("--distance-cm", type=float, help="eye to display distance")
@@ -491,8 +572,10 @@ def _common(p: argparse.ArgumentParser, model: bool = False, default_lights: str
     g.add_argument("--energy", type=float, help="light energy")
     g.add_argument("--fov", type=float, help="camera vertical field of view, degrees")
     if model:
-        g.add_argument("--lights", choices=["scene", "band", "hemisphere"], default=default_lights,
-                       help=f"the JND's lights: the scene's, or light-independent (default: {default_lights})")
+        choices = ["scene", "band", "hemisphere"] + (["default"] if default_lights == "default" else [])
+        g.add_argument("--lights", choices=choices, default=default_lights,
+                       help="the JND's lights: the scene's, or light-independent (default: "
+                            + ("band for quantize, else scene" if default_lights == "default" else default_lights) + ")")
         g.add_argument("--n-lights", type=int, default=64)
         g.add_argument("--tau", type=float, default=0.95)
         g.add_argument("--dark-faces", choices=["count", "ignore"], default="count")

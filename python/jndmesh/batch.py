@@ -1,0 +1,349 @@
+"""Batch processing: one task per mesh over a whole asset library, on a local process pool or on Dask.
+
+    rows = jndmesh.batch.run(paths, "quantize", scene, out_dir="results")             # process pool
+    rows = jndmesh.batch.run(paths, "jnd", scene, client=distributed.Client(...))     # Dask
+
+Tasks: ``analyze`` (per-face model, paper §3-4), ``jnd`` (per-vertex JND profile, §5.1) and
+``quantize`` (the lowest invisible quantization level, §5.2). Each mesh gives one summary row (a plain
+dict: mesh, name, task, status, error, vertices, faces, seconds, cached, and the task's figures) and,
+with ``out_dir``, two files written atomically: ``NAME.TASK.npz`` (the per-vertex or per-face arrays) and
+``NAME.TASK.json`` (the row and the settings), the JSON last, so that it marks a complete result. A
+re-run with the same settings reuses complete results (``cached`` true) and redoes the rest, so an
+interrupted batch resumes; a mesh that fails records its error (``status`` "error") and the batch goes on.
+``summary.csv`` and ``summary.json`` hold every row, in input order.
+
+Threads: each worker runs one mesh at a time with ``threads`` OpenMP threads (``jndmesh.set_num_threads``
+in the worker, before the task). The default divides the machine's cores among the local workers
+(``os.cpu_count() // workers``, at least 1). Under Dask, start workers with one task thread each
+(``dask worker ADDRESS --nworkers K --nthreads 1``, or ``LocalCluster(threads_per_worker=1)``) and pass
+``threads`` = cores per machine / K, so that K workers x ``threads`` OpenMP threads fill the cores
+without oversubscribing them.
+
+With the local process pool (spawned processes), a script calling ``run`` must guard its entry point
+with ``if __name__ == "__main__":``, as for any multiprocessing code.
+
+Everything sent to a worker (the ``Job``, ``Scene``, light sets) and every result object pickles, so
+``process`` can also be mapped by a user's own Dask, Ray or multiprocessing code.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import csv
+import dataclasses
+import hashlib
+import io
+import json
+import multiprocessing
+import os
+import time
+import traceback
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable, Dict, Iterable, List, Optional, Sequence, Union
+
+import numpy as np
+
+from . import _core
+from ._files import atomic_write
+from .scene import Scene
+
+TASKS = ("analyze", "jnd", "quantize")
+SUMMARY_FIELDS = ["mesh", "name", "task", "status", "error", "vertices", "faces", "seconds", "threads", "cached"]
+TASK_FIELDS = {
+    "analyze": ["mean_contrast", "median_threshold", "visible_faces", "degenerate_faces"],
+    "jnd": ["median_jnd", "min_jnd", "mean_jnd", "saturated", "lights"],
+    "quantize": ["bits", "score", "step", "gltfpack_vp", "levels"],
+}
+
+
+@dataclass(frozen=True)
+class Job:
+    """One mesh's task and everything it needs; pickles (sent to the workers)."""
+
+    path: str
+    task: str
+    name: str
+    scene: Optional[Scene] = None
+    lights: Optional[Any] = None  # GrazingBandLights / HemisphereLights, None: the scene's light
+    bits: Sequence[int] = tuple(range(6, 21))
+    tau: float = 0.95
+    dark_faces: str = "count"
+    out_dir: Optional[str] = None
+    threads: int = 0  # OpenMP threads in the worker (0: leave as is)
+    key: str = ""  # the settings' digest: a stored result counts only under the same settings
+
+
+def settings_key(task: str, scene: Optional[Scene], lights, bits, tau: float, dark_faces: str) -> str:
+    """A digest of everything that determines a task's result (and the library version)."""
+    d = {"task": task, "scene": (scene or Scene()).to_dict(), "lights": None if lights is None else
+         {"kind": type(lights).__name__, **dataclasses.asdict(lights)}, "tau": tau, "dark_faces": dark_faces,
+         "version": _core.__version__}
+    if task == "quantize":
+        d["bits"] = sorted(int(b) for b in bits)
+    return hashlib.sha256(json.dumps(d, sort_keys=True, default=str).encode()).hexdigest()[:16]
+
+
+def mesh_paths(source: Union[str, os.PathLike, Iterable[Union[str, os.PathLike]]]) -> List[Path]:
+    """The meshes of a batch: a directory (its files with a supported extension, sorted), a manifest
+    (a text file naming one mesh per line, relative to the manifest; '#' starts a comment), or a list."""
+    if isinstance(source, (str, os.PathLike)):
+        p = Path(source)
+        if p.is_dir():
+            ext = {e.lower() for e in _core.supported_extensions()}
+            return sorted(f for f in p.iterdir() if f.is_file() and f.suffix.lower() in ext)
+        if not p.is_file():
+            raise _core.MeshIOError(f"{p}: no such manifest or directory")
+        out = []
+        for line in p.read_text().splitlines():
+            line = line.split("#", 1)[0].strip()
+            if line:
+                q = Path(line)
+                out.append(q if q.is_absolute() else p.parent / q)
+        return out
+    return [Path(s) for s in source]
+
+
+def _names(paths: Sequence[Path]) -> List[str]:
+    """Result names: the file stem, with a digest of the path where two meshes share a stem."""
+    stems = [p.stem for p in paths]
+    return [s if stems.count(s) == 1 else f"{s}-{hashlib.sha1(str(p.resolve()).encode()).hexdigest()[:8]}"
+            for s, p in zip(stems, paths)]
+
+
+def _result_paths(job: Job) -> tuple:
+    base = Path(job.out_dir) / f"{job.name}.{job.task}"
+    return base.with_suffix(base.suffix + ".json"), base.with_suffix(base.suffix + ".npz")
+
+
+def stored_row(job: Job) -> Optional[dict]:
+    """The row of a complete stored result under the job's settings, else None."""
+    if not job.out_dir:
+        return None
+    jpath, npath = _result_paths(job)
+    try:
+        doc = json.loads(jpath.read_text())
+    except (OSError, ValueError):
+        return None
+    if doc.get("key") != job.key or doc.get("row", {}).get("status") != "ok" or not npath.is_file():
+        return None
+    return {**doc["row"], "cached": True}
+
+
+def _stats(x: np.ndarray) -> tuple:
+    return (float(np.median(x)), float(np.min(x)), float(np.mean(x))) if x.size else (None, None, None)
+
+
+def _run_task(job: Job, mesh) -> tuple:
+    """The task's summary figures and arrays."""
+    from .jnd import jnd
+    from .model import analyze
+    from .quantization import select_quantization
+
+    if job.task == "analyze":
+        a = analyze(mesh, job.scene)
+        if isinstance(a, _core.EdgeAnalysis):
+            thr = np.asarray(a.threshold)
+            figures = {"mean_contrast": float(np.mean(a.contrast)) if len(a) else None,
+                       "median_threshold": float(np.nanmedian(thr)) if np.isfinite(thr).any() else None,
+                       "visible_faces": int(np.sum(np.asarray(a.normalized_contrast) > 1)), "degenerate_faces": 0}
+            return figures, {"contrast": a.contrast, "threshold": a.threshold, "edges": a.edges}
+        thr = np.asarray(a.threshold)
+        figures = {"mean_contrast": float(np.mean(a.contrast)),
+                   "median_threshold": float(np.nanmedian(thr)) if np.isfinite(thr).any() else None,
+                   "visible_faces": int(np.sum(np.asarray(a.normalized_contrast) > 1)),
+                   "degenerate_faces": int(a.n_degenerate)}
+        return figures, {"contrast": a.contrast, "frequency": a.frequency, "regularity": a.regularity,
+                         "threshold": a.threshold}
+    if job.task == "jnd":
+        r = jnd(mesh, job.scene, lights=job.lights, tau=job.tau, dark_faces=job.dark_faces)
+        t = np.asarray(r.threshold)
+        med, lo, mean = _stats(t[~np.asarray(r.saturated)])
+        figures = {"median_jnd": med, "min_jnd": lo, "mean_jnd": mean, "saturated": int(np.sum(r.saturated)),
+                   "lights": "scene" if job.lights is None else f"{type(job.lights).__name__}(n={job.lights.n})"}
+        return figures, {"threshold": r.threshold, "saturated": r.saturated, "light_index": r.light_index}
+    q = select_quantization(mesh, job.scene, bits=job.bits, lights=job.lights, tau=job.tau, dark_faces=job.dark_faces)
+    figures = {"bits": q.bits, "score": q.score, "step": q.step, "gltfpack_vp": q.gltfpack_vp,
+               "levels": " ".join(f"{b}:{s:.4g}" for b, s in q.scores.items())}
+    return figures, {"theta": q.theta[0] if q.bits is not None else np.zeros(0),
+                     "bits_tried": np.array(list(q.scores), dtype=np.int32),
+                     "scores": np.array(list(q.scores.values()), dtype=np.float64)}
+
+
+def process(job: Job) -> dict:
+    """Run one job (in any process): load the mesh, run its task, write its result files when
+    ``job.out_dir`` is set, and return its summary row. Errors are recorded in the row, never raised
+    (KeyboardInterrupt excepted)."""
+    if job.threads:
+        _core.set_num_threads(job.threads)
+    row: Dict[str, Any] = {"mesh": job.path, "name": job.name, "task": job.task, "status": "ok", "error": "",
+                           "vertices": None, "faces": None, "seconds": None, "threads": _core.num_threads(),
+                           "cached": False}
+    row.update({k: None for k in TASK_FIELDS[job.task]})
+    t0 = time.perf_counter()
+    arrays: Dict[str, np.ndarray] = {}
+    try:
+        mesh = _core.Mesh.load(job.path)
+        row["vertices"], row["faces"] = mesh.n_vertices, mesh.n_faces
+        figures, arrays = _run_task(job, mesh)
+        row.update(figures)
+    except (KeyboardInterrupt, SystemExit):
+        raise
+    except BaseException as exc:  # noqa: BLE001 - a failing mesh must not stop the batch
+        row["status"] = "error"
+        row["error"] = f"{type(exc).__name__}: {exc}"
+        if not isinstance(exc, (_core.Error, OSError, ValueError)):
+            row["error"] += " | " + traceback.format_exc(limit=3).replace("\n", " ")
+    row["seconds"] = round(time.perf_counter() - t0, 6)
+    if job.out_dir:
+        jpath, npath = _result_paths(job)
+        if row["status"] == "ok":
+            def write_npz(tmp: Path):
+                with open(tmp, "wb") as f:
+                    np.savez(f, **{k: np.asarray(v) for k, v in arrays.items()})
+            atomic_write(npath, write_npz)
+        doc = {"key": job.key, "row": row, "scene": (job.scene or Scene()).to_dict(), "settings": {
+            "lights": None if job.lights is None else {"kind": type(job.lights).__name__, **dataclasses.asdict(job.lights)},
+            "bits": list(job.bits), "tau": job.tau, "dark_faces": job.dark_faces}}
+        atomic_write(jpath, lambda tmp: tmp.write_text(json.dumps(doc, indent=1, default=_json_default)))
+    return row
+
+
+def _json_default(x):
+    if isinstance(x, (np.integer,)):
+        return int(x)
+    if isinstance(x, (np.floating,)):
+        return float(x)
+    return str(x)
+
+
+def _pool_worker_init(threads: int) -> None:
+    if threads:
+        _core.set_num_threads(threads)
+
+
+def run(paths, task: str, scene: Optional[Scene] = None, client=None, out_dir=None, workers: Optional[int] = None,
+        threads: Optional[int] = None, lights: Any = "default", bits: Sequence[int] = range(6, 21), tau: float = 0.95,
+        dark_faces: str = "count", progress: Optional[Callable[[int, int, dict], None]] = None) -> List[dict]:
+    """Run ``task`` on every mesh of ``paths`` (a directory, a manifest or a list; see ``mesh_paths``) and
+    return one summary row per mesh, in input order (also written to ``out_dir``/summary.csv and .json).
+
+    ``client``: a ``distributed.Client`` to run on Dask; otherwise a local process pool of ``workers``
+    processes (default: one per core; 1: in this process). ``threads``: OpenMP threads per worker (default:
+    the cores divided among the local workers; under Dask, 1). ``lights``: the JND's light set (default:
+    the scene's light for ``analyze``/``jnd``, 64 grazing-band lights for ``quantize``, as the CLI).
+    ``progress(done, total, row)`` is called as each mesh finishes."""
+    from .jnd import GrazingBandLights
+
+    if task not in TASKS:
+        raise _core.InputError(f"batch: task must be one of {', '.join(TASKS)}, got {task!r}")
+    if lights == "default":
+        lights = GrazingBandLights() if task == "quantize" else None
+    files = mesh_paths(paths)
+    if not files:
+        raise _core.InputError(f"batch: no mesh found in {paths}")
+    cores = os.cpu_count() or 1
+    if client is None:
+        workers = max(1, int(workers or cores))
+        threads = max(1, cores // workers) if threads is None else int(threads)
+    else:
+        threads = 1 if threads is None else int(threads)
+    key = settings_key(task, scene, lights, bits, tau, dark_faces)
+    out = str(Path(out_dir)) if out_dir is not None else None
+    jobs = [Job(str(p), task, n, scene, lights, tuple(bits), tau, dark_faces, out, threads, key)
+            for p, n in zip(files, _names(files))]
+
+    rows: List[Optional[dict]] = [stored_row(j) for j in jobs]
+    todo = [i for i, r in enumerate(rows) if r is None]
+    done = len(jobs) - len(todo)
+    if progress:
+        for r in rows:
+            if r is not None:
+                progress(done, len(jobs), r)
+
+    def finished(i: int, row: dict) -> None:
+        nonlocal done
+        rows[i] = row
+        done += 1
+        if progress:
+            progress(done, len(jobs), row)
+
+    if todo and client is not None:
+        from distributed import as_completed
+
+        futures = {client.submit(process, jobs[i], pure=False, key=f"jndmesh-{jobs[i].name}-{task}-{key}"): i
+                   for i in todo}
+        for fut in as_completed(futures):
+            i = futures[fut]
+            try:
+                finished(i, fut.result())
+            except Exception as exc:  # a worker died (the task itself records its errors)
+                finished(i, _failed(jobs[i], exc))
+    elif todo and workers == 1:
+        old = _core.num_threads()
+        try:
+            for i in todo:
+                finished(i, process(jobs[i]))
+        finally:
+            _core.set_num_threads(old)
+    elif todo:
+        _run_pool(jobs, todo, workers, threads, finished)
+
+    result = [r for r in rows if r is not None]
+    if out is not None:
+        write_summary(result, out)
+    return result
+
+
+def _failed(job: Job, exc: BaseException) -> dict:
+    row = {"mesh": job.path, "name": job.name, "task": job.task, "status": "error",
+           "error": f"worker failed: {type(exc).__name__}: {exc}", "vertices": None, "faces": None,
+           "seconds": None, "threads": None, "cached": False}
+    row.update({k: None for k in TASK_FIELDS[job.task]})
+    return row
+
+
+def _run_pool(jobs: List[Job], todo: List[int], workers: int, threads: int, finished) -> None:
+    """A process pool (spawned: OpenMP does not survive fork). A worker that dies (a crash in native
+    code) breaks the pool and every mesh still in it; those are retried one per fresh process, so that
+    only the mesh that crashes its own process is recorded as failed."""
+    ctx = multiprocessing.get_context("spawn")
+
+    def pool(n: int) -> cf.ProcessPoolExecutor:
+        return cf.ProcessPoolExecutor(max_workers=n, mp_context=ctx, initializer=_pool_worker_init, initargs=(threads,))
+
+    broken: List[int] = []
+    with pool(min(workers, len(todo))) as ex:
+        futures = {ex.submit(process, jobs[i]): i for i in todo}
+        for fut in cf.as_completed(futures):
+            i = futures[fut]
+            try:
+                finished(i, fut.result())
+            except cf.process.BrokenProcessPool:
+                broken.append(i)
+            except Exception as exc:  # noqa: BLE001 - e.g. a result that cannot be sent back
+                finished(i, _failed(jobs[i], exc))
+    for i in sorted(broken):
+        with pool(1) as ex:
+            try:
+                finished(i, ex.submit(process, jobs[i]).result())
+            except Exception as exc:  # noqa: BLE001 - this mesh crashes its process
+                finished(i, _failed(jobs[i], exc))
+
+
+def write_summary(rows: List[dict], out_dir) -> None:
+    """summary.csv and summary.json in ``out_dir`` (atomically)."""
+    out = Path(out_dir)
+    fields = list(SUMMARY_FIELDS)
+    for r in rows:
+        fields += [k for k in r if k not in fields]
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=fields, lineterminator="\n")
+    w.writeheader()
+    for r in rows:
+        w.writerow({k: "" if r.get(k) is None else r.get(k) for k in fields})
+    atomic_write(out / "summary.csv", lambda tmp: tmp.write_text(buf.getvalue()))
+    atomic_write(out / "summary.json", lambda tmp: tmp.write_text(json.dumps(rows, indent=1, default=_json_default)))
+
+
+__all__ = ["Job", "TASKS", "mesh_paths", "process", "run", "settings_key", "stored_row", "write_summary"]
