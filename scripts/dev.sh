@@ -4,6 +4,9 @@
 #   bash scripts/dev.sh demo    set up, then run the main job on the bundled sample mesh
 #   bash scripts/dev.sh test    set up, then run every test (C++ with ctest, Python with pytest)
 #   bash scripts/dev.sh setup   only set up
+#   bash scripts/dev.sh sanitize [pytest args]
+#                               set up, then run the C++ tests and the Python tests (or the pytest
+#                               arguments given) on builds with AddressSanitizer + UBSan
 #
 # Setting up: installs the missing Debian packages of third_party/debian-packages.txt with apt-get
 # (needs root or sudo), creates the virtual environment .venv (or $JNDMESH_VENV) with the pinned
@@ -69,6 +72,29 @@ test_python() {
   (cd "$ROOT" && "$PY" -m pytest -q tests/python)
 }
 
+# Sanitizers (issue #8): the C++ tests on a -DJNDMESH_SANITIZE=address,undefined build, and the Python
+# tests on the extension built the same way (installed into build/asan-site, ahead of the venv's copy on
+# PYTHONPATH). CPython itself is not instrumented: the ASan runtime is preloaded, and leak detection is
+# off for the Python run (the interpreter keeps its allocations at exit); the C++ run checks leaks.
+sanitize() {
+  local build="$ROOT/build/asan" site="$ROOT/build/asan-site" sanitizers="address,undefined"
+  say "C++ tests under ASan + UBSan (ctest)"
+  PATH="$VENV/bin:$PATH" cmake -S "$ROOT" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DJNDMESH_BUILD_TESTS=ON \
+    -DJNDMESH_BUILD_PYTHON=OFF -DJNDMESH_SANITIZE="$sanitizers" >/dev/null
+  PATH="$VENV/bin:$PATH" cmake --build "$build" --parallel "$JOBS"
+  local status=0
+  (cd "$build" && PATH="$VENV/bin:$PATH" ctest --output-on-failure --parallel "$JOBS") || status=1
+  say "Python tests under ASan + UBSan (pytest)"
+  CMAKE_BUILD_PARALLEL_LEVEL="$JOBS" "$PY" -m pip install -q --disable-pip-version-check --no-deps --no-build-isolation \
+    --upgrade --target "$site" -C build-dir="$ROOT/build/asan-py" -C cmake.build-type=RelWithDebInfo \
+    -C cmake.define.JNDMESH_SANITIZE="$sanitizers" "$ROOT"
+  local preload
+  preload="$(gcc -print-file-name=libasan.so):$(gcc -print-file-name=libubsan.so)"
+  (cd "$ROOT" && LD_PRELOAD="$preload" PYTHONPATH="$site" ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 \
+    UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 "$PY" -m pytest -q -p no:cacheprovider "${@:-tests/python}") || status=1
+  return $status
+}
+
 case "${1:-}" in
   setup) setup ;;
   demo)
@@ -83,8 +109,13 @@ case "${1:-}" in
     test_python || status=1
     exit $status
     ;;
+  sanitize)
+    shift
+    setup
+    sanitize "$@"
+    ;;
   *)
-    sed -n '2,12p' "$0" >&2
+    sed -n '2,15p' "$0" >&2
     exit 2
     ;;
 esac

@@ -7,11 +7,12 @@ from jndmesh import Error
 from jndmesh import InputError
 from jndmesh import InputIndexError
 from jndmesh import MeshIOError
+from jndmesh import OutOfMemoryError
 import numpy
 import numpy.typing
 import os
 import typing
-__all__: list[str] = ['Adjacency', 'Cancelled', 'EdgeAnalysis', 'Error', 'FaceAnalysis', 'InputError', 'InputIndexError', 'JndResult', 'Mesh', 'MeshIOError', 'adaptive_subdivide', 'analyze_edges', 'analyze_faces', 'angle_deficit', 'csf', 'csf_flat', 'csf_peak', 'detection_probability', 'discrimination', 'displacement_probabilities', 'displacement_probability', 'extremes', 'face_extremes', 'has_openmp', 'jnd', 'light_directions', 'masking_slope', 'normalized_contrast', 'num_threads', 'point_light_defaults', 'quadric_decimate', 'render', 'roughness', 'roughness_defaults', 'scene_defaults', 'set_num_threads', 'simplify', 'simplify_defaults', 'subdivision_defaults', 'supported_extensions', 'threshold', 'threshold_flat', 'validate_scene', 'view_geometry']
+__all__: list[str] = ['Adjacency', 'Cancelled', 'EdgeAnalysis', 'Error', 'FaceAnalysis', 'InputError', 'InputIndexError', 'JndResult', 'Mesh', 'MeshIOError', 'OutOfMemoryError', 'adaptive_subdivide', 'analyze_edges', 'analyze_faces', 'angle_deficit', 'available_memory', 'csf', 'csf_flat', 'csf_peak', 'detection_probability', 'discrimination', 'displacement_probabilities', 'displacement_probability', 'extremes', 'face_extremes', 'has_openmp', 'jnd', 'light_directions', 'masking_slope', 'normalized_contrast', 'num_threads', 'point_light_defaults', 'quadric_decimate', 'render', 'require_memory', 'roughness', 'roughness_defaults', 'scene_defaults', 'set_num_threads', 'simplify', 'simplify_defaults', 'subdivision_defaults', 'supported_extensions', 'threshold', 'threshold_flat', 'validate_scene', 'view_geometry']
 class Adjacency:
     """
     Neighbourhood table in compressed sparse rows: row ``i`` is ``indices[offsets[i]:offsets[i + 1]]``,
@@ -138,9 +139,13 @@ class FaceAnalysis:
     """
     Per-face results of analyze(); arrays are read-only views.
     """
+    def __getstate__(self) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.uint8], "[m, 1]"], float, float, bool, int, float]:
+        ...
     def __len__(self) -> int:
         ...
     def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: tuple) -> None:
         ...
     @property
     def brightest(self) -> numpy.ndarray:
@@ -213,9 +218,13 @@ class EdgeAnalysis:
     """
     Per-edge results of the flat-shaded model; arrays are read-only views.
     """
+    def __getstate__(self) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.int32], "[m, 2]"], typing.Annotated[numpy.typing.NDArray[numpy.int32], "[m, 2]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], float, float, bool, float]:
+        ...
     def __len__(self) -> int:
         ...
     def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: tuple) -> None:
         ...
     @property
     def contrast(self) -> typing.Any:
@@ -265,9 +274,13 @@ class JndResult:
     """
     Per-vertex JND thresholds; arrays are read-only views.
     """
+    def __getstate__(self) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.uint8], "[m, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.int32], "[m, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.uint8], "[m, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.int32], "[m, 1]"], float, bool, int, float]:
+        ...
     def __len__(self) -> int:
         ...
     def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: tuple) -> None:
         ...
     @property
     def decided_by_dark_face(self) -> typing.Any:
@@ -321,6 +334,10 @@ def analyze_faces(mesh: Mesh, scene: typing.Any = None) -> FaceAnalysis:
 def angle_deficit(mesh: Mesh) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
     """
     Per-vertex angle deficit: 2 pi - sum of corner angles (pi - sum on the boundary).
+    """
+def available_memory() -> int:
+    """
+    Bytes this process can still allocate: the smallest of the system's MemAvailable, the cgroup's limit less its usage, RLIMIT_AS/RLIMIT_DATA less the mapped size, and $JNDMESH_MEMORY_LIMIT less the resident set (2**64 - 1 where none is known).
     """
 def csf(f: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], l: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], scene: typing.Any = None) -> typing.Any:
     ...
@@ -381,6 +398,10 @@ def quadric_decimate(mesh: Mesh, target_faces: typing.SupportsInt | typing.Suppo
 def render(mesh: Mesh, scene: typing.Any, width: typing.SupportsInt | typing.SupportsIndex, height: typing.SupportsInt | typing.SupportsIndex, normals: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 3]"] | None = None) -> dict:
     """
     Z-buffer rendering as the model sees the mesh: per-pixel shading, face and barycentrics.
+    """
+def require_memory(nbytes: typing.SupportsInt | typing.SupportsIndex, what: str) -> None:
+    """
+    Raise OutOfMemoryError naming `what` when `nbytes` exceed available_memory().
     """
 def roughness(mesh: Mesh, min_half_weight: typing.SupportsFloat | typing.SupportsIndex = 0.001, max_half_weight: typing.SupportsFloat | typing.SupportsIndex = 1000.0) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
     """
