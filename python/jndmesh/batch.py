@@ -38,6 +38,7 @@ import multiprocessing
 import os
 import time
 import traceback
+import uuid
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable, Dict, Iterable, List, Optional, Sequence, Union
@@ -271,7 +272,8 @@ def run(paths, task: str, scene: Optional[Scene] = None, client=None, out_dir=No
     if todo and client is not None:
         from distributed import as_completed
 
-        futures = {client.submit(process, jobs[i], pure=False, key=f"jndmesh-{jobs[i].name}-{task}-{key}"): i
+        token = uuid.uuid4().hex[:8]  # a fresh key per run: Dask must not hand back an earlier run's row
+        futures = {client.submit(process, jobs[i], pure=False, key=f"jndmesh-{task}-{jobs[i].name}-{token}"): i
                    for i in todo}
         for fut in as_completed(futures):
             i = futures[fut]
@@ -313,7 +315,8 @@ def _run_pool(jobs: List[Job], todo: List[int], workers: int, threads: int, fini
         return cf.ProcessPoolExecutor(max_workers=n, mp_context=ctx, initializer=_pool_worker_init, initargs=(threads,))
 
     broken: List[int] = []
-    with pool(min(workers, len(todo))) as ex:
+    ex = pool(min(workers, len(todo)))
+    try:
         futures = {ex.submit(process, jobs[i]): i for i in todo}
         for fut in cf.as_completed(futures):
             i = futures[fut]
@@ -323,6 +326,12 @@ def _run_pool(jobs: List[Job], todo: List[int], workers: int, threads: int, fini
                 broken.append(i)
             except Exception as exc:  # noqa: BLE001 - e.g. a result that cannot be sent back
                 finished(i, _failed(jobs[i], exc))
+    except BaseException:
+        # Interrupted (Ctrl-C, or the progress callback raised): drop the queued meshes instead of
+        # waiting for them; complete results stay on disk for the next run.
+        ex.shutdown(wait=False, cancel_futures=True)
+        raise
+    ex.shutdown(wait=True)
     for i in sorted(broken):
         with pool(1) as ex:
             try:

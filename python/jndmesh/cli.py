@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
+import os
 import re
 import sys
 import time
@@ -427,7 +428,7 @@ def cmd_batch(args: argparse.Namespace) -> int:
             if args.scheduler:
                 client = Client(args.scheduler)
             else:
-                cluster = LocalCluster(n_workers=args.workers or 2, threads_per_worker=1, processes=True,
+                cluster = LocalCluster(n_workers=args.workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
                                        dashboard_address=None)
                 client = Client(cluster)
         rows = batch.run(args.input, args.task, scene, client=client, out_dir=args.out, workers=args.workers,

@@ -116,6 +116,23 @@ def test_an_interrupted_batch_resumes(library, tmp_path):
     assert [r["name"] for r in rows if r["cached"]] == ["bimba_2502"]  # the failed one is retried
 
 
+def test_an_interrupted_pool_stops_without_waiting_for_the_queue(library, tmp_path):
+    out = tmp_path / "out"
+    seen = []
+
+    def stop_at_first(done, total, row):
+        seen.append(row["name"])
+        raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        batch.run(library, "jnd", out_dir=out, workers=2, progress=stop_at_first)
+    assert len(seen) == 1 and not (out / "summary.csv").exists()
+    rows = batch.run(library, "jnd", out_dir=out, workers=2)
+    assert seen[0] in {r["name"] for r in rows if r["cached"] or r["status"] == "error"}  # kept, not redone
+    assert all(r["status"] == "ok" for r in rows if r["name"] != "broken")
+    assert not list(out.glob(".jndmesh-tmp-*"))
+
+
 def test_quantize_task_gives_select_quantizations_level(library, tmp_path):
     rows = batch.run([library / "bimba_2502.ply", library / "lion_vase_2502.ply"], "quantize", out_dir=tmp_path / "q",
                      workers=2, lights=None)
