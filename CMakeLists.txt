@@ -25,6 +25,10 @@ set(JNDMESH_SANITIZE "" CACHE STRING "Comma-separated -fsanitize= list for all t
 if(JNDMESH_SANITIZE)
   add_compile_options(-fsanitize=${JNDMESH_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=${JNDMESH_SANITIZE})
+  # The environment of every test under sanitizers: OpenMesh leaks its diagnostic-stream targets
+  # (cmake/lsan.supp); everything else must be clean.
+  set(JNDMESH_SANITIZER_ENV
+    "LSAN_OPTIONS=suppressions=${PROJECT_SOURCE_DIR}/cmake/lsan.supp;ASAN_OPTIONS=detect_leaks=1;UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1")
 endif()
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
@@ -82,6 +86,11 @@ target_include_directories(jndmesh PUBLIC
 # OpenMesh's headers need _USE_MATH_DEFINES on some platforms; its types appear in our public headers.
 target_compile_definitions(jndmesh PUBLIC _USE_MATH_DEFINES)
 target_link_libraries(jndmesh PUBLIC Eigen3::Eigen OpenMeshCore OpenMeshTools)
+if(JNDMESH_SANITIZE)
+  # A program linking the instrumented library needs the sanitizer runtimes: carried by the target (and
+  # by the installed jndmesh::jndmesh) so that find_package(jndmesh) consumers link them.
+  target_link_options(jndmesh INTERFACE -fsanitize=${JNDMESH_SANITIZE})
+endif()
 if(JNDMESH_USE_OPENMP)
   target_link_libraries(jndmesh PUBLIC OpenMP::OpenMP_CXX)
   target_compile_definitions(jndmesh PUBLIC JNDMESH_WITH_OPENMP=1)

@@ -143,8 +143,8 @@ struct FastShared {
   double S_max;      // the largest csf value a pattern can have (before `bound`, which uses it)
   BoundTable bound;  // lower bound of the threshold over unknown frequency (and regularity), by c0
 
-  // The smallest T(c0, f, l, r) over every regularity r and both frequencies f0, f_t (NaN: none)
-  // (Eq. 14): dis is monotone in s, so its extremes over r are at the ends of s's range.
+  // The smallest T(c0, f, l, r) over every regularity r and both frequencies f0, f_t (f_t NaN: f0
+  // only) (Eq. 14): dis is monotone in s, so its extremes over r are at the ends of s's range.
   double threshold_any_regularity(const Context& c, double c0, double f0, double f_t) const {
     const Masking& m = c.scene.masking;
     const double s_lo = std::min(m.gamma, 1.0 - m.delta), s_hi = std::max(m.gamma, 1.0 - m.delta);
@@ -540,6 +540,8 @@ double FastSearch::initial_frequency(int i, int j) {
   return x.f0;
 }
 
+// Returns T, or (not `always`) a lower bound of T where that already shows dc < kappa T: callers only
+// compare dc / (kappa T) with 1, and the margin pass (`always`) gets the exact value.
 double FastSearch::threshold_after(int i, int j, const Face& fc, const FaceExtremes& e, double c, double dc, bool always) {
   // p >= tau  <=>  dc >= kappa T, with T the smaller of the thresholds at f0 and f(t) (Eq. 15).
   UnitLight& x = ul(i, j);

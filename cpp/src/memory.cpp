@@ -4,6 +4,7 @@
 #include <cctype>
 #include <cstdlib>
 #include <fstream>
+#include <sstream>
 #include <limits>
 #include <utility>
 #include <string>
@@ -33,7 +34,11 @@ std::uint64_t read_bytes(const char* path) {
   }
 }
 
-std::uint64_t less(std::uint64_t limit, std::uint64_t used) { return limit == kUnknown ? kUnknown : (limit > used ? limit - used : 0); }
+// limit - used, floored at 0; unknown when either is (an unreadable usage must not read as "full").
+std::uint64_t less(std::uint64_t limit, std::uint64_t used) {
+  if (limit == kUnknown || used == kUnknown) return kUnknown;
+  return limit > used ? limit - used : 0;
+}
 
 #if defined(__linux__)
 std::uint64_t mem_available() {
@@ -48,13 +53,63 @@ std::uint64_t mem_available() {
   return kUnknown;
 }
 
-// Pages mapped (VmSize) and resident (RSS), in bytes.
-void self_usage(std::uint64_t& mapped, std::uint64_t& resident) {
+// Pages mapped (VmSize), resident (RSS) and of data and stack (VmData, what RLIMIT_DATA counts), in bytes.
+struct SelfUsage {
+  std::uint64_t mapped = 0, resident = 0, data = 0;
+};
+SelfUsage self_usage() {
   std::ifstream in("/proc/self/statm");
-  std::uint64_t size = 0, rss = 0;
-  in >> size >> rss;
+  std::uint64_t size = 0, rss = 0, shared = 0, text = 0, lib = 0, data = 0;
+  in >> size >> rss >> shared >> text >> lib >> data;
   const auto page = static_cast<std::uint64_t>(sysconf(_SC_PAGESIZE));
-  mapped = size * page, resident = rss * page;
+  return {size * page, rss * page, data * page};
+}
+
+// A key's value in a cgroup memory.stat file (unknown when absent).
+std::uint64_t stat_value(const std::string& path, const std::string& key) {
+  std::ifstream in(path);
+  std::string k;
+  std::uint64_t v = 0;
+  while (in >> k >> v)
+    if (k == key) return v;
+  return kUnknown;
+}
+
+// The room the memory cgroups of this process leave: for its own cgroup and each ancestor (found
+// through /proc/self/cgroup, so limits set on a job's or service's cgroup count without a cgroup
+// namespace), the limit less the usage, where the usage leaves out the inactive page cache the kernel
+// reclaims before it kills (a batch reading many files would otherwise look full).
+std::uint64_t cgroup_room() {
+  std::ifstream in("/proc/self/cgroup");
+  std::string line, v2, v1;
+  while (std::getline(in, line)) {
+    const auto a = line.find(':'), b = line.find(':', a + 1);
+    if (a == std::string::npos || b == std::string::npos) continue;
+    const std::string controllers = line.substr(a + 1, b - a - 1), path = line.substr(b + 1);
+    if (line.compare(0, a, "0") == 0 && controllers.empty()) v2 = path;
+    std::stringstream list(controllers);
+    for (std::string c; std::getline(list, c, ',');)
+      if (c == "memory") v1 = path;
+  }
+  std::uint64_t room = kUnknown;
+  auto walk = [&](std::string root, std::string rel, const char* limit_file, const char* usage_file,
+                  const char* inactive_key) {
+    for (;;) {
+      const std::string dir = root + (rel == "/" ? "" : rel);
+      std::uint64_t limit = read_bytes((dir + "/" + limit_file).c_str());
+      if (limit >= (std::uint64_t{1} << 60)) limit = kUnknown;  // v1 says "no limit" with a huge number
+      std::uint64_t used = read_bytes((dir + "/" + usage_file).c_str());
+      const std::uint64_t inactive = stat_value(dir + "/memory.stat", inactive_key);
+      if (used != kUnknown && inactive != kUnknown) used -= std::min(used, inactive);
+      room = std::min(room, less(limit, used));
+      if (rel.empty() || rel == "/") break;
+      const auto cut = rel.find_last_of('/');
+      rel = cut == 0 || cut == std::string::npos ? "/" : rel.substr(0, cut);
+    }
+  };
+  if (!v2.empty()) walk("/sys/fs/cgroup", v2, "memory.max", "memory.current", "inactive_file");
+  if (!v1.empty()) walk("/sys/fs/cgroup/memory", v1, "memory.limit_in_bytes", "memory.usage_in_bytes", "total_inactive_file");
+  return room;
 }
 
 std::uint64_t rlimit_room(int resource, std::uint64_t mapped) {
@@ -89,17 +144,10 @@ std::string mib(std::uint64_t bytes) { return std::to_string((bytes + (1u << 19)
 std::uint64_t available_memory() {
   std::uint64_t room = env_limit();
 #if defined(__linux__)
-  std::uint64_t mapped = 0, resident = 0;
-  self_usage(mapped, resident);
-  if (room != kUnknown) room = less(room, resident);
-  room = std::min(room, mem_available());
-  std::uint64_t cg = less(read_bytes("/sys/fs/cgroup/memory.max"), read_bytes("/sys/fs/cgroup/memory.current"));
-  if (cg == kUnknown) {
-    const std::uint64_t v1 = read_bytes("/sys/fs/cgroup/memory/memory.limit_in_bytes");
-    // cgroup v1 reports "no limit" as a huge number (close to 2^63).
-    if (v1 < (std::uint64_t{1} << 60)) cg = less(v1, read_bytes("/sys/fs/cgroup/memory/memory.usage_in_bytes"));
-  }
-  room = std::min({room, cg, rlimit_room(RLIMIT_AS, mapped), rlimit_room(RLIMIT_DATA, mapped)});
+  const SelfUsage self = self_usage();
+  if (room != kUnknown) room = less(room, self.resident);
+  room = std::min({room, mem_available(), cgroup_room(), rlimit_room(RLIMIT_AS, self.mapped),
+                   rlimit_room(RLIMIT_DATA, self.data)});
 #endif
   return room;
 }

@@ -10,6 +10,16 @@ from pathlib import Path
 from typing import Callable, Union
 
 
+def _umask() -> int:
+    # Read once: os.umask can only be read by setting it, which would race with other threads.
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+_UMASK = _umask()
+
+
 def atomic_write(path: Union[str, os.PathLike], write: Callable[[Path], None], parents: bool = True) -> Path:
     """Call ``write(tmp)`` to fill a temporary file beside ``path``, then rename it to ``path``.
     ``parents``: create missing parent folders first."""
@@ -20,9 +30,12 @@ def atomic_write(path: Union[str, os.PathLike], write: Callable[[Path], None], p
     os.close(fd)
     try:
         write(Path(tmp))
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; an output is an ordinary file
+        os.chmod(tmp, 0o666 & ~_UMASK)  # mkstemp makes 0600; an output is an ordinary file
+        fd = os.open(tmp, os.O_RDONLY)
+        try:
+            os.fsync(fd)  # the content reaches the disk before the name does (a crash keeps old or new)
+        finally:
+            os.close(fd)
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)

@@ -35,7 +35,9 @@ import hashlib
 import io
 import json
 import multiprocessing
+import math
 import os
+import re
 import time
 import traceback
 import uuid
@@ -85,6 +87,18 @@ def settings_key(task: str, scene: Optional[Scene], lights, bits, tau: float, da
     return hashlib.sha256(json.dumps(d, sort_keys=True, default=str).encode()).hexdigest()[:16]
 
 
+def mesh_key(settings: str, path: Union[str, os.PathLike]) -> str:
+    """The key of one mesh's result: the settings' digest with the file's identity (absolute path, size,
+    modification time), so that an edited or replaced mesh is recomputed."""
+    p = Path(path).absolute()
+    try:
+        st = p.stat()
+        ident = f"{p}|{st.st_size}|{st.st_mtime_ns}"
+    except OSError:
+        ident = f"{p}|missing"
+    return hashlib.sha256(f"{settings}|{ident}".encode()).hexdigest()[:16]
+
+
 def mesh_paths(source: Union[str, os.PathLike, Iterable[Union[str, os.PathLike]]]) -> List[Path]:
     """The meshes of a batch: a directory (its files with a supported extension, sorted), a manifest
     (a text file naming one mesh per line, relative to the manifest; '#' starts a comment), or a list."""
@@ -97,12 +111,23 @@ def mesh_paths(source: Union[str, os.PathLike, Iterable[Union[str, os.PathLike]]
             raise _core.MeshIOError(f"{p}: no such manifest or directory")
         out = []
         for line in p.read_text().splitlines():
-            line = line.split("#", 1)[0].strip()
+            line = re.sub(r"(^|\s)#.*$", "", line).strip()  # a comment: '#' at the start or after a space
             if line:
                 q = Path(line)
                 out.append(q if q.is_absolute() else p.parent / q)
         return out
     return [Path(s) for s in source]
+
+
+def _unique(paths: List[Path]) -> List[Path]:
+    """Absolute paths (workers on other machines resolve nothing relative), each mesh once."""
+    seen, out = set(), []
+    for p in paths:
+        a = Path(os.path.abspath(p))
+        if a not in seen:
+            seen.add(a)
+            out.append(a)
+    return out
 
 
 def _names(paths: Sequence[Path]) -> List[str]:
@@ -196,18 +221,32 @@ def process(job: Job) -> dict:
         if not isinstance(exc, (_core.Error, OSError, ValueError)):
             row["error"] += " | " + traceback.format_exc(limit=3).replace("\n", " ")
     row["seconds"] = round(time.perf_counter() - t0, 6)
+    for k, v in row.items():  # summaries are strict JSON: a non-finite figure is reported as missing
+        if isinstance(v, float) and not math.isfinite(v):
+            row[k] = None
     if job.out_dir:
-        jpath, npath = _result_paths(job)
-        if row["status"] == "ok":
-            def write_npz(tmp: Path):
-                with open(tmp, "wb") as f:
-                    np.savez(f, **{k: np.asarray(v) for k, v in arrays.items()})
-            atomic_write(npath, write_npz)
-        doc = {"key": job.key, "row": row, "scene": (job.scene or Scene()).to_dict(), "settings": {
-            "lights": None if job.lights is None else {"kind": type(job.lights).__name__, **dataclasses.asdict(job.lights)},
-            "bits": list(job.bits), "tau": job.tau, "dark_faces": job.dark_faces}}
-        atomic_write(jpath, lambda tmp: tmp.write_text(json.dumps(doc, indent=1, default=_json_default)))
+        try:
+            _write_result(job, row, arrays)
+        except OSError as exc:  # disk full, permissions: this mesh fails, the batch goes on
+            row["status"] = "error"
+            row["error"] = f"could not write its results: {type(exc).__name__}: {exc}"
     return row
+
+
+def _write_result(job: Job, row: dict, arrays: Dict[str, np.ndarray]) -> None:
+    jpath, npath = _result_paths(job)
+    # The JSON marks a complete result: remove an earlier one first, so that new arrays never sit beside
+    # an old JSON (of other settings) if this write is interrupted.
+    jpath.unlink(missing_ok=True)
+    if row["status"] == "ok":
+        def write_npz(tmp: Path):
+            with open(tmp, "wb") as f:
+                np.savez(f, **{k: np.asarray(v) for k, v in arrays.items()})
+        atomic_write(npath, write_npz)
+    doc = {"key": job.key, "row": row, "scene": (job.scene or Scene()).to_dict(), "settings": {
+        "lights": None if job.lights is None else {"kind": type(job.lights).__name__, **dataclasses.asdict(job.lights)},
+        "bits": list(job.bits), "tau": job.tau, "dark_faces": job.dark_faces}}
+    atomic_write(jpath, lambda tmp: tmp.write_text(json.dumps(doc, indent=1, default=_json_default, allow_nan=False)))
 
 
 def _json_default(x):
@@ -240,27 +279,31 @@ def run(paths, task: str, scene: Optional[Scene] = None, client=None, out_dir=No
         raise _core.InputError(f"batch: task must be one of {', '.join(TASKS)}, got {task!r}")
     if lights == "default":
         lights = GrazingBandLights() if task == "quantize" else None
-    files = mesh_paths(paths)
+    files = _unique(mesh_paths(paths))
     if not files:
         raise _core.InputError(f"batch: no mesh found in {paths}")
-    cores = os.cpu_count() or 1
-    if client is None:
-        workers = max(1, int(workers or cores))
-        threads = max(1, cores // workers) if threads is None else int(threads)
-    else:
-        threads = 1 if threads is None else int(threads)
-    key = settings_key(task, scene, lights, bits, tau, dark_faces)
-    out = str(Path(out_dir)) if out_dir is not None else None
-    jobs = [Job(str(p), task, n, scene, lights, tuple(bits), tau, dark_faces, out, threads, key)
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+    settings = settings_key(task, scene, lights, bits, tau, dark_faces)
+    out = os.path.abspath(out_dir) if out_dir is not None else None
+    jobs = [Job(str(p), task, n, scene, lights, tuple(bits), tau, dark_faces, out, 0, mesh_key(settings, p))
             for p, n in zip(files, _names(files))]
 
     rows: List[Optional[dict]] = [stored_row(j) for j in jobs]
     todo = [i for i, r in enumerate(rows) if r is None]
-    done = len(jobs) - len(todo)
+    if client is None:
+        workers = max(1, min(int(workers or cores), max(1, len(todo))))
+        threads = max(1, cores // workers) if threads is None else int(threads)
+    else:
+        threads = 1 if threads is None else int(threads)
+    for i in todo:
+        jobs[i] = dataclasses.replace(jobs[i], threads=threads)
+    done = 0
     if progress:
         for r in rows:
             if r is not None:
+                done += 1
                 progress(done, len(jobs), r)
+    done = len(jobs) - len(todo)
 
     def finished(i: int, row: dict) -> None:
         nonlocal done
@@ -307,37 +350,45 @@ def _failed(job: Job, exc: BaseException) -> dict:
 
 def _run_pool(jobs: List[Job], todo: List[int], workers: int, threads: int, finished) -> None:
     """A process pool (spawned: OpenMP does not survive fork). A worker that dies (a crash in native
-    code) breaks the pool and every mesh still in it; those are retried one per fresh process, so that
-    only the mesh that crashes its own process is recorded as failed."""
+    code) breaks the pool and every mesh still in it; those go to a fresh pool, and only when a round
+    completes none of them (the crashing mesh comes first each time) are they run one per process, so
+    that just the mesh that crashes its own process is recorded as failed."""
     ctx = multiprocessing.get_context("spawn")
 
     def pool(n: int) -> cf.ProcessPoolExecutor:
         return cf.ProcessPoolExecutor(max_workers=n, mp_context=ctx, initializer=_pool_worker_init, initargs=(threads,))
 
-    broken: List[int] = []
-    ex = pool(min(workers, len(todo)))
-    try:
-        futures = {ex.submit(process, jobs[i]): i for i in todo}
-        for fut in cf.as_completed(futures):
-            i = futures[fut]
-            try:
-                finished(i, fut.result())
-            except cf.process.BrokenProcessPool:
-                broken.append(i)
-            except Exception as exc:  # noqa: BLE001 - e.g. a result that cannot be sent back
-                finished(i, _failed(jobs[i], exc))
-    except BaseException:
-        # Interrupted (Ctrl-C, or the progress callback raised): drop the queued meshes instead of
-        # waiting for them; complete results stay on disk for the next run.
-        ex.shutdown(wait=False, cancel_futures=True)
-        raise
-    ex.shutdown(wait=True)
-    for i in sorted(broken):
-        with pool(1) as ex:
-            try:
-                finished(i, ex.submit(process, jobs[i]).result())
-            except Exception as exc:  # noqa: BLE001 - this mesh crashes its process
-                finished(i, _failed(jobs[i], exc))
+    def one_round(indices: List[int], n: int) -> List[int]:
+        broken: List[int] = []
+        ex = pool(n)
+        try:
+            futures = {ex.submit(process, jobs[i]): i for i in indices}
+            for fut in cf.as_completed(futures):
+                i = futures[fut]
+                try:
+                    finished(i, fut.result())
+                except cf.process.BrokenProcessPool:
+                    broken.append(i)
+                except Exception as exc:  # noqa: BLE001 - e.g. a result that cannot be sent back
+                    finished(i, _failed(jobs[i], exc))
+        except BaseException:
+            # Interrupted (Ctrl-C, or the progress callback raised): drop the queued meshes instead of
+            # waiting for them; complete results stay on disk for the next run.
+            ex.shutdown(wait=False, cancel_futures=True)
+            raise
+        ex.shutdown(wait=True)
+        return sorted(broken)
+
+    remaining = list(todo)
+    while remaining:
+        broken = one_round(remaining, min(workers, len(remaining)))
+        if len(broken) < len(remaining):
+            remaining = broken  # progress: the rest go to a fresh pool
+            continue
+        for i in broken:  # no progress: isolate each
+            if one_round([i], 1):
+                finished(i, _failed(jobs[i], RuntimeError("its worker process died (a crash in native code)")))
+        return
 
 
 def write_summary(rows: List[dict], out_dir) -> None:

@@ -21,8 +21,7 @@ target_compile_definitions(jndmesh_tests PRIVATE
   JNDMESH_SAMPLE_MESH="${PROJECT_SOURCE_DIR}/python/jndmesh/data/spot_2930.ply")
 if(JNDMESH_SANITIZE)
   # OpenMesh leaks its diagnostic-stream targets (cmake/lsan.supp); everything else must be clean.
-  catch_discover_tests(jndmesh_tests PROPERTIES ENVIRONMENT
-    "LSAN_OPTIONS=suppressions=${PROJECT_SOURCE_DIR}/cmake/lsan.supp;ASAN_OPTIONS=detect_leaks=1;UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1")
+  catch_discover_tests(jndmesh_tests PROPERTIES ENVIRONMENT "${JNDMESH_SANITIZER_ENV}")
 else()
   catch_discover_tests(jndmesh_tests)
 endif()
@@ -59,4 +58,12 @@ if(JNDMESH_USE_OPENMP)
       -DPARALLEL_DUMP=$<TARGET_FILE:jndmesh_dump>
       -DMESH=${_dump_mesh}
       -P ${CMAKE_CURRENT_SOURCE_DIR}/run_serial_compare.cmake)
+endif()
+
+if(JNDMESH_SANITIZE)
+  foreach(t install_and_find_package serial_build_gives_identical_results)
+    if(TEST ${t})
+      set_tests_properties(${t} PROPERTIES ENVIRONMENT "${JNDMESH_SANITIZER_ENV}")
+    endif()
+  endforeach()
 endif()

@@ -128,7 +128,8 @@ def test_an_interrupted_pool_stops_without_waiting_for_the_queue(library, tmp_pa
         batch.run(library, "jnd", out_dir=out, workers=2, progress=stop_at_first)
     assert len(seen) == 1 and not (out / "summary.csv").exists()
     rows = batch.run(library, "jnd", out_dir=out, workers=2)
-    assert seen[0] in {r["name"] for r in rows if r["cached"] or r["status"] == "error"}  # kept, not redone
+    first = next(r for r in rows if r["name"] == seen[0])
+    assert first["cached"] or first["name"] == "broken"  # a finished mesh is kept, not redone
     assert all(r["status"] == "ok" for r in rows if r["name"] != "broken")
     assert not list(out.glob(".jndmesh-tmp-*"))
 
@@ -144,12 +145,34 @@ def test_quantize_task_gives_select_quantizations_level(library, tmp_path):
         np.testing.assert_array_equal(z["theta"], q.theta[0])
 
 
+def test_an_edited_mesh_is_recomputed_and_arrays_never_mix_settings(library, tmp_path):
+    out = tmp_path / "out"
+    batch.run([library / "bimba_2502.ply"], "jnd", out_dir=out, workers=1)
+    shutil.copy(library / "lion_vase_2502.ply", library / "bimba_2502.ply")  # same name, another mesh
+    rows = batch.run([library / "bimba_2502.ply"], "jnd", out_dir=out, workers=1)
+    assert not rows[0]["cached"]
+    lion = jndmesh.jnd(jndmesh.Mesh.load(library / "lion_vase_2502.ply"))
+    np.testing.assert_array_equal(arrays(out, "bimba_2502", "jnd")["threshold"], lion.threshold)
+    # Paths are absolute in the rows (workers on other machines resolve nothing relative).
+    assert Path(rows[0]["mesh"]).is_absolute()
+
+
+def test_write_errors_are_recorded_not_raised(library, tmp_path):
+    out = tmp_path / "ro"
+    out.mkdir()
+    (out / "bimba_2502.jnd.json").mkdir()  # a directory where the result file must go
+    rows = batch.run([library / "bimba_2502.ply", library / "lion_vase_2502.ply"], "jnd", out_dir=out, workers=1)
+    assert rows[0]["status"] == "error" and "could not write its results" in rows[0]["error"]
+    assert rows[1]["status"] == "ok"
+
+
 def test_manifest_with_relative_paths_comments_and_duplicate_stems(library, tmp_path):
     other = tmp_path / "other"
     other.mkdir()
     shutil.copy(library / "bimba_2502.ply", other)
     manifest = tmp_path / "list.txt"
-    manifest.write_text("# two meshes with one stem\nlibrary/bimba_2502.ply\n\nother/bimba_2502.ply  # a copy\n")
+    manifest.write_text("# two meshes with one stem\nlibrary/bimba_2502.ply\n\nother/bimba_2502.ply  # a copy\n"
+                        "library/bimba_2502.ply\n")  # listed twice: run once
     rows = batch.run(manifest, "analyze", out_dir=tmp_path / "out", workers=1)
     assert len(rows) == 2 and rows[0]["name"] != rows[1]["name"]
     assert all(r["name"].startswith("bimba_2502-") and r["status"] == "ok" for r in rows)

@@ -2,9 +2,11 @@
 // than being killed by the kernel's out-of-memory killer (Linux overcommits: a large allocation
 // succeeds and the process dies later, when the pages are touched).
 //
-// What is available is the smallest of: the system's MemAvailable (/proc/meminfo); the cgroup's
-// memory limit less its usage (v2 memory.max / memory.current, v1 memory.limit_in_bytes /
-// memory.usage_in_bytes); RLIMIT_AS and RLIMIT_DATA less the address space already mapped; and
+// What is available is the smallest of: the system's MemAvailable (/proc/meminfo); for the process's
+// memory cgroup and each of its ancestors (from /proc/self/cgroup), the limit less the usage without
+// the inactive page cache (v2 memory.max, memory.current, inactive_file; v1 memory.limit_in_bytes,
+// memory.usage_in_bytes, total_inactive_file); RLIMIT_AS less the address space mapped, RLIMIT_DATA
+// less the data segment (VmData); and
 // $JNDMESH_MEMORY_LIMIT (bytes, or with a K, M, G or T suffix) less the resident set. Where none of
 // them can be read (not Linux) nothing is checked.
 //
