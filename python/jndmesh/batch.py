@@ -8,8 +8,8 @@ Tasks: ``analyze`` (per-face model, paper §3-4), ``jnd`` (per-vertex JND profil
 dict: mesh, name, task, status, error, vertices, faces, seconds, cached, and the task's figures) and,
 with ``out_dir``, two files written atomically: ``NAME.TASK.npz`` (the per-vertex or per-face arrays) and
 ``NAME.TASK.json`` (the row and the settings), the JSON last, so that it marks a complete result. A
-re-run with the same settings reuses complete results (``cached`` true) and redoes the rest, so an
-interrupted batch resumes; a mesh that fails records its error (``status`` "error") and the batch goes on.
+re-run with the same settings and unchanged mesh files (path, size, modification time) reuses complete
+results (``cached`` true) and redoes the rest, so an interrupted batch resumes; a mesh that fails records its error (``status`` "error") and the batch goes on.
 ``summary.csv`` and ``summary.json`` hold every row, in input order.
 
 Threads: each worker runs one mesh at a time with ``threads`` OpenMP threads (``jndmesh.set_num_threads``
