@@ -87,8 +87,10 @@ target_include_directories(jndmesh PUBLIC
 target_compile_definitions(jndmesh PUBLIC _USE_MATH_DEFINES)
 target_link_libraries(jndmesh PUBLIC Eigen3::Eigen OpenMeshCore OpenMeshTools)
 if(JNDMESH_SANITIZE)
-  # A program linking the instrumented library needs the sanitizer runtimes: carried by the target (and
-  # by the installed jndmesh::jndmesh) so that find_package(jndmesh) consumers link them.
+  # A program using the instrumented library must be instrumented too (Eigen, for one, allocates
+  # differently under AddressSanitizer, and inline code in the headers frees what the library allocated)
+  # and link the runtimes: carried by the target, and by the installed jndmesh::jndmesh.
+  target_compile_options(jndmesh INTERFACE -fsanitize=${JNDMESH_SANITIZE} -fno-omit-frame-pointer)
   target_link_options(jndmesh INTERFACE -fsanitize=${JNDMESH_SANITIZE})
 endif()
 if(JNDMESH_USE_OPENMP)
