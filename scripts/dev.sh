@@ -76,6 +76,7 @@ test_python() {
 # tests on the extension built the same way (installed into build/asan-site, ahead of the venv's copy on
 # PYTHONPATH). CPython itself is not instrumented: the ASan runtime is preloaded, and leak detection is
 # off for the Python run (the interpreter keeps its allocations at exit); the C++ run checks leaks.
+# The wheel test is left out: it builds and installs a separate, uninstrumented wheel in a new venv.
 sanitize() {
   local build="$ROOT/build/asan" site="$ROOT/build/asan-site" sanitizers="address,undefined"
   say "C++ tests under ASan + UBSan (ctest)"
@@ -91,7 +92,8 @@ sanitize() {
   local preload
   preload="$(gcc -print-file-name=libasan.so):$(gcc -print-file-name=libubsan.so)"
   (cd "$ROOT" && LD_PRELOAD="$preload" PYTHONPATH="$site" ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 \
-    UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 "$PY" -m pytest -q -p no:cacheprovider "${@:-tests/python}") || status=1
+    UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 "$PY" -m pytest -q -p no:cacheprovider "${@:-tests/python}" \
+    --deselect tests/python/test_wheel.py::test_wheel_installs_and_runs_in_a_new_venv) || status=1
   return $status
 }
 
