@@ -141,18 +141,19 @@ struct FastShared {
   double energy;   // the effective energy of the light set's lights
   double tolerance;
   double S_max;      // the largest csf value a pattern can have (before `bound`, which uses it)
+  // The range of the masking slope s(r) over every regularity, [gamma, 1 - delta] (Eq. 13; before `bound`).
+  double slope_lo, slope_hi;
   BoundTable bound;  // lower bound of the threshold over unknown frequency (and regularity), by c0
 
   // The smallest T(c0, f, l, r) over every regularity r and both frequencies f0, f_t (f_t NaN: f0
   // only) (Eq. 14): dis is monotone in s, so its extremes over r are at the ends of s's range.
   double threshold_any_regularity(const Context& c, double c0, double f0, double f_t) const {
     const Masking& m = c.scene.masking;
-    const double s_lo = std::min(m.gamma, 1.0 - m.delta), s_hi = std::max(m.gamma, 1.0 - m.delta);
     double T = kInf;
     for (const double f : {f0, f_t}) {
       if (std::isnan(f)) continue;
       const double S = c.sensitivity(f);
-      T = std::min({T, discrimination_at_slope(c0 * S, s_lo, m) / S, discrimination_at_slope(c0 * S, s_hi, m) / S});
+      T = std::min({T, discrimination_at_slope(c0 * S, slope_lo, m) / S, discrimination_at_slope(c0 * S, slope_hi, m) / S});
     }
     return T * (1.0 - 1e-12);
   }
@@ -162,7 +163,9 @@ struct FastShared {
         flat(c.scene.shading == Shading::Flat), bounded(fast_search_bounded(c.scene)),
         kappa(std::pow(-std::log1p(-c.options.tau), 1.0 / c.scene.psychometric.exponent)),
         energy(effective_energy(c.scene, c.mesh)), tolerance(c.options.bisection_tolerance),
-        S_max(largest_sensitivity(c)), bound(4096, [&](double c0) { return lower_bound(c0); }) {}
+        S_max(largest_sensitivity(c)), slope_lo(std::min(c.scene.masking.gamma, 1.0 - c.scene.masking.delta)),
+        slope_hi(std::max(c.scene.masking.gamma, 1.0 - c.scene.masking.delta)),
+        bound(4096, [&](double c0) { return lower_bound(c0); }) {}
 
  private:
   // The CSF's largest value: Barten's peak (smooth, cell), or the flat CSF's largest value on the
@@ -180,8 +183,7 @@ struct FastShared {
     const Scene& s = ctx.scene;
     if (s.shading == Shading::Flat)
       return threshold_lower_bound(c0, S_max, s.flat_masking.s, s.flat_masking.s, s.flat_masking.k1, s.flat_masking.k2);
-    const double s_lo = std::min(s.masking.gamma, 1.0 - s.masking.delta), s_hi = std::max(s.masking.gamma, 1.0 - s.masking.delta);
-    return threshold_lower_bound(c0, S_max, s_lo, s_hi, s.masking.k1, s.masking.k2);
+    return threshold_lower_bound(c0, S_max, slope_lo, slope_hi, s.masking.k1, s.masking.k2);
   }
 };
 

@@ -156,15 +156,10 @@ double LocalRegularity::operator()(Eigen::Index f, const std::function<double(st
   const Eigen::Vector3d a = row(static_cast<std::int32_t>(f));
   const double c = contrast_of(static_cast<std::int32_t>(f));
   if (a.isZero(0.0)) return std::fabs(c);
-  // A fresh stamp per call: the mark array is reused without clearing.
-  if (++stamp_ == std::numeric_limits<std::int32_t>::max()) {
-    std::fill(mark_.begin(), mark_.end(), -1);
-    stamp_ = 0;
-  }
-  double s[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
-  for_each_in_neighborhood(mesh_, centroids_, f, face_radius(centroids_, f, view_, frequency_), mark_, stamp_, queue_,
-                           [&](std::int32_t g) { accumulate(s, row(g), contrast_of(g)); });
-  return residual(s, c, a);
+  neighborhood(f, neighborhood_);
+  RegularityFit fit;
+  for (const std::int32_t g : neighborhood_) fit.add(row(g), contrast_of(g));
+  return fit.residual(c, a);
 }
 
 Eigen::VectorXd regularity(const Mesh& mesh, const Eigen::VectorXd& contrast, const Scene& scene) {

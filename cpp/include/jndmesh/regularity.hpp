@@ -54,6 +54,7 @@ class LocalRegularity {
   Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> centroids_;
   std::vector<std::int32_t> mark_;
   std::vector<std::int32_t> queue_;
+  std::vector<std::int32_t> neighborhood_;  // operator()'s scratch
   std::int32_t stamp_ = 0;
 };
 
