@@ -77,11 +77,15 @@ class Job:
     key: str = ""  # the settings' digest: a stored result counts only under the same settings
 
 
+def _lights_dict(lights) -> Optional[dict]:
+    """A light set as plain data (None: the scene's light)."""
+    return None if lights is None else {"kind": type(lights).__name__, **dataclasses.asdict(lights)}
+
+
 def settings_key(task: str, scene: Optional[Scene], lights, bits, tau: float, dark_faces: str) -> str:
     """A digest of everything that determines a task's result (and the library version)."""
-    d = {"task": task, "scene": (scene or Scene()).to_dict(), "lights": None if lights is None else
-         {"kind": type(lights).__name__, **dataclasses.asdict(lights)}, "tau": tau, "dark_faces": dark_faces,
-         "version": _core.__version__}
+    d = {"task": task, "scene": (scene or Scene()).to_dict(), "lights": _lights_dict(lights), "tau": tau,
+         "dark_faces": dark_faces, "version": _core.__version__}
     if task == "quantize":
         d["bits"] = sorted(int(b) for b in bits)
     return hashlib.sha256(json.dumps(d, sort_keys=True, default=str).encode()).hexdigest()[:16]
@@ -202,10 +206,7 @@ def process(job: Job) -> dict:
     (KeyboardInterrupt excepted)."""
     if job.threads:
         _core.set_num_threads(job.threads)
-    row: Dict[str, Any] = {"mesh": job.path, "name": job.name, "task": job.task, "status": "ok", "error": "",
-                           "vertices": None, "faces": None, "seconds": None, "threads": _core.num_threads(),
-                           "cached": False}
-    row.update({k: None for k in TASK_FIELDS[job.task]})
+    row = _row(job, status="ok", error="", threads=_core.num_threads())
     t0 = time.perf_counter()
     arrays: Dict[str, np.ndarray] = {}
     try:
@@ -244,7 +245,7 @@ def _write_result(job: Job, row: dict, arrays: Dict[str, np.ndarray]) -> None:
                 np.savez(f, **{k: np.asarray(v) for k, v in arrays.items()})
         atomic_write(npath, write_npz)
     doc = {"key": job.key, "row": row, "scene": (job.scene or Scene()).to_dict(), "settings": {
-        "lights": None if job.lights is None else {"kind": type(job.lights).__name__, **dataclasses.asdict(job.lights)},
+        "lights": _lights_dict(job.lights),
         "bits": list(job.bits), "tau": job.tau, "dark_faces": job.dark_faces}}
     atomic_write(jpath, lambda tmp: tmp.write_text(json.dumps(doc, indent=1, default=_json_default, allow_nan=False)))
 
@@ -340,12 +341,15 @@ def run(paths, task: str, scene: Optional[Scene] = None, client=None, out_dir=No
     return result
 
 
-def _failed(job: Job, exc: BaseException) -> dict:
-    row = {"mesh": job.path, "name": job.name, "task": job.task, "status": "error",
-           "error": f"worker failed: {type(exc).__name__}: {exc}", "vertices": None, "faces": None,
-           "seconds": None, "threads": None, "cached": False}
-    row.update({k: None for k in TASK_FIELDS[job.task]})
+def _row(job: Job, **values) -> Dict[str, Any]:
+    """A summary row of the job's task with every field, None where not given."""
+    row: Dict[str, Any] = {k: None for k in SUMMARY_FIELDS + TASK_FIELDS[job.task]}
+    row.update(mesh=job.path, name=job.name, task=job.task, cached=False, **values)
     return row
+
+
+def _failed(job: Job, exc: BaseException) -> dict:
+    return _row(job, status="error", error=f"worker failed: {type(exc).__name__}: {exc}")
 
 
 def _run_pool(jobs: List[Job], todo: List[int], workers: int, threads: int, finished) -> None:

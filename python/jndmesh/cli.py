@@ -75,22 +75,26 @@ def _lights(args: argparse.Namespace):
     return None if kind == "scene" else GrazingBandLights(n=n) if kind == "band" else HemisphereLights(n=n)
 
 
-def _progress(args: argparse.Namespace, label: str):
-    """A tqdm bar on a terminal (stderr), nothing when piped or with --json."""
+def _progress(args: argparse.Namespace, label: str, unit: str = "vertex"):
+    """A tqdm bar on a terminal (stderr), nothing when piped or with --json: ``update(done, total,
+    note="")`` sets it (``note``: shown after the counts)."""
     if getattr(args, "json", False) or not sys.stderr.isatty():
         return None
     try:
         from tqdm import tqdm
     except ImportError:  # pragma: no cover - tqdm is a dependency
         return None
-    bar = tqdm(total=0, desc=label, unit="vertex", file=sys.stderr, leave=False)
+    bar = tqdm(total=0, desc=label, unit=unit, file=sys.stderr, leave=False)
 
-    def update(done, total):
+    def update(done, total, note=""):
         bar.total = total
         bar.n = done
+        if note:
+            bar.set_postfix_str(note)
         bar.refresh()
         return True
 
+    update.close = bar.close
     return update
 
 
@@ -408,17 +412,11 @@ def cmd_batch(args: argparse.Namespace) -> int:
     lights = "default" if args.lights == "default" else _lights(args)
     if args.min_bits > args.max_bits:
         raise InputError("--min-bits must not exceed --max-bits")
-    bar = None
-    if not args.json and sys.stderr.isatty():
-        from tqdm import tqdm
-
-        bar = tqdm(total=0, desc=f"batch {args.task}", unit="mesh", file=sys.stderr, leave=False)
+    bar = _progress(args, f"batch {args.task}", unit="mesh")
 
     def progress(done, total, row):
         if bar is not None:
-            bar.total, bar.n = total, done
-            bar.set_postfix_str(row["name"][:24])
-            bar.refresh()
+            bar(done, total, row["name"][:24])
 
     client = cluster = None
     try:
