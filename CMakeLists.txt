@@ -100,6 +100,10 @@ else()
   target_compile_options(jndmesh PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wno-unknown-pragmas>)
 endif()
 target_compile_options(jndmesh PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic>)
+# Neither changes a value: the library never reads errno or the floating-point exception flags. They let
+# the compiler vectorize loops that take square roots and select between both sides of a condition
+# (the shading of a face under a whole light set, contrast.cpp).
+target_compile_options(jndmesh PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-fno-math-errno -fno-trapping-math>)
 
 if(JNDMESH_BUILD_PYTHON)
   find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)

@@ -259,34 +259,38 @@ void extremes_exact_cosines(const PreparedNormals& p, const double* lx, const do
   const double p0 = p.c23[0] * inv, p1 = p.c23[1] * inv, p2 = p.c23[2] * inv;
   const double q0 = p.c31[0] * inv, q1 = p.c31[1] * inv, q2 = p.c31[2] * inv;
   const double r0 = p.c12[0] * inv, r1 = p.c12[1] * inv, r2 = p.c12[2] * inv;
-  // Each edge (i, i+1): inverse Gram matrix, and the Gram matrix for the norm of n_i a + n_j b.
-  double gi[3][3], g[3][3];
+  // Each edge (i, i+1): inverse Gram matrix (zero where the edge's normals are parallel: then a = b = 0
+  // and the edge is never a candidate), and the Gram matrix for the norm of n_i a + n_j b.
+  struct Edge {
+    double i0, i1, i2, g0, g1, g2;
+  } edges[3];
   for (int e = 0; e < 3; ++e) {
     const int i = e, j = (e + 1) % 3;
-    gi[e][0] = p.edge_ok[e] ? p.edge_inverse[e](0, 0) : 0.0;
-    gi[e][1] = p.edge_ok[e] ? p.edge_inverse[e](0, 1) : 0.0;
-    gi[e][2] = p.edge_ok[e] ? p.edge_inverse[e](1, 1) : 0.0;
-    g[e][0] = N.col(i).squaredNorm(), g[e][1] = N.col(i).dot(N.col(j)), g[e][2] = N.col(j).squaredNorm();
+    const Eigen::Matrix2d& G = p.edge_inverse[e];
+    edges[e] = {p.edge_ok[e] ? G(0, 0) : 0.0, p.edge_ok[e] ? G(0, 1) : 0.0, p.edge_ok[e] ? G(1, 1) : 0.0,
+                N.col(i).squaredNorm(), N.col(i).dot(N.col(j)), N.col(j).squaredNorm()};
   }
-  const bool ok0 = p.edge_ok[0], ok1 = p.edge_ok[1], ok2 = p.edge_ok[2];
-  // The cosine at the edge point n_i a + n_j b (a, b >= 0), or -2 where the projection is not between them.
-  auto edge = [&](int e, bool ok, double vi, double vj) {
-    const double a = gi[e][0] * vi + gi[e][1] * vj, b = gi[e][1] * vi + gi[e][2] * vj;
-    const double num = a * vi + b * vj, den2 = a * a * g[e][0] + 2.0 * a * b * g[e][1] + b * b * g[e][2];
-    // Bitwise & and selects rather than branches, so that the loop vectorizes.
-    const bool valid = ok & (a >= 0.0) & (b >= 0.0) & (a + b > 0.0) & (den2 > 0.0);
+  const Edge e0 = edges[0], e1 = edges[1], e2 = edges[2];
+  // The cosine at the edge point n_i a + n_j b (a, b >= 0), or -2 where the projection is not between
+  // them. Selects on doubles rather than branches or std::max, so that the loop vectorizes.
+  auto edge = [](const Edge& e, double vi, double vj) {
+    const double a = e.i0 * vi + e.i1 * vj, b = e.i1 * vi + e.i2 * vj;
+    const double num = a * vi + b * vj, den2 = a * a * e.g0 + 2.0 * a * b * e.g1 + b * b * e.g2;
+    const bool valid = (a >= 0.0) & (b >= 0.0) & (a + b > 0.0) & (den2 > 0.0);
     const double c = num / std::sqrt(den2 > 0.0 ? den2 : 1.0);
     return valid ? c : -2.0;
   };
+  auto larger = [](double a, double b) { return a > b ? a : b; };
+  auto smaller = [](double a, double b) { return a < b ? a : b; };
   for (std::size_t k = 0; k < n; ++k) {
     const double x = lx[k], y = ly[k], z = lz[k];
     const double v0 = a0 * x + a1 * y + a2 * z, v1 = b0 * x + b1 * y + b2 * z, v2 = d0 * x + d1 * y + d2 * z;
+    // With no cone (det ~ 0) the lambdas are 0 and the light is never inside.
     const double l0 = p0 * x + p1 * y + p2 * z, l1 = q0 * x + q1 * y + q2 * z, l2 = r0 * x + r1 * y + r2 * z;
-    const bool inside = cone & (l0 >= 0.0) & (l1 >= 0.0) & (l2 >= 0.0) & (l0 + l1 + l2 > 0.0);
-    const double best = std::max(std::max(std::max(v0, v1), v2),
-                                 std::max(std::max(edge(0, ok0, v0, v1), edge(1, ok1, v1, v2)), edge(2, ok2, v2, v0)));
-    y_max[k] = std::clamp(inside ? 1.0 : best, 0.0, 1.0);
-    y_min[k] = std::clamp(std::min(std::min(v0, v1), v2), 0.0, 1.0);
+    const bool inside = (l0 >= 0.0) & (l1 >= 0.0) & (l2 >= 0.0) & (l0 + l1 + l2 > 0.0);
+    const double best = larger(larger(larger(v0, v1), v2), larger(larger(edge(e0, v0, v1), edge(e1, v1, v2)), edge(e2, v2, v0)));
+    y_max[k] = smaller(larger(inside ? 1.0 : best, 0.0), 1.0);
+    y_min[k] = smaller(larger(smaller(smaller(v0, v1), v2), 0.0), 1.0);
   }
 }
 

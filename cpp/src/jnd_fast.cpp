@@ -21,7 +21,11 @@
 //  3. Only candidates bisect. A light that does not reach tau at that grid point cannot beat one that
 //     does. Each candidate bisects the same bracket as the reference to the same tolerance, visiting
 //     the same midpoints (so a p that is not monotone in the bracket gives the same crossing), and
-//     stops as soon as its lower end passes the best threshold so far.
+//     stops as soon as its lower end passes the best threshold so far. Under a light set the scan
+//     point's lights are decided only until one reaches tau: a light whose reach would need a
+//     regularity fit is left undecided, bisected against the best (which rules most out at the first
+//     midpoints, smaller moves than the scan point), and counted only if it reaches tau at the scan
+//     point too.
 //  4. Lazy state. A face's initial threshold T(c0, f0, l, r0) (under a light of a set: its
 //     regularity from the contrasts of its neighbourhood under that light) is computed only when the
 //     face's contrast change passes the lower bound; the exact probability (frequency after the move,
@@ -153,7 +157,8 @@ struct FastShared {
     for (const double f : {f0, f_t}) {
       if (std::isnan(f)) continue;
       const double S = c.sensitivity(f);
-      T = std::min({T, discrimination_at_slope(c0 * S, slope_lo, m) / S, discrimination_at_slope(c0 * S, slope_hi, m) / S});
+      // (k2 ĉ)^s grows with s where k2 ĉ > 1 and falls where it is below 1: the smaller dis is at that end.
+      T = std::min(T, discrimination_at_slope(c0 * S, m.k2 * c0 * S >= 1.0 ? slope_lo : slope_hi, m) / S);
     }
     return T * (1.0 - 1e-12);
   }
@@ -234,6 +239,10 @@ class FastSearch {
     double vc[3] = {1, 1, 1}, vs[3] = {0, 0, 0};  // smooth: the vertex cosines with the light, and sines
     bool lit = false;  // smooth: Ymax > 0, so that the brightest point's cosine is known exactly
     double anchor_t = 0.0, rho_anchor = 0.0;
+    // Smooth: the anchor at t = 0 is set on the unit's first bounded evaluation (most units never get
+    // one: their t_lb is past the threshold), from the brightest cosine before the move.
+    bool anchored = false, degenerate = false;
+    double y_max0 = 0.0;
   };
   struct Pair {
     int f, g;                // indices into faces_
@@ -255,7 +264,11 @@ class FastSearch {
                           double t);
   // T = min(T(c0, f0), T(c0, f(t))) of a face past its bound (Eq. 14): the initial one lazily, the one
   // after the move when it matters (dc below kappa T0, or `always`).
-  double threshold_after(int i, int j, const Face& fc, const FaceExtremes& e, double c, double dc, bool always);
+  double threshold_after(int i, int j, double f_t, double c, double dc, bool always);
+  // The frequency of face fc's pattern after the move (NaN where its contrast c is 0).
+  double frequency_after(const Face& fc, const FaceExtremes& e, double c) const {
+    return c > 0.0 ? spatial_frequency(fc.P * e.b_min, fc.P * e.b_max, ctx_.view) : kNaN;
+  }
   // Upper bound of the contrast change of a unit at the current step (box over the cosine intervals).
   double contrast_change_bound_smooth(const UnitLight& x, const Rotation& r, const Face& fc) const;
   double contrast_change_bound_flat(const UnitLight& x, const Rotation& rf, const Rotation& rg) const;
@@ -312,9 +325,18 @@ class FastSearch {
   // Light sets: the directions as arrays, and one face's extremes under all of them (batched shading).
   std::vector<double> lx_, ly_, lz_, y_max_, y_min_;
   bool batched() const { return !sh_.fixed_light && !sh_.flat && sh_.bounded; }
-  // The scan under a light set: every light in play at the current step, the faces shaded under all
-  // lights at once; reached[j] > 0 (the ratio) where light j reaches tau.
+  // The scan under a light set: which lights in play reach tau at the current step (reached[j] = the
+  // ratio >= 1), every face shaded under all lights at once. Once one light reaches, the others may be
+  // left undecided (upper_[j] >= 1: they need a regularity fit to tell).
   void scan_lights(std::vector<double>& reached);
+  // Units whose threshold needs the regularity fit, and per light the upper bound of their ratio.
+  struct Deferred {
+    int i, j;
+    double c, dc, f_t;
+  };
+  std::vector<Deferred> deferred_;
+  std::vector<double> upper_;
+  std::vector<std::pair<double, int>> order_, undecided_;
   // light sets: contrasts of any face under each light before the move
   std::vector<std::int32_t> face_slot_;
   std::vector<std::int32_t> slot_faces_;
@@ -427,7 +449,7 @@ void FastSearch::setup_smooth(std::int32_t v, const Eigen::Vector3d& u) {
       x.A = y_max + y_min + 2.0 * ctx_.black;
       x.T_lb = sh_.bound(x.c0);
       if (std::isfinite(x.T0)) x.T_lb = std::min(x.T_lb, x.T0);
-      if (sh_.bounded) anchor_smooth(x, fc.N0, y_max, degenerate, light_dirs_[j], 0.0);
+      x.y_max0 = y_max, x.degenerate = degenerate;
       if (!sh_.bounded || fc.rho <= 0.0 || !std::isfinite(fc.Q)) {
         x.t_lb = 0.0;
       } else {
@@ -436,8 +458,13 @@ void FastSearch::setup_smooth(std::int32_t v, const Eigen::Vector3d& u) {
                                  ? std::min(band_edge_distance(y_max, sc.cell_bands), band_edge_distance(y_min, sc.cell_bands))
                                  : smooth_critical_change(x.A, sh_.kappa * x.T_lb);
         x.t_lb = delta >= 2.0 ? kInf : smallest_displacement(fc.Q, fc.rho, true, sin_of_chord(delta));
-        // A dark face stays dark until its brightest normal turns past the terminator.
-        if (!x.lit && x.cos_a < 0.0) x.t_lb = std::max(x.t_lb, smallest_displacement(fc.Q, fc.rho, true, -x.cos_a));
+        // A dark face stays dark until its brightest normal turns past the terminator (where it is dark
+        // its brightest cosine is at most its largest vertex cosine).
+        if (!(y_max > 0.0)) {
+          const Eigen::Vector3d vc = fc.N0.transpose() * light_dirs_[j];
+          const double cos_a = std::clamp(vc.maxCoeff(), -1.0, 1.0);
+          if (cos_a < 0.0) x.t_lb = std::max(x.t_lb, smallest_displacement(fc.Q, fc.rho, true, -cos_a));
+        }
       }
       light_bound_[j] = std::min(light_bound_[j], x.t_lb);
     }
@@ -544,11 +571,10 @@ double FastSearch::initial_frequency(int i, int j) {
 
 // Returns T, or (not `always`) a lower bound of T where that already shows dc < kappa T: callers only
 // compare dc / (kappa T) with 1, and the margin pass (`always`) gets the exact value.
-double FastSearch::threshold_after(int i, int j, const Face& fc, const FaceExtremes& e, double c, double dc, bool always) {
+double FastSearch::threshold_after(int i, int j, double f_t, double c, double dc, bool always) {
   // p >= tau  <=>  dc >= kappa T, with T the smaller of the thresholds at f0 and f(t) (Eq. 15).
   UnitLight& x = ul(i, j);
   const bool known = !std::isnan(x.T0);  // fixed light, or computed before
-  const double f_t = c > 0.0 ? spatial_frequency(fc.P * e.b_min, fc.P * e.b_max, ctx_.view) : kNaN;
   if (!known && !always && x.c0 > 0.0) {
     // Light sets: the regularity r0 (a least-squares fit over the face's neighbourhood under this
     // light) is the costly part of T. T is monotone in the masking slope s(r), which lies between
@@ -626,6 +652,7 @@ double FastSearch::evaluate_smooth(int j, bool margin, std::int32_t* face, bool*
     Outcome o;
     if (sh_.bounded) {
       const Face& f0 = faces_[static_cast<std::size_t>(i)];
+      if (!x.anchored) anchor_smooth(x, f0.N0, x.y_max0, x.degenerate, l, 0.0);
       const Rotation r = rotation_from(f0, x.anchor_t, x.rho_anchor);
       if (!r.unbounded && contrast_change_bound_smooth(x, r, f0) < floor * kappa * x.T_lb) return o;
     }
@@ -636,7 +663,7 @@ double FastSearch::evaluate_smooth(int j, bool margin, std::int32_t* face, bool*
     const double c = contrast_of(ctx_, e);
     o.dc = std::fabs(c - x.c0);
     if (o.dc == 0.0 || o.dc < floor * kappa * x.T_lb) return o;
-    o.T = threshold_after(i, j, fc, e, c, o.dc, margin);
+    o.T = threshold_after(i, j, frequency_after(fc, e, c), c, o.dc, margin);
     o.evaluated = true;
     o.ratio = o.dc / (kappa * o.T);
     o.face = fc.id;
@@ -807,6 +834,7 @@ void FastSearch::anchor_smooth(UnitLight& x, const Eigen::Matrix3d& N, double y_
     min_dot = std::min(min_dot, N.col(k).dot(N.col((k + 1) % 3)));
   }
   x.anchor_t = t;
+  x.anchored = true;
   x.lit = y_max > 0.0;
   // Where the face is dark, the brightest cosine is at most the largest vertex cosine (<= 0).
   x.cos_a = std::clamp(x.lit ? y_max : vc_max, -1.0, 1.0), x.sin_a = std::sqrt(1.0 - x.cos_a * x.cos_a);
@@ -899,6 +927,8 @@ void FastSearch::scan_lights(std::vector<double>& reached) {
   const double kappa = sh_.kappa;
   const std::size_t nL = lights_.size();
   std::fill(reached.begin(), reached.end(), 0.0);
+  std::fill(upper_.begin(), upper_.end(), 0.0);
+  deferred_.clear();
   for (std::size_t j = 0; j < nL; ++j) evaluations_ += t_ >= light_bound_[j] ? 1 : 0;
   for (int i = 0; i < static_cast<int>(faces_.size()); ++i) {
     // The lights in play for which this face is not provably silent.
@@ -926,9 +956,40 @@ void FastSearch::scan_lights(std::vector<double>& reached) {
       const FaceExtremes e = extremes_exact(fc.prepared, light_dirs_[j]);
       const double ce = contrast_of(ctx_, e), dce = std::fabs(ce - x.c0);
       if (dce == 0.0 || dce < kappa * x.T_lb) continue;
-      const double ratio = dce / (kappa * threshold_after(i, static_cast<int>(j), fc, e, ce, dce, false));
+      const double f_t = frequency_after(fc, e, ce);
+      if (std::isnan(x.T0) && x.c0 > 0.0) {
+        // The regularity fit (the costly part of T) is still to be done: T over every regularity bounds
+        // it from below (Eq. 14); the unit is decided later, and only if its light has to be.
+        const double T_lo = sh_.threshold_any_regularity(ctx_, x.c0, initial_frequency(i, static_cast<int>(j)), f_t);
+        if (dce < kappa * T_lo) continue;
+        deferred_.push_back({i, static_cast<int>(j), ce, dce, f_t});
+        upper_[j] = std::max(upper_[j], dce / (kappa * T_lo));
+        continue;
+      }
+      const double ratio = dce / (kappa * threshold_after(i, static_cast<int>(j), f_t, ce, dce, false));
       if (ratio >= 1.0) reached[j] = ratio, hint_[j] = i;
     }
+  }
+  // Deferred units: one light reaching tau at this grid point is enough to end the scan here (the
+  // others are then settled by their bisection, see run), so the lights are decided in the order of
+  // their upper bounds until one reaches; if none does, every light in play has been decided.
+  for (std::size_t j = 0; j < nL; ++j)
+    if (reached[j] >= 1.0) return;
+  order_.clear();
+  for (std::size_t j = 0; j < nL; ++j)
+    if (upper_[j] >= 1.0) order_.emplace_back(-upper_[j], static_cast<int>(j));
+  std::sort(order_.begin(), order_.end());
+  for (const auto& [neg_upper, j] : order_) {
+    for (const Deferred& d : deferred_) {
+      if (d.j != j) continue;
+      const double ratio = d.dc / (kappa * threshold_after(d.i, j, d.f_t, d.c, d.dc, false));
+      if (ratio >= 1.0) {
+        reached[static_cast<std::size_t>(j)] = ratio, hint_[static_cast<std::size_t>(j)] = d.i;
+        break;
+      }
+    }
+    upper_[static_cast<std::size_t>(j)] = 0.0;  // decided
+    if (reached[static_cast<std::size_t>(j)] >= 1.0) return;
   }
 }
 
@@ -977,6 +1038,7 @@ VertexThreshold FastSearch::run(std::int32_t v, const Eigen::Vector3d& u, const 
   candidates.clear();
   std::vector<double>& reached = reached_;
   reached.assign(static_cast<std::size_t>(nL), 0.0);
+  upper_.assign(static_cast<std::size_t>(nL), 0.0);
   if (lowest <= grid.last) {
     for (;; ++k) {
       const double t = grid(k);
@@ -1006,6 +1068,24 @@ VertexThreshold FastSearch::run(std::int32_t v, const Eigen::Vector3d& u, const 
       double t = hi0;  // t_0 already reaching tau: the threshold is t_0
       if (lo0 > 0.0 && !solve(j, lo0, hi0, best, &t)) continue;
       if (t < best || (t == best && j < best_light)) best = t, best_light = j;
+    }
+    // Lights left undecided at the scan point: bisected against the best (most are ruled out at the
+    // first midpoints, at smaller displacements than the scan point's), and counted only if they also
+    // reach tau at the scan point, as the reference requires of a light's crossing.
+    undecided_.clear();
+    for (int j = 0; j < nL; ++j)
+      if (upper_[static_cast<std::size_t>(j)] >= 1.0 && reached[static_cast<std::size_t>(j)] < 1.0)
+        undecided_.emplace_back(-upper_[static_cast<std::size_t>(j)], j);
+    std::sort(undecided_.begin(), undecided_.end());
+    for (const auto& [neg_upper, j] : undecided_) {
+      double t = hi0;
+      if (lo0 > 0.0 && !solve(j, lo0, hi0, best, &t)) continue;
+      if (!(t < best || (t == best && j < best_light))) continue;
+      set_step(hi0);
+      std::int32_t face = -1;
+      bool dark = false;
+      if (evaluate(j, false, &face, &dark) < 1.0) continue;
+      best = t, best_light = j;
     }
   }
   if (best_light >= 0) {

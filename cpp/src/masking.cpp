@@ -9,7 +9,10 @@ namespace jndmesh {
 namespace {
 // The masking function shared by both models: (1 + (k1 (k2 ĉ)^s)^b)^(1/b) (Eq. 13, MODEL_NOTES §8).
 double masked(double c_normalized, double s, double k1, double k2, double b) {
-  return std::pow(1.0 + std::pow(k1 * std::pow(k2 * c_normalized, s), b), 1.0 / b);
+  // (k1 x^s)^b = exp(b (ln k1 + s ln x)): one logarithm and one exponential instead of two powers (the
+  // JND search evaluates this millions of times); x = 0 gives exp(-inf) = 0 as the powers do.
+  const double y = std::exp(b * (std::log(k1) + s * std::log(k2 * c_normalized)));
+  return b == 4.0 ? std::sqrt(std::sqrt(1.0 + y)) : std::pow(1.0 + y, 1.0 / b);  // the paper's b = 4
 }
 }  // namespace
 
