@@ -89,7 +89,7 @@ void bind_jnd(py::module_& m) {
   m.def(
       "jnd",
       [](const Mesh& mesh, const py::object& scene, const py::object& directions, double tau, const std::string& dark_faces,
-         const py::object& progress, const py::object& lights, const std::string& search) {
+         const py::object& progress, const py::object& lights, const std::string& search, const py::object& vertices) {
         const Scene s = scene_or_default(scene);
         JndOptions opt;
         opt.tau = tau;
@@ -100,6 +100,11 @@ void bind_jnd(py::module_& m) {
         if (dark_faces == "count") opt.dark_faces = DarkFaces::Count;
         else if (dark_faces == "ignore") opt.dark_faces = DarkFaces::Ignore;
         else throw InvalidInput("dark_faces must be 'count' or 'ignore', got '" + dark_faces + "'");
+        if (!vertices.is_none()) {
+          const auto a = py::array_t<std::int32_t, py::array::c_style | py::array::forcecast>::ensure(vertices);
+          if (!a || a.ndim() != 1) throw InvalidInput("vertices must be a 1-D array of vertex indices");
+          opt.vertices.emplace(a.data(), a.data() + a.shape(0));
+        }
         RowMatrixX3d dirs;
         if (!directions.is_none()) {
           const auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(directions);
@@ -135,8 +140,9 @@ void bind_jnd(py::module_& m) {
       },
       py::arg("mesh"), py::arg("scene") = py::none(), py::arg("directions") = py::none(), py::arg("tau") = 0.95,
       py::arg("dark_faces") = "count", py::arg("progress") = py::none(), py::arg("lights") = py::none(),
-      py::arg("search") = "fast",
-      "JND profile (MODEL_NOTES §7) by the fast or the reference search (the scene's light, or the minimum over a light set).");
+      py::arg("search") = "fast", py::arg("vertices") = py::none(),
+      "JND profile (MODEL_NOTES §7) by the fast or the reference search (the scene's light, or the minimum over a light set),\n"
+      "of every vertex or of the listed ``vertices`` only.");
   m.def(
       "light_directions",
       [](const py::object& lights, const Eigen::Vector3d& normal, double mean_angle) {

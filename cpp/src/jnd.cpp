@@ -332,6 +332,14 @@ JndResult jnd(const Mesh& mesh, const Scene& scene, const RowMatrixX3d* directio
   if (directions && (directions->rows() != nv || !directions->allFinite()))
     throw InvalidInput("jnd: directions must be a finite (N, 3) array with one row per vertex");
 
+  const std::vector<std::int32_t>* subset = options.vertices ? &*options.vertices : nullptr;
+  if (subset)
+    for (std::size_t k = 0; k < subset->size(); ++k)
+      if ((*subset)[k] < 0 || (*subset)[k] >= nv)
+        throw InvalidInput("jnd: vertices[" + std::to_string(k) + "] = " + std::to_string((*subset)[k]) +
+                           " is not a vertex index (the mesh has " + std::to_string(nv) + " vertices)");
+  const Eigen::Index n = subset ? static_cast<Eigen::Index>(subset->size()) : nv;
+
   validate(scene);
   require_memory(memory_cost::jnd(mesh.n_vertices(), mesh.n_faces(), static_cast<std::uint64_t>(std::max(1, num_threads()))),
                  "jnd on " + std::to_string(mesh.n_vertices()) + " vertices");
@@ -349,11 +357,11 @@ JndResult jnd(const Mesh& mesh, const Scene& scene, const RowMatrixX3d* directio
   JndResult out;
   out.tau = options.tau;
   out.search = options.search;
-  out.threshold.resize(nv);
-  out.saturated.resize(nv);
-  out.deciding_face.resize(nv);
-  out.decided_by_dark_face.resize(nv);
-  out.light_index.resize(nv);
+  out.threshold.resize(n);
+  out.saturated.resize(n);
+  out.deciding_face.resize(n);
+  out.decided_by_dark_face.resize(n);
+  out.light_index.resize(n);
   std::atomic<std::size_t> done{0};
   std::atomic<bool> cancelled{false};
   std::atomic<std::int64_t> next_report{0};  // steady_clock ticks
@@ -368,14 +376,14 @@ JndResult jnd(const Mesh& mesh, const Scene& scene, const RowMatrixX3d* directio
     if (fast) search = detail::make_fast_search(*shared);
     else if (!fixed_light) local = std::make_unique<LocalBaseBuilder>(ctx);
 #pragma omp for schedule(dynamic, 16)
-    for (Eigen::Index i = 0; i < nv; ++i) {
+    for (Eigen::Index i = 0; i < n; ++i) {
       if (cancelled.load(std::memory_order_relaxed)) continue;
-      const auto v = static_cast<std::int32_t>(i);
-      Eigen::Vector3d u = directions ? Eigen::Vector3d(directions->row(i).transpose())
-                                     : Eigen::Vector3d(mesh.vertex_normals().row(i).transpose());
+      const std::int32_t v = subset ? (*subset)[static_cast<std::size_t>(i)] : static_cast<std::int32_t>(i);
+      Eigen::Vector3d u = directions ? Eigen::Vector3d(directions->row(v).transpose())
+                                     : Eigen::Vector3d(mesh.vertex_normals().row(v).transpose());
       const double un = u.norm();
       detail::VertexThreshold r{grid.last};
-      if (un > 0 && !mesh.vertex_faces()[static_cast<std::size_t>(i)].empty()) {
+      if (un > 0 && !mesh.vertex_faces()[static_cast<std::size_t>(v)].empty()) {
         u /= un;
         r = fast ? detail::fast_threshold(*search, v, u, grid) : reference_threshold(ctx, base, local.get(), v, u, grid, energy);
       }
@@ -388,7 +396,7 @@ JndResult jnd(const Mesh& mesh, const Scene& scene, const RowMatrixX3d* directio
       const std::size_t n_done = ++done;
       // Progress at most every 20 ms (and at the end): the Python binding takes the GIL in the callback,
       // which called every 64 vertices cost the fast search a tenth of its thread scaling.
-      const bool last = n_done == static_cast<std::size_t>(nv);
+      const bool last = n_done == static_cast<std::size_t>(n);
       if (options.progress && (n_done % 64 == 0 || last)) {
         const auto now = std::chrono::steady_clock::now().time_since_epoch().count();
         if (last || now >= next_report.load(std::memory_order_relaxed)) {
@@ -396,7 +404,7 @@ JndResult jnd(const Mesh& mesh, const Scene& scene, const RowMatrixX3d* directio
           {
             if (last || now >= next_report.load(std::memory_order_relaxed)) {
               next_report.store(now + report_every, std::memory_order_relaxed);
-              if (!cancelled && !options.progress(n_done, static_cast<std::size_t>(nv))) cancelled = true;
+              if (!cancelled && !options.progress(n_done, static_cast<std::size_t>(n))) cancelled = true;
             }
           }
         }

@@ -369,9 +369,10 @@ def has_openmp() -> bool:
     """
     True when the core was built with OpenMP.
     """
-def jnd(mesh: Mesh, scene: typing.Any = None, directions: typing.Any = None, tau: typing.SupportsFloat | typing.SupportsIndex = 0.95, dark_faces: str = 'count', progress: typing.Any = None, lights: typing.Any = None, search: str = 'fast') -> JndResult:
+def jnd(mesh: Mesh, scene: typing.Any = None, directions: typing.Any = None, tau: typing.SupportsFloat | typing.SupportsIndex = 0.95, dark_faces: str = 'count', progress: typing.Any = None, lights: typing.Any = None, search: str = 'fast', vertices: typing.Any = None) -> JndResult:
     """
-    JND profile (MODEL_NOTES §7) by the fast or the reference search (the scene's light, or the minimum over a light set).
+    JND profile (MODEL_NOTES §7) by the fast or the reference search (the scene's light, or the minimum over a light set),
+    of every vertex or of the listed ``vertices`` only.
     """
 def light_directions(lights: typing.Any, normal: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], mean_face_angle: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"]:
     """

@@ -49,6 +49,7 @@ def jnd(
     progress: Optional[Callable[[int, int], Optional[bool]]] = None,
     lights: Optional[Union[GrazingBandLights, HemisphereLights]] = None,
     search: str = "fast",
+    vertices: Optional[np.ndarray] = None,
 ) -> _core.JndResult:
     """Per-vertex threshold: the smallest displacement along ``direction`` (each vertex's normal, or
     an (N, 3) array of directions) detected with probability ``tau``, in scene units.
@@ -62,6 +63,9 @@ def jnd(
     evaluates every light at every step, the fast search only the lights and faces that bounds cannot
     rule out (the same thresholds, to rounding). ``result.search`` tells which ran and
     ``result.evaluations`` how many light-steps it evaluated.
+    ``vertices``: only these vertex indices (1-D integers; default every vertex): the result then holds one
+    entry per listed vertex, in that order, each the threshold the whole profile gives that vertex
+    (``direction`` still has one row per mesh vertex).
     ``progress(done, total)`` is called now and then; returning False raises jndmesh.Cancelled.
     Ctrl-C stops the computation promptly (KeyboardInterrupt). The GIL is released meanwhile.
     """
@@ -77,5 +81,18 @@ def jnd(
             raise _core.InputError("direction has non-finite values")
     if not 0.0 < tau < 1.0:
         raise _core.InputError(f"tau must be in (0, 1), got {tau}")
+    if vertices is not None:
+        vertices = _vertex_indices(vertices, mesh.n_vertices)
     light_set = None if lights is None else lights.to_dict()
-    return _core.jnd(mesh, as_scene_dict(scene), directions, float(tau), dark_faces, progress, light_set, search)
+    return _core.jnd(mesh, as_scene_dict(scene), directions, float(tau), dark_faces, progress, light_set, search, vertices)
+
+
+def _vertex_indices(vertices, n: int) -> np.ndarray:
+    """``vertices`` as int32 indices into a mesh of ``n`` vertices, or InputError."""
+    a = np.asarray(vertices)
+    if a.ndim != 1 or (a.size and a.dtype.kind not in "iu"):
+        raise _core.InputError(f"vertices must be a 1-D array of integer vertex indices, got shape {a.shape} dtype {a.dtype}")
+    bad = np.flatnonzero((a < 0) | (a >= n))
+    if bad.size:
+        raise _core.InputError(f"vertices[{bad[0]}] = {a[bad[0]]} is not a vertex index (the mesh has {n} vertices)")
+    return np.ascontiguousarray(a, dtype=np.int32)

@@ -10,8 +10,10 @@ displacement (light-independent by default: the grazing band of MODEL_NOTES §7)
 S falls as bits grow (the step halves with every bit), so the levels are searched, not scanned: each
 evaluation predicts the answer from S proportional to the step, the next level tried is that
 prediction (or the middle of the bracket when a prediction missed), and the search stops when the
-lowest level with S <= 1 sits right above a level with S > 1 (or at an end of the range). Typically
-2-3 JND profiles instead of 15. What does not depend on the level (the grid, the scene, the light set)
+lowest level with S <= 1 sits right above a level with S > 1 (or at an end of the range). The first
+prediction comes from the JND of an evenly spaced sample of the vertices (one in twenty, at least
+2000) at the middle level, about a twentieth of a profile: the search then typically takes 2 JND
+profiles (the optimum and the level below it) instead of 15. Only the full profiles' S are scores. What does not depend on the level (the grid, the scene, the light set)
 is computed once; each level needs its own JND profile because every vertex moves along a new
 direction.
 """
@@ -121,19 +123,30 @@ class QuantizationResult:
 
 
 def level_visibility(meshes: List[_core.Mesh], grid: QuantizationGrid, bits: int, scene, lights, tau, dark_faces, p,
-                     progress=None):
-    """S (pooled over all vertices of all meshes) and per-mesh ϑ at one level."""
+                     progress=None, sample: Optional[List[np.ndarray]] = None):
+    """S (pooled over all vertices of all meshes) and per-mesh ϑ at one level; with ``sample`` (vertex
+    indices per mesh), S and ϑ of those vertices only."""
     thetas = []
-    for mesh in meshes:
+    for k, mesh in enumerate(meshes):
         V = np.asarray(mesh.vertices, dtype=np.float64)
         d = grid.quantize(V, bits) - V
         mag = np.linalg.norm(d, axis=1)
         moved = mag > 0
         u = np.where(moved[:, None], d / np.where(moved, mag, 1.0)[:, None], np.asarray(mesh.vertex_normals))
         u[~u.any(axis=1)] = (0.0, 0.0, 1.0)  # an unmoved, unreferenced vertex: its threshold is unused
-        t = np.array(jnd(mesh, scene, direction=u, tau=tau, dark_faces=dark_faces, lights=lights, progress=progress).threshold)
+        idx = None if sample is None else sample[k]
+        t = np.array(jnd(mesh, scene, direction=u, tau=tau, dark_faces=dark_faces, lights=lights, progress=progress,
+                         vertices=idx).threshold)
+        if idx is not None:
+            mag, moved = mag[idx], moved[idx]
         thetas.append(np.where(moved, mag / t, 0.0))
     return minkowski_score(np.concatenate(thetas), p), thetas
+
+
+def _even_sample(n: int, fraction: float = 0.05, least: int = 2000) -> np.ndarray:
+    """Evenly spaced vertex indices: a ``fraction`` of ``n`` but at least ``least`` (all if fewer)."""
+    m = min(n, max(least, int(math.ceil(fraction * n))))
+    return np.unique(np.linspace(0, n - 1, m).round().astype(np.int64)) if n else np.zeros(0, dtype=np.int64)
 
 
 def select_quantization(
@@ -175,8 +188,21 @@ def select_quantization(
 
     lo, hi = -1, len(levels)  # levels[lo] visible (S > 1), levels[hi] invisible (S <= 1); sentinels outside
     last, bisect = None, True
+    # The first level: predicted from a sample of the vertices at the middle level (when the sample is
+    # much smaller than the meshes; a wrong prediction costs bisection steps, never a wrong answer).
+    middle = len(levels) // 2
+    sample = [_even_sample(m.n_vertices) for m in meshes]
+    first: Optional[int] = None
+    if len(levels) > 2 and sum(map(len, sample)) * 4 < sum(m.n_vertices for m in meshes):
+        s_sample, _ = level_visibility(meshes, grid, levels[middle], scene, lights, tau, dark_faces, p, progress, sample)
+        b0 = levels[middle]
+        first = next((b for b in levels if s_sample * ((1 << b0) - 1) / ((1 << b) - 1) <= 1.0), levels[-1] + 1)
     while hi - lo > 1:
-        if bisect:
+        sampled = first is not None
+        if sampled:
+            want, first = first, None
+            i = min(max(int(np.searchsorted(levels, want)), lo + 1), hi - 1)
+        elif bisect:
             i, want = (lo + hi) // 2, None
         else:
             want = predicted(last)
@@ -188,8 +214,8 @@ def select_quantization(
             lo = i
         # After a prediction the outcome contradicted (a level predicted invisible was visible, or the
         # reverse), bisect once: a poor model (S far from proportional to the step) costs bisection steps,
-        # not a scan.
-        bisect = want is not None and invisible != (levels[i] >= want)
+        # not a scan. A sample's prediction is only a first guess: the next one comes from a full S.
+        bisect = not sampled and want is not None and invisible != (levels[i] >= want)
         last = i
     best = levels[hi] if hi < len(levels) else None
     theta = thetas[best] if best is not None else []

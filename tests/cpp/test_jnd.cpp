@@ -77,3 +77,33 @@ TEST_CASE("the fast search finds the reference's thresholds", "[jnd]") {
     CHECK(off <= 3);
   }
 }
+
+TEST_CASE("jnd of listed vertices gives the whole profile's thresholds at them", "[jnd]") {
+  const Mesh m = read_mesh(testing::sample_mesh());
+  const auto nv = static_cast<std::int32_t>(m.n_vertices());
+  for (const LightSet& lights : {LightSet{std::monostate{}}, LightSet{GrazingBandLights{8}}}) {
+    for (const JndSearch search : {JndSearch::Fast, JndSearch::Reference}) {
+      JndOptions all, some;
+      all.lights = some.lights = lights;
+      all.search = some.search = search;
+      some.vertices = std::vector<std::int32_t>{nv - 1, 0, 917, 0, 2000};  // any order, repeats allowed
+      const JndResult a = jnd(m, Scene{}, nullptr, all), b = jnd(m, Scene{}, nullptr, some);
+      REQUIRE(b.threshold.size() == 5);
+      for (std::size_t k = 0; k < 5; ++k) {
+        const Eigen::Index v = (*some.vertices)[k], i = static_cast<Eigen::Index>(k);
+        CHECK(b.threshold[i] == a.threshold[v]);
+        CHECK(b.light_index[i] == a.light_index[v]);
+        CHECK(b.deciding_face[i] == a.deciding_face[v]);
+        CHECK(b.saturated[i] == a.saturated[v]);
+      }
+    }
+  }
+  JndOptions none;
+  none.vertices = std::vector<std::int32_t>{};
+  CHECK(jnd(m, Scene{}, nullptr, none).threshold.size() == 0);
+  JndOptions bad;
+  bad.vertices = std::vector<std::int32_t>{3, nv};
+  CHECK_THROWS_WITH(jnd(m, Scene{}, nullptr, bad), Catch::Matchers::Contains("vertices[1]"));
+  bad.vertices = std::vector<std::int32_t>{-1};
+  CHECK_THROWS_AS(jnd(m, Scene{}, nullptr, bad), InvalidInput);
+}

@@ -6,6 +6,8 @@ faces' probabilities in NumPy. It shares the model with the library, not the sea
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 
@@ -348,3 +350,27 @@ def test_viewing_distance_changes_thresholds_as_the_csf_predicts(real_mesh, name
     assert abs(np.median(q) - 1) < 0.03, np.percentile(q, [10, 50, 90])
     moved = np.abs(np.log(predicted[fin])) > 0.02
     assert np.mean(np.sign(np.log(measured[fin][moved])) == np.sign(np.log(predicted[fin][moved]))) > 0.9
+
+
+@pytest.mark.parametrize("lights", [None, jndmesh.GrazingBandLights(n=8)])
+def test_listed_vertices_get_the_whole_profiles_thresholds(real_mesh, lights):
+    mesh = real_mesh("bimba_2502.ply")
+    rng = np.random.default_rng(3)
+    u = rng.normal(size=(mesh.n_vertices, 3))  # per-vertex directions are still indexed by mesh vertex
+    full = jndmesh.jnd(mesh, direction=u, lights=lights)
+    idx = np.concatenate([rng.choice(mesh.n_vertices, 40, replace=False), [7, 7], [mesh.n_vertices - 1]])
+    part = jndmesh.jnd(mesh, direction=u, lights=lights, vertices=idx)
+    assert len(part.threshold) == len(idx)
+    np.testing.assert_array_equal(part.threshold, np.asarray(full.threshold)[idx])
+    np.testing.assert_array_equal(part.light_index, np.asarray(full.light_index)[idx])
+    np.testing.assert_array_equal(part.deciding_face, np.asarray(full.deciding_face)[idx])
+    np.testing.assert_array_equal(part.saturated, np.asarray(full.saturated)[idx])
+    assert len(jndmesh.jnd(mesh, vertices=np.zeros(0, dtype=np.int64)).threshold) == 0
+
+
+def test_listed_vertices_are_checked(sample_mesh):
+    n = sample_mesh.n_vertices
+    for bad, says in [([0, n], f"vertices[1] = {n}"), ([-1], "vertices[0] = -1"), ([[0, 1]], "1-D"),
+                      ([0.0, 1.0], "integer"), ([2**40], "is not a vertex index")]:
+        with pytest.raises(jndmesh.InputError, match=re.escape(says)):
+            jndmesh.jnd(sample_mesh, vertices=np.array(bad))

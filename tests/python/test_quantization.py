@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 import jndmesh
+from jndmesh import quantization
 from jndmesh.quantization import level_visibility
 
 
@@ -57,6 +58,38 @@ def test_search_finds_what_a_full_scan_finds_with_few_evaluations(bimba):
     assert jndmesh.select_quantization(bimba, lights=None, bits=range(expected + 2, 21)).bits == expected + 2
     none = jndmesh.select_quantization(bimba, lights=None, bits=range(4, expected))
     assert none.bits is None and none.score is None and none.gltfpack_vp is None
+
+
+def test_sampled_first_guess_leaves_the_answer_and_saves_profiles(real_mesh):
+    # bimba_8857 is large enough for the search to start from a sample of its vertices (2000 of 8857):
+    # the answer and the scores are still the full scan's, from at most 2 full profiles here.
+    mesh = real_mesh("bimba_8857.ply")
+    grid = jndmesh.quantization_grid(mesh)
+    scan = {b: level_visibility([mesh], grid, b, None, None, 0.95, "count", 2.0)[0] for b in range(6, 21)}
+    expected = min(b for b, s in scan.items() if s <= 1.0)
+    calls = []
+    original = quantization.level_visibility
+
+    def counting(*args, **kw):
+        calls.append(kw.get("sample", args[9] if len(args) > 9 else None) is not None)
+        return original(*args, **kw)
+
+    quantization.level_visibility = counting
+    try:
+        result = jndmesh.select_quantization(mesh, lights=None)
+    finally:
+        quantization.level_visibility = original
+    assert result.bits == expected
+    assert calls[0] and not any(calls[1:])  # one sampled evaluation first, then full profiles only
+    assert sorted(result.scores) == [expected - 1, expected]
+    for b, s in result.scores.items():
+        assert s == pytest.approx(scan[b], rel=1e-12)
+    # The sample's own S: the pooled ϑ of the sampled vertices only.
+    idx = quantization._even_sample(mesh.n_vertices)
+    assert len(idx) == 2000 and idx[0] == 0 and idx[-1] == mesh.n_vertices - 1
+    s_sample, theta = level_visibility([mesh], grid, 13, None, None, 0.95, "count", 2.0, sample=[idx])
+    full = level_visibility([mesh], grid, 13, None, None, 0.95, "count", 2.0)[1][0]
+    np.testing.assert_array_equal(theta[0], full[idx])
 
 
 def test_light_independent_level_and_what_moves_it(bimba, real_mesh):

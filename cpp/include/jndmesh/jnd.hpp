@@ -24,6 +24,7 @@
 #include <cstdint>
 #include <functional>
 #include <variant>
+#include <optional>
 #include <vector>
 
 #include <Eigen/Core>
@@ -77,6 +78,10 @@ struct JndOptions {
   double scan_start = 1e-6;             ///< first scanned displacement, relative to the diagonal D
   double scan_end = 0.1;                ///< largest displacement, relative to D (saturation)
   double bisection_tolerance = 1e-4;    ///< bracket width relative to its upper end
+  /// Only these vertices (unset: every vertex, in order); the result then holds one entry per listed
+  /// vertex, in this order (`directions` keeps one row per mesh vertex). Each vertex's threshold is
+  /// the one the whole profile gives it: vertices are searched independently.
+  std::optional<std::vector<std::int32_t>> vertices;
   /// Called at most every 20 ms, and once at the end, with (vertices done, total); returning false
   /// cancels the computation, which then throws Cancelled. Called from one thread at a time.
   std::function<bool(std::size_t, std::size_t)> progress;
