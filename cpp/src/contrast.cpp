@@ -187,6 +187,14 @@ PreparedNormals prepare_normals(const Eigen::Matrix3d& N) {
     const double det = G.determinant();
     p.edge_ok[i] = det > 1e-14 * G(0, 0) * G(1, 1);  // parallel normals: the vertices cover the edge
     p.edge_inverse[i] = p.edge_ok[i] ? Eigen::Matrix2d(G.inverse()) : Eigen::Matrix2d::Zero();
+    const Eigen::Matrix2d& I = p.edge_inverse[i];
+    p.edges[i] = {I(0, 0), I(0, 1), I(1, 1), ni.squaredNorm(), ni.dot(nj), nj.squaredNorm()};
+  }
+  const double inv = std::fabs(p.det) > 1e-14 ? 1.0 / p.det : 0.0;
+  for (int k = 0; k < 3; ++k) {
+    p.inverse[k] = p.c23[k] * inv;
+    p.inverse[3 + k] = p.c31[k] * inv;
+    p.inverse[6 + k] = p.c12[k] * inv;
   }
   return p;
 }
@@ -247,51 +255,71 @@ FaceExtremes extremes_exact(const PreparedNormals& p, const Eigen::Vector3d& l) 
 
 FaceExtremes extremes_exact(const Eigen::Matrix3d& N, const Eigen::Vector3d& l) { return extremes_exact(prepare_normals(N), l); }
 
-void extremes_exact_cosines(const PreparedNormals& p, const double* lx, const double* ly, const double* lz, std::size_t n,
-                            double* y_max, double* y_min) {
-  const Eigen::Matrix3d& N = p.N;
-  const double a0 = N(0, 0), a1 = N(1, 0), a2 = N(2, 0);  // n1
-  const double b0 = N(0, 1), b1 = N(1, 1), b2 = N(2, 1);  // n2
-  const double d0 = N(0, 2), d1 = N(1, 2), d2 = N(2, 2);  // n3
-  // Cramer's rule (the light inside the cone of the normals: Ymax = 1), as in extremes_exact.
-  const bool cone = std::fabs(p.det) > 1e-14;
-  const double inv = cone ? 1.0 / p.det : 0.0;
-  const double p0 = p.c23[0] * inv, p1 = p.c23[1] * inv, p2 = p.c23[2] * inv;
-  const double q0 = p.c31[0] * inv, q1 = p.c31[1] * inv, q2 = p.c31[2] * inv;
-  const double r0 = p.c12[0] * inv, r1 = p.c12[1] * inv, r2 = p.c12[2] * inv;
-  // Each edge (i, i+1): inverse Gram matrix (zero where the edge's normals are parallel: then a = b = 0
-  // and the edge is never a candidate), and the Gram matrix for the norm of n_i a + n_j b.
-  struct Edge {
-    double i0, i1, i2, g0, g1, g2;
-  } edges[3];
-  for (int e = 0; e < 3; ++e) {
-    const int i = e, j = (e + 1) % 3;
-    const Eigen::Matrix2d& G = p.edge_inverse[e];
-    edges[e] = {p.edge_ok[e] ? G(0, 0) : 0.0, p.edge_ok[e] ? G(0, 1) : 0.0, p.edge_ok[e] ? G(1, 1) : 0.0,
-                N.col(i).squaredNorm(), N.col(i).dot(N.col(j)), N.col(j).squaredNorm()};
-  }
-  const Edge e0 = edges[0], e1 = edges[1], e2 = edges[2];
-  // The cosine at the edge point n_i a + n_j b (a, b >= 0), or -2 where the projection is not between
-  // them. Selects on doubles rather than branches or std::max, so that the loop vectorizes.
-  auto edge = [](const Edge& e, double vi, double vj) {
-    const double a = e.i0 * vi + e.i1 * vj, b = e.i1 * vi + e.i2 * vj;
-    const double num = a * vi + b * vj, den2 = a * a * e.g0 + 2.0 * a * b * e.g1 + b * b * e.g2;
+// The light-set loop below also gets an AVX2 version, picked at load time where the CPU has it (GNU
+// ifunc, Linux x86-64): the same IEEE operations in the same order and no FMA, so the same values as the
+// portable loop, on twice the lanes. Left out under AddressSanitizer (ifunc resolvers run before it).
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define JNDMESH_NO_CLONES 1
+#endif
+#endif
+#if defined(__x86_64__) && defined(__linux__) && defined(__GNUC__) && !defined(__SANITIZE_ADDRESS__) && !defined(JNDMESH_NO_CLONES)
+#define JNDMESH_AVX2_CLONE __attribute__((target_clones("avx2", "default")))
+#else
+#define JNDMESH_AVX2_CLONE
+#endif
+
+namespace {
+
+// The two cosines of extremes_exact for the light (x, y, z), from the prepared numbers: selects on
+// doubles rather than branches or std::max, so that a loop over lights vectorizes.
+struct Cosines {
+  double y_max, y_min;
+};
+inline Cosines exact_cosines(const Eigen::Matrix3d& N, const double* inv, const PreparedNormals::Edge* edges, double x,
+                             double y, double z) {
+  auto larger = [](double a, double b) { return a > b ? a : b; };
+  auto smaller = [](double a, double b) { return a < b ? a : b; };
+  // The cosine at the edge point n_i a + n_j b (a, b >= 0), or -2 where the projection is not between them.
+  auto edge = [](const PreparedNormals::Edge& e, double vi, double vj) {
+    const double a = e.i00 * vi + e.i01 * vj, b = e.i01 * vi + e.i11 * vj;
+    const double num = a * vi + b * vj, den2 = a * a * e.g00 + 2.0 * a * b * e.g01 + b * b * e.g11;
     const bool valid = (a >= 0.0) & (b >= 0.0) & (a + b > 0.0) & (den2 > 0.0);
     const double c = num / std::sqrt(den2 > 0.0 ? den2 : 1.0);
     return valid ? c : -2.0;
   };
-  auto larger = [](double a, double b) { return a > b ? a : b; };
-  auto smaller = [](double a, double b) { return a < b ? a : b; };
+  const double v0 = N(0, 0) * x + N(1, 0) * y + N(2, 0) * z, v1 = N(0, 1) * x + N(1, 1) * y + N(2, 1) * z,
+               v2 = N(0, 2) * x + N(1, 2) * y + N(2, 2) * z;
+  // l = N lambda (Cramer's rule): the light inside the cone of the normals gives Ymax = 1.
+  const double l0 = inv[0] * x + inv[1] * y + inv[2] * z, l1 = inv[3] * x + inv[4] * y + inv[5] * z,
+               l2 = inv[6] * x + inv[7] * y + inv[8] * z;
+  const bool inside = (l0 >= 0.0) & (l1 >= 0.0) & (l2 >= 0.0) & (l0 + l1 + l2 > 0.0);
+  const double best = larger(larger(larger(v0, v1), v2),
+                             larger(larger(edge(edges[0], v0, v1), edge(edges[1], v1, v2)), edge(edges[2], v2, v0)));
+  return {smaller(larger(inside ? 1.0 : best, 0.0), 1.0), smaller(larger(smaller(smaller(v0, v1), v2), 0.0), 1.0)};
+}
+
+}  // namespace
+
+JNDMESH_AVX2_CLONE
+void extremes_exact_cosines(const PreparedNormals& p, const double* lx, const double* ly, const double* lz, std::size_t n,
+                            double* y_max, double* y_min) {
+  // Local copies: the loop's stores cannot alias them.
+  const Eigen::Matrix3d N = p.N;
+  double inv[9];
+  for (int i = 0; i < 9; ++i) inv[i] = p.inverse[i];
+  const PreparedNormals::Edge edges[3] = {p.edges[0], p.edges[1], p.edges[2]};
   for (std::size_t k = 0; k < n; ++k) {
-    const double x = lx[k], y = ly[k], z = lz[k];
-    const double v0 = a0 * x + a1 * y + a2 * z, v1 = b0 * x + b1 * y + b2 * z, v2 = d0 * x + d1 * y + d2 * z;
-    // With no cone (det ~ 0) the lambdas are 0 and the light is never inside.
-    const double l0 = p0 * x + p1 * y + p2 * z, l1 = q0 * x + q1 * y + q2 * z, l2 = r0 * x + r1 * y + r2 * z;
-    const bool inside = (l0 >= 0.0) & (l1 >= 0.0) & (l2 >= 0.0) & (l0 + l1 + l2 > 0.0);
-    const double best = larger(larger(larger(v0, v1), v2), larger(larger(edge(e0, v0, v1), edge(e1, v1, v2)), edge(e2, v2, v0)));
-    y_max[k] = smaller(larger(inside ? 1.0 : best, 0.0), 1.0);
-    y_min[k] = smaller(larger(smaller(smaller(v0, v1), v2), 0.0), 1.0);
+    const Cosines c = exact_cosines(N, inv, edges, lx[k], ly[k], lz[k]);
+    y_max[k] = c.y_max;
+    y_min[k] = c.y_min;
   }
+}
+
+void extremes_exact_cosines(const PreparedNormals& p, const Eigen::Vector3d& l, double* y_max, double* y_min) {
+  const Cosines c = exact_cosines(p.N, p.inverse, p.edges, l[0], l[1], l[2]);
+  *y_max = c.y_max;
+  *y_min = c.y_min;
 }
 
 FaceExtremes extremes_gnomonic(const Eigen::Matrix3d& N, const Eigen::Vector3d& l) {

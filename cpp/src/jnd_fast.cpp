@@ -490,8 +490,13 @@ double FastSearch::base_contrast(std::int32_t g, int j) {
   const std::int32_t slot = slot_for(g);
   double& c = slot_contrast_[static_cast<std::size_t>(slot) * nL + static_cast<std::size_t>(j)];
   if (std::isnan(c)) {
-    if (sh_.bounded) {
-      c = contrast_of(ctx_, extremes_exact(slot_prepared_[static_cast<std::size_t>(slot)], light_dirs_[static_cast<std::size_t>(j)]));
+    const PreparedNormals& pn = slot_prepared_[static_cast<std::size_t>(slot)];
+    if (sh_.bounded && pn.hemisphere) {
+      FaceExtremes e;  // only the two cosines matter for a contrast
+      extremes_exact_cosines(pn, light_dirs_[static_cast<std::size_t>(j)], &e.y_max, &e.y_min);
+      c = contrast_of(ctx_, e);
+    } else if (sh_.bounded) {
+      c = contrast_of(ctx_, extremes_exact(pn, light_dirs_[static_cast<std::size_t>(j)]));
     } else {
       Eigen::Matrix3d P;
       for (int k = 0; k < 3; ++k) P.col(k) = mesh_.vertices().row(mesh_.faces()(g, k)).transpose();
@@ -657,9 +662,17 @@ double FastSearch::evaluate_smooth(int j, bool margin, std::int32_t* face, bool*
       if (!r.unbounded && contrast_change_bound_smooth(x, r, f0) < floor * kappa * x.T_lb) return o;
     }
     const Face& fc = face_at_step(i);
+    if (sh_.bounded && fc.prepared.hemisphere) {
+      // The two cosines first (where they lie is needed only for the frequency, past the bound).
+      FaceExtremes ec;
+      extremes_exact_cosines(fc.prepared, l, &ec.y_max, &ec.y_min);
+      anchor_smooth(x, fc.N, ec.y_max, false, l, t_);  // the new anchor
+      const double dc = std::fabs(contrast_of(ctx_, ec) - x.c0);
+      if (dc == 0.0 || dc < floor * kappa * x.T_lb) return o;
+    }
     const FaceExtremes e = sh_.bounded ? extremes_exact(fc.prepared, l)
                                        : extremes(lights_[static_cast<std::size_t>(j)], ctx_.scene.method, fc.N, fc.P);
-    if (sh_.bounded) anchor_smooth(x, fc.N, e.y_max, e.degenerate, l, t_);  // the new anchor
+    if (sh_.bounded && !fc.prepared.hemisphere) anchor_smooth(x, fc.N, e.y_max, e.degenerate, l, t_);  // the new anchor
     const double c = contrast_of(ctx_, e);
     o.dc = std::fabs(c - x.c0);
     if (o.dc == 0.0 || o.dc < floor * kappa * x.T_lb) return o;

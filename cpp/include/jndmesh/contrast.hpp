@@ -45,6 +45,15 @@ struct PreparedNormals {
   Eigen::Matrix2d edge_inverse[3] = {Eigen::Matrix2d::Zero(), Eigen::Matrix2d::Zero(), Eigen::Matrix2d::Zero()};
   bool edge_ok[3] = {false, false, false};  ///< the edge's two normals are not parallel
   bool hemisphere = false;                  ///< the normals lie in an open hemisphere
+  /// The same as plain numbers for the branch-free cosines below: the rows of N^-1 by Cramer's rule
+  /// (zero where det ~ 0: the light is then never inside the cone), and per edge (i, i+1) the inverse
+  /// Gram matrix's entries (zero where the normals are parallel: the edge is never a candidate) and the
+  /// Gram matrix's entries (for the norm of n_i a + n_j b).
+  struct Edge {
+    double i00 = 0.0, i01 = 0.0, i11 = 0.0, g00 = 0.0, g01 = 0.0, g11 = 0.0;
+  };
+  double inverse[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
+  Edge edges[3];
 };
 PreparedNormals prepare_normals(const Eigen::Matrix3d& N);
 
@@ -58,6 +67,8 @@ FaceExtremes extremes_exact(const PreparedNormals& N, const Eigen::Vector3d& l);
 /// samples the face); equal to extremes_exact's y_max, y_min up to rounding.
 void extremes_exact_cosines(const PreparedNormals& N, const double* lx, const double* ly, const double* lz, std::size_t n,
                             double* y_max, double* y_min);
+/// The same for one light (the same arithmetic, so the same values as the batch).
+void extremes_exact_cosines(const PreparedNormals& N, const Eigen::Vector3d& l, double* y_max, double* y_min);
 
 /// The paper's gnomonic method (Eq. 3-4). Where the light is 90° or more from the tangent point the
 /// projection does not exist and the exact method is used.
