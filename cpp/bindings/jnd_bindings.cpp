@@ -4,6 +4,7 @@
 #include <pybind11/functional.h>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
 
 #include <jndmesh/jndmesh.hpp>
 
@@ -86,63 +87,93 @@ void bind_jnd(py::module_& m) {
         return "<jndmesh.JndResult: " + std::to_string(r.threshold.size()) + " vertices, tau = " + std::to_string(r.tau) + ">";
       });
 
+  // jnd and jnd_many: the options from their Python arguments, and the call with progress, Ctrl-C and
+  // cancellation handled (the GIL released meanwhile).
+  auto run_jnd = [](const Mesh& mesh, const py::object& scene, const std::vector<py::object>& direction_sets, double tau,
+                    const std::string& dark_faces, const py::object& progress, const py::object& lights,
+                    const std::string& search, const py::object& vertices) {
+    const Scene s = scene_or_default(scene);
+    JndOptions opt;
+    opt.tau = tau;
+    if (search == "fast") opt.search = JndSearch::Fast;
+    else if (search == "reference") opt.search = JndSearch::Reference;
+    else throw InvalidInput("search must be 'fast' or 'reference', got '" + search + "'");
+    opt.lights = light_set(lights);
+    if (dark_faces == "count") opt.dark_faces = DarkFaces::Count;
+    else if (dark_faces == "ignore") opt.dark_faces = DarkFaces::Ignore;
+    else throw InvalidInput("dark_faces must be 'count' or 'ignore', got '" + dark_faces + "'");
+    if (!vertices.is_none()) {
+      const auto a = py::array_t<std::int32_t, py::array::c_style | py::array::forcecast>::ensure(vertices);
+      if (!a || a.ndim() != 1) throw InvalidInput("vertices must be a 1-D array of vertex indices");
+      opt.vertices.emplace(a.data(), a.data() + a.shape(0));
+    }
+    std::vector<RowMatrixX3d> dirs(direction_sets.size());
+    std::vector<const RowMatrixX3d*> fields;
+    for (std::size_t d = 0; d < direction_sets.size(); ++d) {
+      if (direction_sets[d].is_none()) {
+        fields.push_back(nullptr);
+        continue;
+      }
+      const auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(direction_sets[d]);
+      if (!a || a.ndim() != 2 || a.shape(1) != 3 || static_cast<std::size_t>(a.shape(0)) != mesh.n_vertices())
+        throw InvalidInput("directions must be an (N, 3) array with one row per vertex");
+      dirs[d] = Eigen::Map<const RowMatrixX3d>(a.data(), a.shape(0), 3);
+      fields.push_back(&dirs[d]);
+    }
+    // Progress and Ctrl-C: the callback takes the GIL, calls the user's function and checks for
+    // signals; a pending KeyboardInterrupt cancels the C++ loop and is raised afterwards.
+    std::unique_ptr<py::error_already_set> pending;
+    opt.progress = [&](std::size_t done, std::size_t total) {
+      py::gil_scoped_acquire gil;
+      try {
+        if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+        if (!progress.is_none()) {
+          const py::object keep_going = progress(done, total);
+          if (!keep_going.is_none() && !keep_going.cast<bool>()) return false;
+        }
+      } catch (py::error_already_set& e) {
+        pending = std::make_unique<py::error_already_set>(std::move(e));
+        return false;
+      }
+      return true;
+    };
+    try {
+      py::gil_scoped_release release;
+      return jnd_many(mesh, s, fields, opt);
+    } catch (const Cancelled& e) {
+      if (pending) throw std::move(*pending);
+      PyErr_SetString(cancelled, e.what());
+      throw py::error_already_set();
+    }
+  };
   m.def(
       "jnd",
-      [](const Mesh& mesh, const py::object& scene, const py::object& directions, double tau, const std::string& dark_faces,
-         const py::object& progress, const py::object& lights, const std::string& search, const py::object& vertices) {
-        const Scene s = scene_or_default(scene);
-        JndOptions opt;
-        opt.tau = tau;
-        if (search == "fast") opt.search = JndSearch::Fast;
-        else if (search == "reference") opt.search = JndSearch::Reference;
-        else throw InvalidInput("search must be 'fast' or 'reference', got '" + search + "'");
-        opt.lights = light_set(lights);
-        if (dark_faces == "count") opt.dark_faces = DarkFaces::Count;
-        else if (dark_faces == "ignore") opt.dark_faces = DarkFaces::Ignore;
-        else throw InvalidInput("dark_faces must be 'count' or 'ignore', got '" + dark_faces + "'");
-        if (!vertices.is_none()) {
-          const auto a = py::array_t<std::int32_t, py::array::c_style | py::array::forcecast>::ensure(vertices);
-          if (!a || a.ndim() != 1) throw InvalidInput("vertices must be a 1-D array of vertex indices");
-          opt.vertices.emplace(a.data(), a.data() + a.shape(0));
-        }
-        RowMatrixX3d dirs;
-        if (!directions.is_none()) {
-          const auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(directions);
-          if (!a || a.ndim() != 2 || a.shape(1) != 3 || static_cast<std::size_t>(a.shape(0)) != mesh.n_vertices())
-            throw InvalidInput("directions must be an (N, 3) array with one row per vertex");
-          dirs = Eigen::Map<const RowMatrixX3d>(a.data(), a.shape(0), 3);
-        }
-        // Progress and Ctrl-C: the callback takes the GIL, calls the user's function and checks for
-        // signals; a pending KeyboardInterrupt cancels the C++ loop and is raised afterwards.
-        std::unique_ptr<py::error_already_set> pending;
-        opt.progress = [&](std::size_t done, std::size_t total) {
-          py::gil_scoped_acquire gil;
-          try {
-            if (PyErr_CheckSignals() != 0) throw py::error_already_set();
-            if (!progress.is_none()) {
-              const py::object keep_going = progress(done, total);
-              if (!keep_going.is_none() && !keep_going.cast<bool>()) return false;
-            }
-          } catch (py::error_already_set& e) {
-            pending = std::make_unique<py::error_already_set>(std::move(e));
-            return false;
-          }
-          return true;
-        };
-        try {
-          py::gil_scoped_release release;
-          return std::make_unique<JndResult>(jnd(mesh, s, directions.is_none() ? nullptr : &dirs, opt));
-        } catch (const Cancelled& e) {
-          if (pending) throw std::move(*pending);
-          PyErr_SetString(cancelled, e.what());
-          throw py::error_already_set();
-        }
+      [run_jnd](const Mesh& mesh, const py::object& scene, const py::object& directions, double tau, const std::string& dark_faces,
+                const py::object& progress, const py::object& lights, const std::string& search, const py::object& vertices) {
+        std::vector<JndResult> r = run_jnd(mesh, scene, {directions}, tau, dark_faces, progress, lights, search, vertices);
+        return std::make_unique<JndResult>(std::move(r.front()));
       },
       py::arg("mesh"), py::arg("scene") = py::none(), py::arg("directions") = py::none(), py::arg("tau") = 0.95,
       py::arg("dark_faces") = "count", py::arg("progress") = py::none(), py::arg("lights") = py::none(),
       py::arg("search") = "fast", py::arg("vertices") = py::none(),
       "JND profile (MODEL_NOTES §7) by the fast or the reference search (the scene's light, or the minimum over a light set),\n"
       "of every vertex or of the listed ``vertices`` only.");
+  m.def(
+      "jnd_many",
+      [run_jnd](const Mesh& mesh, const py::object& scene, const std::vector<py::object>& directions, double tau,
+                const std::string& dark_faces, const py::object& progress, const py::object& lights, const std::string& search,
+                const py::object& vertices) {
+        if (directions.empty()) throw InvalidInput("jnd_many: give at least one direction field");
+        std::vector<JndResult> r = run_jnd(mesh, scene, directions, tau, dark_faces, progress, lights, search, vertices);
+        py::list out;
+        for (JndResult& x : r) out.append(py::cast(std::make_unique<JndResult>(std::move(x))));
+        return out;
+      },
+      py::arg("mesh"), py::arg("scene") = py::none(), py::arg("directions") = std::vector<py::object>{}, py::arg("tau") = 0.95,
+      py::arg("dark_faces") = "count", py::arg("progress") = py::none(), py::arg("lights") = py::none(),
+      py::arg("search") = "fast", py::arg("vertices") = py::none(),
+      "JND profiles along several direction fields at once (None: the vertex normals), one result per field; the\n"
+      "fast search shares each vertex's direction-independent state between them.");
   m.def(
       "light_directions",
       [](const py::object& lights, const Eigen::Vector3d& normal, double mean_angle) {

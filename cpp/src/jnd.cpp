@@ -317,7 +317,13 @@ Eigen::VectorXd displacement_probabilities(const Mesh& mesh, const Scene& scene,
 }
 
 JndResult jnd(const Mesh& mesh, const Scene& scene, const RowMatrixX3d* directions, const JndOptions& options) {
+  return std::move(jnd_many(mesh, scene, {directions}, options).front());
+}
+
+std::vector<JndResult> jnd_many(const Mesh& mesh, const Scene& scene, const std::vector<const RowMatrixX3d*>& direction_sets,
+                                const JndOptions& options) {
   const auto start = std::chrono::steady_clock::now();
+  if (direction_sets.empty()) throw InvalidInput("jnd: no direction field given");
   if (!(options.tau > 0.0 && options.tau < 1.0)) throw InvalidInput("jnd: tau must be in (0, 1)");
   if (!(options.scan_start > 0 && options.scan_start < options.scan_end))
     throw InvalidInput("jnd: need 0 < scan_start < scan_end");
@@ -329,8 +335,9 @@ JndResult jnd(const Mesh& mesh, const Scene& scene, const RowMatrixX3d* directio
     if (h->n < 1) throw InvalidInput("jnd: HemisphereLights needs n >= 1");
   }
   const auto nv = static_cast<Eigen::Index>(mesh.n_vertices());
-  if (directions && (directions->rows() != nv || !directions->allFinite()))
-    throw InvalidInput("jnd: directions must be a finite (N, 3) array with one row per vertex");
+  for (const RowMatrixX3d* directions : direction_sets)
+    if (directions && (directions->rows() != nv || !directions->allFinite()))
+      throw InvalidInput("jnd: directions must be a finite (N, 3) array with one row per vertex");
 
   const std::vector<std::int32_t>* subset = options.vertices ? &*options.vertices : nullptr;
   if (subset)
@@ -354,22 +361,24 @@ JndResult jnd(const Mesh& mesh, const Scene& scene, const RowMatrixX3d* directio
   const std::shared_ptr<detail::FastShared> shared =
       fast ? detail::make_fast_shared(ctx, fixed_light && scene.shading != Shading::Flat ? &base : nullptr) : nullptr;
 
-  JndResult out;
-  out.tau = options.tau;
-  out.search = options.search;
-  out.threshold.resize(n);
-  out.saturated.resize(n);
-  out.deciding_face.resize(n);
-  out.decided_by_dark_face.resize(n);
-  out.light_index.resize(n);
+  std::vector<JndResult> outs(direction_sets.size());
+  for (JndResult& out : outs) {
+    out.tau = options.tau;
+    out.search = options.search;
+    out.threshold.resize(n);
+    out.saturated.resize(n);
+    out.deciding_face.resize(n);
+    out.decided_by_dark_face.resize(n);
+    out.light_index.resize(n);
+  }
   std::atomic<std::size_t> done{0};
   std::atomic<bool> cancelled{false};
   std::atomic<std::int64_t> next_report{0};  // steady_clock ticks
   const auto report_every = static_cast<std::int64_t>(
       std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::milliseconds(20)).count());
-  std::uint64_t evaluations = 0;
+  std::vector<std::uint32_t> vertex_evaluations(static_cast<std::size_t>(n) * direction_sets.size(), 0);
 
-#pragma omp parallel num_threads(num_threads()) reduction(+ : evaluations)
+#pragma omp parallel num_threads(num_threads())
   {
     std::unique_ptr<LocalBaseBuilder> local;
     std::shared_ptr<detail::FastSearch> search;
@@ -379,20 +388,26 @@ JndResult jnd(const Mesh& mesh, const Scene& scene, const RowMatrixX3d* directio
     for (Eigen::Index i = 0; i < n; ++i) {
       if (cancelled.load(std::memory_order_relaxed)) continue;
       const std::int32_t v = subset ? (*subset)[static_cast<std::size_t>(i)] : static_cast<std::int32_t>(i);
-      Eigen::Vector3d u = directions ? Eigen::Vector3d(directions->row(v).transpose())
-                                     : Eigen::Vector3d(mesh.vertex_normals().row(v).transpose());
-      const double un = u.norm();
-      detail::VertexThreshold r{grid.last};
-      if (un > 0 && !mesh.vertex_faces()[static_cast<std::size_t>(v)].empty()) {
-        u /= un;
-        r = fast ? detail::fast_threshold(*search, v, u, grid) : reference_threshold(ctx, base, local.get(), v, u, grid, energy);
+      for (std::size_t d = 0; d < direction_sets.size(); ++d) {
+        const RowMatrixX3d* directions = direction_sets[d];
+        Eigen::Vector3d u = directions ? Eigen::Vector3d(directions->row(v).transpose())
+                                       : Eigen::Vector3d(mesh.vertex_normals().row(v).transpose());
+        const double un = u.norm();
+        detail::VertexThreshold r{grid.last};
+        if (un > 0 && !mesh.vertex_faces()[static_cast<std::size_t>(v)].empty()) {
+          u /= un;
+          // Further directions of the same vertex keep the fast search's direction-independent state.
+          r = fast ? detail::fast_threshold(*search, v, u, grid, d > 0)
+                   : reference_threshold(ctx, base, local.get(), v, u, grid, energy);
+        }
+        JndResult& out = outs[d];
+        vertex_evaluations[static_cast<std::size_t>(i) * direction_sets.size() + d] = r.evaluations;
+        out.threshold[i] = r.threshold;
+        out.saturated[i] = r.light < 0 ? 1 : 0;
+        out.deciding_face[i] = r.face;
+        out.light_index[i] = r.light;
+        out.decided_by_dark_face[i] = r.dark ? 1 : 0;
       }
-      evaluations += r.evaluations;
-      out.threshold[i] = r.threshold;
-      out.saturated[i] = r.light < 0 ? 1 : 0;
-      out.deciding_face[i] = r.face;
-      out.light_index[i] = r.light;
-      out.decided_by_dark_face[i] = r.dark ? 1 : 0;
       const std::size_t n_done = ++done;
       // Progress at most every 20 ms (and at the end): the Python binding takes the GIL in the callback,
       // which called every 64 vertices cost the fast search a tenth of its thread scaling.
@@ -412,9 +427,14 @@ JndResult jnd(const Mesh& mesh, const Scene& scene, const RowMatrixX3d* directio
     }
   }
   if (cancelled) throw Cancelled("jnd: cancelled");
-  out.evaluations = evaluations;
-  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  return out;
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  for (std::size_t d = 0; d < outs.size(); ++d) {
+    std::uint64_t total = 0;  // summed in vertex order: the same whatever the thread count
+    for (Eigen::Index i = 0; i < n; ++i) total += vertex_evaluations[static_cast<std::size_t>(i) * outs.size() + d];
+    outs[d].evaluations = total;
+    outs[d].seconds = seconds;
+  }
+  return outs;
 }
 
 }  // namespace jndmesh

@@ -127,7 +127,10 @@ class FastSearch;
 struct FastShared;
 std::shared_ptr<FastShared> make_fast_shared(const Context& ctx, const FaceAnalysis* base);
 std::shared_ptr<FastSearch> make_fast_search(const FastShared& shared);
-VertexThreshold fast_threshold(FastSearch& search, std::int32_t v, const Eigen::Vector3d& u, const ScanGrid& grid);
+// `reuse_vertex`: v may be the previous call's vertex (another direction): its direction-independent
+// state is kept (same result).
+VertexThreshold fast_threshold(FastSearch& search, std::int32_t v, const Eigen::Vector3d& u, const ScanGrid& grid,
+                               bool reuse_vertex = false);
 /// Whether the fast search bounds this scene's lights (directional lights, exact extremes);
 /// otherwise it runs unbounded (every light evaluated at every scan step), still with the shared
 /// normal updates and the early exits.

@@ -203,7 +203,9 @@ class FastSearch {
       : sh_(s), ctx_(s.ctx), mesh_(s.ctx.mesh),
         vertex_slot_(s.ctx.mesh.n_vertices(), -1), face_slot_(s.ctx.mesh.n_faces(), -1) {}
 
-  VertexThreshold run(std::int32_t v, const Eigen::Vector3d& u, const ScanGrid& grid);
+  // The threshold of vertex v along unit u; `reuse_vertex`: v may be the vertex of the previous call
+  // (same result, the direction-independent state kept; see setup_smooth).
+  VertexThreshold run(std::int32_t v, const Eigen::Vector3d& u, const ScanGrid& grid, bool reuse_vertex = false);
 
  private:
   // A face whose contrast the move can change (smooth: a two-ring face; flat: a face of an affected edge).
@@ -242,7 +244,7 @@ class FastSearch {
     // Smooth: the anchor at t = 0 is set on the unit's first bounded evaluation (most units never get
     // one: their t_lb is past the threshold), from the brightest cosine before the move.
     bool anchored = false, degenerate = false;
-    double y_max0 = 0.0;
+    double y_max0 = 0.0, y_min0 = 0.0;  // unquantized extremes before the move
   };
   struct Pair {
     int f, g;                // indices into faces_
@@ -250,8 +252,13 @@ class FastSearch {
     double freq0;            // frequency of the initial pattern (light-independent)
   };
 
-  void setup_smooth(std::int32_t v, const Eigen::Vector3d& u);
+  // `reuse`: the same vertex as the last search, along another direction: what does not depend on the
+  // direction (the faces' initial state under every light, their regularities, frequencies and the
+  // cached contrasts) is kept, the rest (the rates of the normals, the silence bounds, the anchors) redone.
+  void setup_smooth(std::int32_t v, const Eigen::Vector3d& u, bool reuse);
   void setup_flat(std::int32_t v, const Eigen::Vector3d& u);
+  void start_vertex(std::int32_t v);   // the light set, local indices and cached faces of a new vertex
+  VertexThreshold search(const ScanGrid& grid);  // the scan and bisections, once set up
   void set_step(double t);
   Face& face_at_step(int i);
   // Bound on the rotation of a face's (interpolated) normals between the anchor and the current step.
@@ -350,7 +357,7 @@ class FastSearch {
 
 // ---- smooth and cell shading ---------------------------------------------------------------------
 
-void FastSearch::setup_smooth(std::int32_t v, const Eigen::Vector3d& u) {
+void FastSearch::setup_smooth(std::int32_t v, const Eigen::Vector3d& u, bool reuse) {
   const auto V = mesh_.vertices();
   const auto VN = mesh_.vertex_normals();
   const auto& F = mesh_.faces();
@@ -374,7 +381,8 @@ void FastSearch::setup_smooth(std::int32_t v, const Eigen::Vector3d& u) {
   const auto& ring2 = mesh_.two_ring_faces()[static_cast<std::size_t>(v)];
   faces_.resize(ring2.size());
   if (neighborhoods_.size() < faces_.size()) neighborhoods_.resize(faces_.size());
-  for (auto& nb : neighborhoods_) nb.clear();
+  if (!reuse)
+    for (auto& nb : neighborhoods_) nb.clear();
   for (std::size_t i = 0; i < ring2.size(); ++i) {
     Face& fc = faces_[i];
     fc.id = ring2[i];
@@ -401,7 +409,7 @@ void FastSearch::setup_smooth(std::int32_t v, const Eigen::Vector3d& u) {
   }
 
   // Initial state of every face under every light, and the displacement below which it is silent.
-  unit_light_.assign(faces_.size() * nL, UnitLight{});
+  if (!reuse) unit_light_.assign(faces_.size() * nL, UnitLight{});
   light_bound_.assign(nL, kInf);
   const Scene& sc = ctx_.scene;
   for (std::size_t i = 0; i < faces_.size(); ++i) {
@@ -409,13 +417,17 @@ void FastSearch::setup_smooth(std::int32_t v, const Eigen::Vector3d& u) {
     // Light sets: the face's initial cosines under every light at once (hemisphere faces).
     const PreparedNormals* base = sh_.fixed_light && sh_.analysis ? nullptr
                                   : &slot_prepared_[static_cast<std::size_t>(face_slot_[static_cast<std::size_t>(fc.id)])];
-    const bool batch = batched() && base && base->hemisphere;
+    const bool batch = !reuse && batched() && base && base->hemisphere;
     if (batch) extremes_exact_cosines(*base, lx_.data(), ly_.data(), lz_.data(), nL, y_max_.data(), y_min_.data());
     for (std::size_t j = 0; j < nL; ++j) {
       UnitLight& x = ul(static_cast<int>(i), static_cast<int>(j));
       double y_max = 0.0, y_min = 0.0;  // unquantized extremes
       bool degenerate = false;          // found by sampling: no bound
-      if (sh_.fixed_light && sh_.analysis) {
+      if (reuse) {
+        x.anchored = false;  // the anchors and t_lb below depend on the direction, nothing else does
+        x.anchor_t = 0.0;
+        y_max = x.y_max0, y_min = x.y_min0, degenerate = x.degenerate;
+      } else if (sh_.fixed_light && sh_.analysis) {
         const FaceAnalysis& a = *sh_.analysis;
         degenerate = a.degenerate[fc.id] != 0;
         x.c0 = a.contrast[fc.id];
@@ -446,10 +458,12 @@ void FastSearch::setup_smooth(std::int32_t v, const Eigen::Vector3d& u) {
         slot_contrast_[static_cast<std::size_t>(slot) * nL + j] = x.c0;
         x.dark = e.y_max == 0.0;
       }
-      x.A = y_max + y_min + 2.0 * ctx_.black;
-      x.T_lb = sh_.bound(x.c0);
-      if (std::isfinite(x.T0)) x.T_lb = std::min(x.T_lb, x.T0);
-      x.y_max0 = y_max, x.degenerate = degenerate;
+      if (!reuse) {
+        x.A = y_max + y_min + 2.0 * ctx_.black;
+        x.T_lb = sh_.bound(x.c0);
+        if (std::isfinite(x.T0)) x.T_lb = std::min(x.T_lb, x.T0);
+        x.y_max0 = y_max, x.y_min0 = y_min, x.degenerate = degenerate;
+      }
       if (!sh_.bounded || fc.rho <= 0.0 || !std::isfinite(fc.Q)) {
         x.t_lb = 0.0;
       } else {
@@ -1006,12 +1020,27 @@ void FastSearch::scan_lights(std::vector<double>& reached) {
   }
 }
 
-VertexThreshold FastSearch::run(std::int32_t v, const Eigen::Vector3d& u, const ScanGrid& grid) {
+VertexThreshold FastSearch::run(std::int32_t v, const Eigen::Vector3d& u, const ScanGrid& grid, bool reuse_vertex) {
+  const bool reuse = reuse_vertex && v == v_ && !sh_.flat;
+  if (!reuse) {
+    // The previous vertex's local indices and cached faces.
+    for (const std::int32_t w : W_) vertex_slot_[static_cast<std::size_t>(w)] = -1;
+    for (const std::int32_t g : slot_faces_) face_slot_[static_cast<std::size_t>(g)] = -1;
+  }
   v_ = v;
   u_ = u;
   step_ = 0;
   t_ = 0.0;
   evaluations_ = 0;
+  for (Face& fc : faces_) fc.step = 0;
+  hint_.assign(lights_.size(), 0);
+  if (!reuse) start_vertex(v);
+  if (sh_.flat) setup_flat(v, u);
+  else setup_smooth(v, u, reuse);
+  return search(grid);
+}
+
+void FastSearch::start_vertex(std::int32_t v) {
   lights_ = vertex_lights(ctx_, v, sh_.energy);
   light_dirs_.resize(lights_.size());
   for (std::size_t j = 0; j < lights_.size(); ++j)
@@ -1035,10 +1064,9 @@ VertexThreshold FastSearch::run(std::int32_t v, const Eigen::Vector3d& u, const 
   ++row_stamp_;
   if (!sh_.flat && !(sh_.fixed_light && sh_.analysis))
     for (const std::int32_t g : mesh_.two_ring_faces()[static_cast<std::size_t>(v)]) slot_for(g);
+}
 
-  if (sh_.flat) setup_flat(v, u);
-  else setup_smooth(v, u);
-
+VertexThreshold FastSearch::search(const ScanGrid& grid) {
   VertexThreshold out{grid.last};
   const int nL = static_cast<int>(lights_.size());
   // The scan, from the first grid point where some light may reach tau (MODEL_NOTES §7); the lights
@@ -1109,8 +1137,6 @@ VertexThreshold FastSearch::run(std::int32_t v, const Eigen::Vector3d& u, const 
     evaluate(best_light, true, &out.face, &out.dark);
   }
   out.evaluations = evaluations_;
-  for (const std::int32_t w : W_) vertex_slot_[static_cast<std::size_t>(w)] = -1;
-  for (const std::int32_t g : slot_faces_) face_slot_[static_cast<std::size_t>(g)] = -1;
   return out;
 }
 
@@ -1120,8 +1146,9 @@ std::shared_ptr<FastShared> make_fast_shared(const Context& ctx, const FaceAnaly
 
 std::shared_ptr<FastSearch> make_fast_search(const FastShared& shared) { return std::make_shared<FastSearch>(shared); }
 
-VertexThreshold fast_threshold(FastSearch& search, std::int32_t v, const Eigen::Vector3d& u, const ScanGrid& grid) {
-  return search.run(v, u, grid);
+VertexThreshold fast_threshold(FastSearch& search, std::int32_t v, const Eigen::Vector3d& u, const ScanGrid& grid,
+                               bool reuse_vertex) {
+  return search.run(v, u, grid, reuse_vertex);
 }
 
 }  // namespace jndmesh::detail

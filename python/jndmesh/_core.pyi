@@ -2,6 +2,7 @@
 jndmesh compiled core (C++17, OpenMesh, Eigen, OpenMP). Use the `jndmesh` package.
 """
 from __future__ import annotations
+import collections.abc
 from jndmesh import Cancelled
 from jndmesh import Error
 from jndmesh import InputError
@@ -12,7 +13,7 @@ import numpy
 import numpy.typing
 import os
 import typing
-__all__: list[str] = ['Adjacency', 'Cancelled', 'EdgeAnalysis', 'Error', 'FaceAnalysis', 'InputError', 'InputIndexError', 'JndResult', 'Mesh', 'MeshIOError', 'OutOfMemoryError', 'adaptive_subdivide', 'analyze_edges', 'analyze_faces', 'angle_deficit', 'available_memory', 'csf', 'csf_flat', 'csf_peak', 'detection_probability', 'discrimination', 'displacement_probabilities', 'displacement_probability', 'extremes', 'face_extremes', 'has_openmp', 'jnd', 'light_directions', 'masking_slope', 'normalized_contrast', 'num_threads', 'point_light_defaults', 'quadric_decimate', 'render', 'require_memory', 'roughness', 'roughness_defaults', 'scene_defaults', 'set_num_threads', 'simplify', 'simplify_defaults', 'subdivision_defaults', 'supported_extensions', 'threshold', 'threshold_flat', 'validate_scene', 'view_geometry']
+__all__: list[str] = ['Adjacency', 'Cancelled', 'EdgeAnalysis', 'Error', 'FaceAnalysis', 'InputError', 'InputIndexError', 'JndResult', 'Mesh', 'MeshIOError', 'OutOfMemoryError', 'adaptive_subdivide', 'analyze_edges', 'analyze_faces', 'angle_deficit', 'available_memory', 'csf', 'csf_flat', 'csf_peak', 'detection_probability', 'discrimination', 'displacement_probabilities', 'displacement_probability', 'extremes', 'face_extremes', 'has_openmp', 'jnd', 'jnd_many', 'light_directions', 'masking_slope', 'normalized_contrast', 'num_threads', 'point_light_defaults', 'quadric_decimate', 'render', 'require_memory', 'roughness', 'roughness_defaults', 'scene_defaults', 'set_num_threads', 'simplify', 'simplify_defaults', 'subdivision_defaults', 'supported_extensions', 'threshold', 'threshold_flat', 'validate_scene', 'view_geometry']
 class Adjacency:
     """
     Neighbourhood table in compressed sparse rows: row ``i`` is ``indices[offsets[i]:offsets[i + 1]]``,
@@ -373,6 +374,11 @@ def jnd(mesh: Mesh, scene: typing.Any = None, directions: typing.Any = None, tau
     """
     JND profile (MODEL_NOTES §7) by the fast or the reference search (the scene's light, or the minimum over a light set),
     of every vertex or of the listed ``vertices`` only.
+    """
+def jnd_many(mesh: Mesh, scene: typing.Any = None, directions: collections.abc.Sequence[typing.Any] = [], tau: typing.SupportsFloat | typing.SupportsIndex = 0.95, dark_faces: str = 'count', progress: typing.Any = None, lights: typing.Any = None, search: str = 'fast', vertices: typing.Any = None) -> list:
+    """
+    JND profiles along several direction fields at once (None: the vertex normals), one result per field; the
+    fast search shares each vertex's direction-independent state between them.
     """
 def light_directions(lights: typing.Any, normal: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], mean_face_angle: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"]:
     """

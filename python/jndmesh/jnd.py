@@ -7,7 +7,7 @@ over a deterministic set of lights around each vertex normal); the fast mode com
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Callable, Optional, Union
+from typing import Callable, List, Optional, Sequence, Union
 
 import numpy as np
 
@@ -69,22 +69,54 @@ def jnd(
     ``progress(done, total)`` is called now and then; returning False raises jndmesh.Cancelled.
     Ctrl-C stops the computation promptly (KeyboardInterrupt). The GIL is released meanwhile.
     """
-    directions = None
-    if isinstance(direction, str):
-        if direction != "normal":
-            raise _core.InputError(f"direction must be 'normal' or an (N, 3) array, got {direction!r}")
-    else:
-        directions = np.asarray(direction, dtype=np.float64)
-        if directions.shape != (mesh.n_vertices, 3):
-            raise _core.InputError(f"direction must have shape ({mesh.n_vertices}, 3), got {directions.shape}")
-        if not np.all(np.isfinite(directions)):
-            raise _core.InputError("direction has non-finite values")
+    directions = _direction_field(direction, mesh.n_vertices)
     if not 0.0 < tau < 1.0:
         raise _core.InputError(f"tau must be in (0, 1), got {tau}")
     if vertices is not None:
         vertices = _vertex_indices(vertices, mesh.n_vertices)
     light_set = None if lights is None else lights.to_dict()
     return _core.jnd(mesh, as_scene_dict(scene), directions, float(tau), dark_faces, progress, light_set, search, vertices)
+
+
+def jnd_many(
+    mesh: _core.Mesh,
+    scene: SceneLike = None,
+    directions: Sequence[Union[str, np.ndarray]] = ("normal",),
+    tau: float = 0.95,
+    dark_faces: str = "count",
+    progress: Optional[Callable[[int, int], Optional[bool]]] = None,
+    lights: Optional[Union[GrazingBandLights, HemisphereLights]] = None,
+    search: str = "fast",
+    vertices: Optional[np.ndarray] = None,
+) -> List[_core.JndResult]:
+    """The JND profile along each of several direction fields (each "normal" or an (N, 3) array), one
+    result per field, each equal to its own ``jnd`` call. Under a light set the fast search computes
+    what does not depend on the direction (the light set, the faces' initial contrasts, regularities and
+    frequencies) once per vertex, so k fields cost less than k profiles (the quantization search
+    evaluates two levels so). Other arguments as for ``jnd``."""
+    fields = [_direction_field(d, mesh.n_vertices) for d in directions]
+    if not fields:
+        raise _core.InputError("directions must name at least one direction field")
+    if not 0.0 < tau < 1.0:
+        raise _core.InputError(f"tau must be in (0, 1), got {tau}")
+    if vertices is not None:
+        vertices = _vertex_indices(vertices, mesh.n_vertices)
+    light_set = None if lights is None else lights.to_dict()
+    return _core.jnd_many(mesh, as_scene_dict(scene), fields, float(tau), dark_faces, progress, light_set, search, vertices)
+
+
+def _direction_field(direction, n: int) -> Optional[np.ndarray]:
+    """None for "normal", else the (n, 3) float64 array, or InputError."""
+    if isinstance(direction, str):
+        if direction != "normal":
+            raise _core.InputError(f"direction must be 'normal' or an (N, 3) array, got {direction!r}")
+        return None
+    a = np.asarray(direction, dtype=np.float64)
+    if a.shape != (n, 3):
+        raise _core.InputError(f"direction must have shape ({n}, 3), got {a.shape}")
+    if not np.all(np.isfinite(a)):
+        raise _core.InputError("direction has non-finite values")
+    return a
 
 
 def _vertex_indices(vertices, n: int) -> np.ndarray:

@@ -12,10 +12,12 @@ evaluation predicts the answer from S proportional to the step, the next level t
 prediction (or the middle of the bracket when a prediction missed), and the search stops when the
 lowest level with S <= 1 sits right above a level with S > 1 (or at an end of the range). The first
 prediction comes from the JND of an evenly spaced sample of the vertices (one in twenty, at least
-2000) at the middle level, about a twentieth of a profile: the search then typically takes 2 JND
-profiles (the optimum and the level below it) instead of 15. Only the full profiles' S are scores. What does not depend on the level (the grid, the scene, the light set)
+2000) at the middle level, about a twentieth of a profile, and that level and the one below it are
+evaluated together in one pass (``jnd_many``: each vertex's light set, initial contrasts, regularities
+and frequencies serve both levels). When the prediction holds, that is the whole search: 2 JND profiles
+at the cost of about 1.6 instead of 15. Only the full profiles' S are scores. What does not depend on the level (the grid, the scene, the light set)
 is computed once; each level needs its own JND profile because every vertex moves along a new
-direction.
+direction, but not its own light sets, contrasts and regularities.
 """
 
 from __future__ import annotations
@@ -27,7 +29,7 @@ from typing import Dict, List, Optional, Sequence, Union
 import numpy as np
 
 from . import _core
-from .jnd import GrazingBandLights, HemisphereLights, jnd
+from .jnd import GrazingBandLights, HemisphereLights, jnd_many
 from .model import SceneLike
 from .visibility import minkowski_score
 
@@ -126,21 +128,33 @@ def level_visibility(meshes: List[_core.Mesh], grid: QuantizationGrid, bits: int
                      progress=None, sample: Optional[List[np.ndarray]] = None):
     """S (pooled over all vertices of all meshes) and per-mesh ϑ at one level; with ``sample`` (vertex
     indices per mesh), S and ϑ of those vertices only."""
-    thetas = []
+    return levels_visibility(meshes, grid, [bits], scene, lights, tau, dark_faces, p, progress, sample)[0]
+
+
+def levels_visibility(meshes: List[_core.Mesh], grid: QuantizationGrid, bits: Sequence[int], scene, lights, tau,
+                      dark_faces, p, progress=None, sample: Optional[List[np.ndarray]] = None):
+    """``level_visibility`` of several levels, [(S, per-mesh ϑ)] in the order of ``bits``: their JND
+    profiles come from one pass over each mesh (``jnd_many``), which shares each vertex's
+    direction-independent state between the levels."""
+    thetas: List[List[np.ndarray]] = [[] for _ in bits]
     for k, mesh in enumerate(meshes):
         V = np.asarray(mesh.vertices, dtype=np.float64)
-        d = grid.quantize(V, bits) - V
-        mag = np.linalg.norm(d, axis=1)
-        moved = mag > 0
-        u = np.where(moved[:, None], d / np.where(moved, mag, 1.0)[:, None], np.asarray(mesh.vertex_normals))
-        u[~u.any(axis=1)] = (0.0, 0.0, 1.0)  # an unmoved, unreferenced vertex: its threshold is unused
         idx = None if sample is None else sample[k]
-        t = np.array(jnd(mesh, scene, direction=u, tau=tau, dark_faces=dark_faces, lights=lights, progress=progress,
-                         vertices=idx).threshold)
-        if idx is not None:
-            mag, moved = mag[idx], moved[idx]
-        thetas.append(np.where(moved, mag / t, 0.0))
-    return minkowski_score(np.concatenate(thetas), p), thetas
+        fields, moves = [], []
+        for b in bits:
+            d = grid.quantize(V, b) - V
+            mag = np.linalg.norm(d, axis=1)
+            moved = mag > 0
+            u = np.where(moved[:, None], d / np.where(moved, mag, 1.0)[:, None], np.asarray(mesh.vertex_normals))
+            u[~u.any(axis=1)] = (0.0, 0.0, 1.0)  # an unmoved, unreferenced vertex: its threshold is unused
+            fields.append(u)
+            moves.append((mag, moved) if idx is None else (mag[idx], moved[idx]))
+        results = jnd_many(mesh, scene, directions=fields, tau=tau, dark_faces=dark_faces, lights=lights,
+                           progress=progress, vertices=idx)
+        for level, (r, (mag, moved)) in enumerate(zip(results, moves)):
+            t = np.array(r.threshold)
+            thetas[level].append(np.where(moved, mag / t, 0.0))
+    return [(minkowski_score(np.concatenate(th), p), th) for th in thetas]
 
 
 def _even_sample(n: int, fraction: float = 0.05, least: int = 2000) -> np.ndarray:
@@ -173,10 +187,11 @@ def select_quantization(
     scores: Dict[int, float] = {}
     thetas: Dict[int, List[np.ndarray]] = {}
 
-    def evaluate(i: int) -> float:
-        b = levels[i]
-        scores[b], thetas[b] = level_visibility(meshes, grid, b, scene, lights, tau, dark_faces, p, progress)
-        return scores[b]
+    def evaluate(*indices: int) -> List[float]:
+        bs = [levels[i] for i in indices]
+        for b, (score, theta) in zip(bs, levels_visibility(meshes, grid, bs, scene, lights, tau, dark_faces, p, progress)):
+            scores[b], thetas[b] = score, theta
+        return [scores[b] for b in bs]
 
     def predicted(i_last: int) -> int:
         """The lowest level that S proportional to the step predicts invisible, from level i_last."""
@@ -189,7 +204,7 @@ def select_quantization(
     lo, hi = -1, len(levels)  # levels[lo] visible (S > 1), levels[hi] invisible (S <= 1); sentinels outside
     last, bisect = None, True
     # The first level: predicted from a sample of the vertices at the middle level (when the sample is
-    # much smaller than the meshes; a wrong prediction costs bisection steps, never a wrong answer).
+    # much smaller than the meshes; a wrong prediction costs evaluations, never a wrong answer).
     middle = len(levels) // 2
     sample = [_even_sample(m.n_vertices) for m in meshes]
     first: Optional[int] = None
@@ -197,25 +212,32 @@ def select_quantization(
         s_sample, _ = level_visibility(meshes, grid, levels[middle], scene, lights, tau, dark_faces, p, progress, sample)
         b0 = levels[middle]
         first = next((b for b in levels if s_sample * ((1 << b0) - 1) / ((1 << b) - 1) <= 1.0), levels[-1] + 1)
+    if first is not None and hi - lo > 1:
+        # The predicted level and the one below it, in one pass (they share each vertex's
+        # direction-independent state): when the prediction holds, that is the whole search.
+        i = min(max(int(np.searchsorted(levels, first)), lo + 1), hi - 1)
+        pair = [i - 1, i] if i - 1 > lo else [i]
+        for j, score in zip(pair, evaluate(*pair)):
+            if score <= 1.0:
+                hi = min(hi, j)
+            else:
+                lo = max(lo, j)
+        last, bisect = (hi if hi in pair else lo), False
     while hi - lo > 1:
-        sampled = first is not None
-        if sampled:
-            want, first = first, None
-            i = min(max(int(np.searchsorted(levels, want)), lo + 1), hi - 1)
-        elif bisect:
+        if bisect:
             i, want = (lo + hi) // 2, None
         else:
             want = predicted(last)
             i = min(max(int(np.searchsorted(levels, want)), lo + 1), hi - 1)
-        invisible = evaluate(i) <= 1.0
+        invisible = evaluate(i)[0] <= 1.0
         if invisible:
             hi = i
         else:
             lo = i
         # After a prediction the outcome contradicted (a level predicted invisible was visible, or the
         # reverse), bisect once: a poor model (S far from proportional to the step) costs bisection steps,
-        # not a scan. A sample's prediction is only a first guess: the next one comes from a full S.
-        bisect = not sampled and want is not None and invisible != (levels[i] >= want)
+        # not a scan.
+        bisect = want is not None and invisible != (levels[i] >= want)
         last = i
     best = levels[hi] if hi < len(levels) else None
     theta = thetas[best] if best is not None else []

@@ -107,3 +107,41 @@ TEST_CASE("jnd of listed vertices gives the whole profile's thresholds at them",
   bad.vertices = std::vector<std::int32_t>{-1};
   CHECK_THROWS_AS(jnd(m, Scene{}, nullptr, bad), InvalidInput);
 }
+
+TEST_CASE("jnd along several direction fields at once equals one call per field", "[jnd]") {
+  const Mesh m = read_mesh(testing::sample_mesh());
+  const Eigen::Index nv = static_cast<Eigen::Index>(m.n_vertices());
+  RowMatrixX3d random(nv, 3), inward = -m.vertex_normals();
+  std::uint32_t state = 12345u;  // a small LCG: the directions only need to differ per vertex
+  for (Eigen::Index i = 0; i < nv; ++i)
+    for (int k = 0; k < 3; ++k) {
+      state = state * 1664525u + 1013904223u;
+      random(i, k) = static_cast<double>(state >> 8) / 16777216.0 - 0.5;
+    }
+  random.row(7).setZero();  // a zero direction: saturated in every call
+  Scene flat;
+  flat.shading = Shading::Flat;
+  struct Setting {
+    Scene scene;
+    LightSet lights;
+  };
+  for (const Setting& s : {Setting{Scene{}, GrazingBandLights{8}}, Setting{Scene{}, HemisphereLights{8}},
+                           Setting{Scene{}, std::monostate{}}, Setting{flat, GrazingBandLights{4}}}) {
+    JndOptions o;
+    o.lights = s.lights;
+    if (std::holds_alternative<HemisphereLights>(s.lights)) o.vertices = std::vector<std::int32_t>{0, 7, 11, 400, 2501, 11};
+    const std::vector<const RowMatrixX3d*> fields = {&random, nullptr, &inward, &random};
+    const std::vector<JndResult> many = jnd_many(m, s.scene, fields, o);
+    REQUIRE(many.size() == fields.size());
+    for (std::size_t d = 0; d < fields.size(); ++d) {
+      const JndResult one = jnd(m, s.scene, fields[d], o);
+      CHECK(many[d].threshold == one.threshold);
+      CHECK(many[d].light_index == one.light_index);
+      CHECK(many[d].deciding_face == one.deciding_face);
+      CHECK(many[d].saturated == one.saturated);
+      CHECK(many[d].decided_by_dark_face == one.decided_by_dark_face);
+    }
+    CHECK(many[0].threshold != many[1].threshold);
+  }
+  CHECK_THROWS_AS(jnd_many(m, Scene{}, {}, JndOptions{}), InvalidInput);
+}

@@ -374,3 +374,25 @@ def test_listed_vertices_are_checked(sample_mesh):
                       ([0.0, 1.0], "integer"), ([2**40], "is not a vertex index")]:
         with pytest.raises(jndmesh.InputError, match=re.escape(says)):
             jndmesh.jnd(sample_mesh, vertices=np.array(bad))
+
+
+@pytest.mark.parametrize("lights", [None, jndmesh.GrazingBandLights(n=8), jndmesh.HemisphereLights(n=6)])
+def test_several_direction_fields_at_once_equal_one_call_each(real_mesh, lights):
+    mesh = real_mesh("bimba_2502.ply")
+    rng = np.random.default_rng(5)
+    fields = [rng.normal(size=(mesh.n_vertices, 3)), "normal", -np.asarray(mesh.vertex_normals)]
+    many = jndmesh.jnd_many(mesh, directions=fields, lights=lights)
+    assert len(many) == 3
+    for field, r in zip(fields, many):
+        one = jndmesh.jnd(mesh, direction=field, lights=lights)
+        np.testing.assert_array_equal(r.threshold, one.threshold)
+        np.testing.assert_array_equal(r.light_index, one.light_index)
+        np.testing.assert_array_equal(r.deciding_face, one.deciding_face)
+        np.testing.assert_array_equal(r.decided_by_dark_face, one.decided_by_dark_face)
+    idx = np.array([3, 2501, 3])
+    part = jndmesh.jnd_many(mesh, directions=fields[:2], lights=lights, vertices=idx)
+    np.testing.assert_array_equal(part[0].threshold, np.asarray(many[0].threshold)[idx])
+    with pytest.raises(jndmesh.InputError, match="at least one"):
+        jndmesh.jnd_many(mesh, directions=[])
+    with pytest.raises(jndmesh.InputError, match="shape"):
+        jndmesh.jnd_many(mesh, directions=["normal", np.zeros((3, 3))])

@@ -62,34 +62,44 @@ def test_search_finds_what_a_full_scan_finds_with_few_evaluations(bimba):
 
 def test_sampled_first_guess_leaves_the_answer_and_saves_profiles(real_mesh):
     # bimba_8857 is large enough for the search to start from a sample of its vertices (2000 of 8857):
-    # the answer and the scores are still the full scan's, from at most 2 full profiles here.
+    # the answer and the scores are still the full scan's. Passes over the mesh: the sample, the
+    # predicted level with the one below it (one jnd_many pass), then single levels if the prediction missed.
     mesh = real_mesh("bimba_8857.ply")
     grid = jndmesh.quantization_grid(mesh)
     scan = {b: level_visibility([mesh], grid, b, None, None, 0.95, "count", 2.0)[0] for b in range(6, 21)}
     expected = min(b for b, s in scan.items() if s <= 1.0)
     calls = []
-    original = quantization.level_visibility
+    original = quantization.levels_visibility
 
-    def counting(*args, **kw):
-        calls.append(kw.get("sample", args[9] if len(args) > 9 else None) is not None)
-        return original(*args, **kw)
+    def counting(meshes, grid_, bits, *args, **kw):
+        calls.append((list(bits), kw.get("sample", args[6] if len(args) > 6 else None) is not None))
+        return original(meshes, grid_, bits, *args, **kw)
 
-    quantization.level_visibility = counting
+    quantization.levels_visibility = counting
     try:
         result = jndmesh.select_quantization(mesh, lights=None)
     finally:
-        quantization.level_visibility = original
+        quantization.levels_visibility = original
     assert result.bits == expected
-    assert calls[0] and not any(calls[1:])  # one sampled evaluation first, then full profiles only
-    assert sorted(result.scores) == [expected - 1, expected]
+    assert calls[0] == ([13], True)  # the sample, at the middle level
+    assert not any(sampled for _, sampled in calls[1:])
+    assert len(calls[1]) and len(calls[1][0]) == 2 and calls[1][0][1] == calls[1][0][0] + 1  # a level and the one above
+    assert len(calls) <= 3
+    assert expected in result.scores and expected - 1 in result.scores
     for b, s in result.scores.items():
         assert s == pytest.approx(scan[b], rel=1e-12)
-    # The sample's own S: the pooled ϑ of the sampled vertices only.
+    # The sample's ϑ: the full profile's at the sampled vertices; several levels at once: each its own.
     idx = quantization._even_sample(mesh.n_vertices)
     assert len(idx) == 2000 and idx[0] == 0 and idx[-1] == mesh.n_vertices - 1
-    s_sample, theta = level_visibility([mesh], grid, 13, None, None, 0.95, "count", 2.0, sample=[idx])
+    _, theta = level_visibility([mesh], grid, 13, None, None, 0.95, "count", 2.0, sample=[idx])
     full = level_visibility([mesh], grid, 13, None, None, 0.95, "count", 2.0)[1][0]
     np.testing.assert_array_equal(theta[0], full[idx])
+    both = quantization.levels_visibility([mesh], grid, [12, 13], jndmesh.Scene(), jndmesh.GrazingBandLights(n=4),
+                                          0.95, "count", 2.0)
+    for b, (score, th) in zip([12, 13], both):
+        alone = level_visibility([mesh], grid, b, jndmesh.Scene(), jndmesh.GrazingBandLights(n=4), 0.95, "count", 2.0)
+        assert score == alone[0]
+        np.testing.assert_array_equal(th[0], alone[1][0])
 
 
 def test_light_independent_level_and_what_moves_it(bimba, real_mesh):
