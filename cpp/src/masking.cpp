@@ -10,8 +10,10 @@ namespace {
 // The masking function shared by both models: (1 + (k1 (k2 ĉ)^s)^b)^(1/b) (Eq. 13, MODEL_NOTES §8).
 double masked(double c_normalized, double s, double k1, double k2, double b) {
   // (k1 x^s)^b = exp(b (ln k1 + s ln x)): one logarithm and one exponential instead of two powers (the
-  // JND search evaluates this millions of times); x = 0 gives exp(-inf) = 0 as the powers do.
-  const double y = std::exp(b * (std::log(k1) + s * std::log(k2 * c_normalized)));
+  // JND search evaluates this millions of times). x = 0 gives exp(-inf) = 0 for s > 0 as the powers do,
+  // and s = 0 gives x^0 = 1 whatever x (pow's 0^0 = 1; 0 * ln 0 would be NaN).
+  const double s_log_x = s == 0.0 ? 0.0 : s * std::log(k2 * c_normalized);
+  const double y = std::exp(b * (std::log(k1) + s_log_x));
   return b == 4.0 ? std::sqrt(std::sqrt(1.0 + y)) : std::pow(1.0 + y, 1.0 / b);  // the paper's b = 4
 }
 }  // namespace

@@ -90,7 +90,7 @@ def jnd_many(
     vertices: Optional[np.ndarray] = None,
 ) -> List[_core.JndResult]:
     """The JND profile along each of several direction fields (each "normal" or an (N, 3) array), one
-    result per field, each equal to its own ``jnd`` call. Under a light set the fast search computes
+    result per field, each equal to its own ``jnd`` call (``evaluations`` aside, which can be lower). Under a light set the fast search computes
     what does not depend on the direction (the light set, the faces' initial contrasts, regularities and
     frequencies) once per vertex, so k fields cost less than k profiles (the quantization search
     evaluates two levels so). Other arguments as for ``jnd``."""

@@ -217,10 +217,10 @@ def select_quantization(
         # direction-independent state): when the prediction holds, that is the whole search.
         i = min(max(int(np.searchsorted(levels, first)), lo + 1), hi - 1)
         pair = [i - 1, i] if i - 1 > lo else [i]
-        for j, score in zip(pair, evaluate(*pair)):
+        for j, score in zip(pair, evaluate(*pair)):  # ascending: a visible level above an invisible one is ignored
             if score <= 1.0:
                 hi = min(hi, j)
-            else:
+            elif j < hi:
                 lo = max(lo, j)
         last, bisect = (hi if hi in pair else lo), False
     while hi - lo > 1:

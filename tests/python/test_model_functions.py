@@ -264,3 +264,15 @@ def test_flat_csf_and_threshold():
     S = (1 + 15.13 + 2.0 / 0.0096) * math.exp(-(2.0**0.64))
     T = (1 + (0.0078 * 88.29 * 0.1 * S) ** 4.207) ** (1 / 4.207) / S
     assert float(jndmesh._core.threshold_flat(0.1, 2.0)) == pytest.approx(T, rel=1e-12)
+
+
+def test_discrimination_edge_cases_of_the_power():
+    # Zero contrast: (k2 ĉ)^s = 0 for s > 0, so dis = 1; a zero slope (gamma = 0 at r = 0) has x^0 = 1
+    # even at x = 0, so dis = (1 + k1^b)^(1/b), not NaN; a huge contrast stays finite and grows as x^s.
+    assert float(jndmesh.discrimination(0.0, 0.01)) == 1.0
+    flat_slope = jndmesh.Scene(masking=jndmesh.Masking(gamma=0.0))
+    k1, b = jndmesh.Masking().k1, jndmesh.Masking().b
+    assert float(jndmesh.discrimination(0.0, 0.0, flat_slope)) == pytest.approx((1 + k1**b) ** (1 / b), rel=1e-15)
+    big = float(jndmesh.discrimination(1e6, 0.0))
+    m = jndmesh.Masking()
+    assert math.isfinite(big) and big == pytest.approx(k1 * (m.k2 * 1e6) ** m.gamma, rel=1e-9)

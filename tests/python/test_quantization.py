@@ -151,3 +151,24 @@ def test_bad_input_raises(bimba):
         jndmesh.QuantizationGrid(origin=(0, 0, 0), side=1e-3).quantize(bimba.vertices, 8)
     with pytest.raises(jndmesh.InputError, match="Mesh"):
         jndmesh.select_quantization([], lights=None)
+
+
+def test_pair_of_levels_keeps_the_bracket_when_s_is_not_monotone(real_mesh, monkeypatch):
+    # Synthetic scores: the sample predicts 12; S(11) <= 1 < S(12) (not monotone). The search must go on
+    # below 11 (to a level with S > 1) instead of stopping at a crossed bracket.
+    mesh = real_mesh("bimba_8857.ply")
+    S = {b: 2.0 ** (12 - b) * 1.5 for b in range(6, 21)}
+    S[11], S[12] = 0.9, 1.1
+    seen = []
+
+    def fake(meshes, grid, bits, *args, **kw):
+        sample = kw.get("sample", args[6] if len(args) > 6 else None)
+        seen.append(list(bits))
+        if sample is not None:
+            return [(0.9 * ((1 << 12) - 1) / ((1 << 13) - 1), [np.zeros(1)])]  # predicts 12 from level 13
+        return [(S[b], [np.zeros(mesh.n_vertices)]) for b in bits]
+
+    monkeypatch.setattr(quantization, "levels_visibility", fake)
+    result = jndmesh.select_quantization(mesh, lights=None)
+    assert seen[1] == [11, 12]
+    assert result.bits == 11 and 10 in result.scores and result.scores[10] > 1.0

@@ -116,7 +116,8 @@ JndResult jnd(const Mesh& mesh, const Scene& scene, const RowMatrixX3d* directio
               const JndOptions& options = {});
 
 /// Thresholds along several direction fields at once (each N x 3 as for jnd, nullptr: the vertex
-/// normals), one result per field, each equal to its own jnd call. Under a light set the fast search
+/// normals), one result per field, each equal to its own jnd call (thresholds, lights, faces; its
+/// `evaluations` may be lower, the shared state saving some). Under a light set the fast search
 /// computes what does not depend on the direction (the light set, the faces' initial contrasts,
 /// regularities and frequencies) once per vertex: the quantization search evaluates two levels so.
 std::vector<JndResult> jnd_many(const Mesh& mesh, const Scene& scene, const std::vector<const RowMatrixX3d*>& directions,
