@@ -1,12 +1,13 @@
 """JND profile benchmark on the shared real meshes (normal direction, default scene: front light,
 smooth shading), with 1 and 2 threads.
 
-    python benchmarks/bench_jnd.py [--repeat 1] [--meshes DIR] [--mesh feline_49864] [--max-vertices 60000]
+    python benchmarks/bench_jnd.py [--repeat 1] [--meshes DIR] [--mesh feline_49864] [--max-vertices 60000] [--fields]
 
 Table 1, the fast search (the default) on every mesh up to --max-vertices: vertices per second for the
 front light, 64 grazing-band lights, 64 hemisphere lights (smooth shading), the front light and 32
 band lights (flat shading, the predecessor's setting); thread scaling (1-thread time / 2-thread time).
-Table 2, the reference search on the smallest mesh (--reference-mesh), with the fast search's speed-up
+Table 2 (--fields): two direction fields under 64 band lights, jnd_many against one jnd call per field.
+Table 3, the reference search on the smallest mesh (--reference-mesh), with the fast search's speed-up
 and the largest relative difference of their thresholds.
 The issue's targets (2 cores, feline_49864): front light < 0.1 s, 64 band < 1.0 s, flat 32 band < 0.4 s.
 """
@@ -48,6 +49,7 @@ def main() -> None:
     ap.add_argument("--mesh", action="append", help="only these meshes (file stem); repeatable")
     ap.add_argument("--reference-mesh", default="bimba_2502", help="mesh of the reference comparison")
     ap.add_argument("--setting", action="append", help="only these settings (e.g. '64 band'); repeatable")
+    ap.add_argument("--fields", action="store_true", help="also time jnd_many (two direction fields) against two jnd calls")
     args = ap.parse_args()
     paths = mesh_paths(args.meshes)
     settings = [s for s in SETTINGS if not args.setting or s[0] in args.setting]
@@ -68,6 +70,30 @@ def main() -> None:
             median = float(np.median(r.threshold[lit])) / mesh.diagonal if lit.any() else float("nan")
             print(f"{path.name:<22}{label:<14}{mesh.n_vertices:>10,}{t1:>12.3f}{t2:>12.3f}{mesh.n_vertices / t2:>12,.0f}"
                   f"{t1 / t2:>9.2f}{r.evaluations / mesh.n_vertices:>9.1f}{r.saturated.mean():>10.1%}{median:>12.2e}", flush=True)
+
+    if args.fields:
+        # Several direction fields at once (jnd_many; the quantization search evaluates two levels so)
+        # against one jnd call per field: 64 band lights, the normal and a seeded random field, 2 threads.
+        print()
+        print("two direction fields (normal, random) under 64 band lights, 2 threads: jnd_many vs one jnd per field")
+        print_header(f"{'mesh':<22}{'vertices':>10}{'2 x jnd s':>12}{'jnd_many s':>12}{'saving':>9}")
+        jndmesh.set_num_threads(2)
+        for path in paths:
+            if args.mesh and path.stem not in args.mesh:
+                continue
+            mesh = jndmesh.Mesh.load(path)
+            if mesh.n_vertices > args.max_vertices:
+                continue
+            fields = ["normal", np.random.default_rng(0).normal(size=(mesh.n_vertices, 3))]
+            band = jndmesh.GrazingBandLights(n=64)
+            t0 = time.perf_counter()
+            for f in fields:
+                jndmesh.jnd(mesh, direction=f, lights=band)
+            t_sep = time.perf_counter() - t0
+            t0 = time.perf_counter()
+            jndmesh.jnd_many(mesh, directions=fields, lights=band)
+            t_many = time.perf_counter() - t0
+            print(f"{path.name:<22}{mesh.n_vertices:>10,}{t_sep:>12.2f}{t_many:>12.2f}{1 - t_many / t_sep:>9.0%}", flush=True)
 
     ref_path = next((p for p in paths if p.stem == args.reference_mesh), None)
     if ref_path is None:
