@@ -350,6 +350,8 @@ void check_ply_header(const std::string& path, std::uint64_t file_size) {
       if (elements == 1) first_element = name, first_count = count;
       if (elements == 2) second_element = name, second_count = count;
     } else if (key == "property") {
+      // OpenMesh's PLY reader crashes on a property that belongs to no element (found by fuzzing).
+      if (elements == 0) fail("a property line before any element line: '" + line + "'");
       std::string t, a, b;
       ls >> t >> a >> b;
       if (elements == 2) ++second_properties, second_is_list = (t == "list");

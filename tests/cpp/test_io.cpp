@@ -175,6 +175,8 @@ TEST_CASE("bad files raise IOError or a validation error naming the file", "[io]
   CHECK_THROWS_AS(jndmesh::read_mesh(path("half.ply")), jndmesh::IOError);
   write_text(dir / "cut_header.ply", sample.substr(0, 300));
   CHECK_THROWS_WITH(jndmesh::read_mesh(path("cut_header.ply")), Contains("not a valid PLY file"));
+  write_text(dir / "orphan.ply", "ply\nformat ascii 1.0\nproperty float x\nelement vertex 0\nend_header\n");
+  CHECK_THROWS_WITH(jndmesh::read_mesh(path("orphan.ply")), Contains("a property line before any element line"));
   write_text(dir / "no_end.ply", "ply\nformat ascii 1.0\nelement vertex 3\n");
   CHECK_THROWS_WITH(jndmesh::read_mesh(path("no_end.ply")), Contains("ends before 'end_header'"));
 

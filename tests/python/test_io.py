@@ -438,6 +438,10 @@ BAD_FILES = {
     "garbage om": ("garbage.om", lambda t: random_bytes(1000, seed=2), jndmesh.MeshIOError, r"not a valid OM file"),
     "ply with unknown header keyword": ("bad.ply", lambda t: b"ply\nformat ascii 1.0\nbogus 3\nend_header\n",
                                         jndmesh.MeshIOError, r"unknown header keyword 'bogus'"),
+    # A property of no element crashed OpenMesh's PLY reader (found by the fuzzer in CI).
+    "ply property before any element": ("orphan.ply", lambda t: b"ply\nformat binary_little_endian 1.0\n"
+                                        b"property list uchar int vertex_indices\nend_header\n" + bytes(40),
+                                        jndmesh.MeshIOError, r"a property line before any element line"),
     "garbage obj (no v lines)": ("garbage.obj", lambda t: b"hello world\nthis is not an obj file\n",
                                  jndmesh.InputError, r"the file holds no vertices \(empty mesh\)"),
     "obj without faces": ("nofaces.obj", lambda t: SQUARE.encode(), jndmesh.InputError,
