@@ -417,14 +417,29 @@ void check_off_header(const std::string& path, std::uint64_t file_size) {
     nv = le ? le_v : be_v;
     nf = le ? le_f : be_f;
   } else {
-    std::istringstream counts(rest);
-    if (!(counts >> nv >> nf)) {
+    // "V F [E]" and nothing else but a comment: OpenMesh's reader parses other text on these lines in
+    // its own way, and once read a 20-digit face size out of one (found by fuzzing: out of memory).
+    auto counts_from = [&](const std::string& text) {
+      std::istringstream ls(text);
+      std::int64_t e = 0;
+      if (!(ls >> nv >> nf)) return false;
+      std::string tail;
+      if (ls >> e) ls >> tail;
+      else ls.clear(), ls >> tail;
+      return tail.empty() || tail[0] == '#';
+    };
+    auto blank_line = [](const std::string& l) {
+      const auto first = l.find_first_not_of(" \t\r");
+      return first == std::string::npos || l[first] == '#';
+    };
+    if (!blank_line(rest)) {
+      if (!counts_from(rest)) throw IOError(quoted(path) + ": not a valid OFF file: bad text after the OFF keyword");
+    } else {
       // Counts on their own line, after optional comments.
       std::string line;
       while (std::getline(in, line)) {
-        if (line.empty() || line[0] == '#' || line.find_first_not_of(" \t\r") == std::string::npos) continue;
-        std::istringstream ls(line);
-        ls >> nv >> nf;
+        if (blank_line(line)) continue;
+        if (!counts_from(line)) throw IOError(quoted(path) + ": not a valid OFF file: bad vertex and face counts '" + line + "'");
         break;
       }
     }

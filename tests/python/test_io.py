@@ -438,6 +438,11 @@ BAD_FILES = {
     "garbage om": ("garbage.om", lambda t: random_bytes(1000, seed=2), jndmesh.MeshIOError, r"not a valid OM file"),
     "ply with unknown header keyword": ("bad.ply", lambda t: b"ply\nformat ascii 1.0\nbogus 3\nend_header\n",
                                         jndmesh.MeshIOError, r"unknown header keyword 'bogus'"),
+    # Text after the OFF keyword that is not "V F [E]": OpenMesh read a 20-digit face size from one.
+    "off with junk after the keyword": ("junk.off", lambda t: b"OFF\x0b2u 4\x01F\n\n0\n7777777777\n",
+                                        jndmesh.MeshIOError, r"not a valid OFF file: bad text after the OFF keyword"),
+    "off with junk counts": ("junk2.off", lambda t: b"OFF\n3 1 x\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n",
+                             jndmesh.MeshIOError, r"not a valid OFF file: bad vertex and face counts '3 1 x'"),
     # A property of no element crashed OpenMesh's PLY reader (found by the fuzzer in CI).
     "ply property before any element": ("orphan.ply", lambda t: b"ply\nformat binary_little_endian 1.0\n"
                                         b"property list uchar int vertex_indices\nend_header\n" + bytes(40),
