@@ -43,6 +43,16 @@ def timed(mesh, scene, lights, search, threads, repeat):
     return best, result
 
 
+def selected_meshes(paths, args):
+    """(path, mesh) of the meshes --mesh names (all by default) up to --max-vertices."""
+    for path in paths:
+        if args.mesh and path.stem not in args.mesh:
+            continue
+        mesh = jndmesh.Mesh.load(path)
+        if mesh.n_vertices <= args.max_vertices:
+            yield path, mesh
+
+
 def main() -> None:
     ap = parser(__doc__, repeat=1)
     ap.add_argument("--max-vertices", type=int, default=60000)
@@ -56,12 +66,7 @@ def main() -> None:
     print(f"jndmesh {jndmesh.__version__}, fast search, normal direction, best of {args.repeat}")
     print_header(f"{'mesh':<22}{'setting':<14}{'vertices':>10}{'1 thread s':>12}{'2 threads s':>12}{'vertices/s':>12}"
                  f"{'scaling':>9}{'evals/v':>9}{'saturated':>11}{'median t/D':>12}")
-    for path in paths:
-        if args.mesh and path.stem not in args.mesh:
-            continue
-        mesh = jndmesh.Mesh.load(path)
-        if mesh.n_vertices > args.max_vertices:
-            continue
+    for path, mesh in selected_meshes(paths, args):
         for label, scene_kw, lights in settings:
             scene = jndmesh.Scene(**scene_kw)
             t1, _ = timed(mesh, scene, lights, "fast", 1, args.repeat)
@@ -78,12 +83,7 @@ def main() -> None:
         print("two direction fields (normal, random) under 64 band lights, 2 threads: jnd_many vs one jnd per field")
         print_header(f"{'mesh':<22}{'vertices':>10}{'2 x jnd s':>12}{'jnd_many s':>12}{'saving':>9}")
         jndmesh.set_num_threads(2)
-        for path in paths:
-            if args.mesh and path.stem not in args.mesh:
-                continue
-            mesh = jndmesh.Mesh.load(path)
-            if mesh.n_vertices > args.max_vertices:
-                continue
+        for path, mesh in selected_meshes(paths, args):
             fields = ["normal", np.random.default_rng(0).normal(size=(mesh.n_vertices, 3))]
             band = jndmesh.GrazingBandLights(n=64)
             t0 = time.perf_counter()

@@ -403,6 +403,11 @@ void check_off_header(const std::string& path, std::uint64_t file_size) {
   std::getline(in, rest);
   const bool binary = rest.find("BINARY") != std::string::npos;
   std::int64_t nv = -1, nf = -1;
+  // A line with nothing but white space or a comment.
+  auto blank = [](const std::string& l) {
+    const auto first = l.find_first_not_of(" \t\r");
+    return first == std::string::npos || l[first] == '#';
+  };
   if (binary) {
     // Binary OFF: three 32-bit counts after the keyword line. OpenMesh writes them little-endian,
     // the format's definition says big-endian.
@@ -428,17 +433,13 @@ void check_off_header(const std::string& path, std::uint64_t file_size) {
       else ls.clear(), ls >> tail;
       return tail.empty() || tail[0] == '#';
     };
-    auto blank_line = [](const std::string& l) {
-      const auto first = l.find_first_not_of(" \t\r");
-      return first == std::string::npos || l[first] == '#';
-    };
-    if (!blank_line(rest)) {
+    if (!blank(rest)) {
       if (!counts_from(rest)) throw IOError(quoted(path) + ": not a valid OFF file: bad text after the OFF keyword");
     } else {
       // Counts on their own line, after optional comments.
       std::string line;
       while (std::getline(in, line)) {
-        if (blank_line(line)) continue;
+        if (blank(line)) continue;
         if (!counts_from(line)) throw IOError(quoted(path) + ": not a valid OFF file: bad vertex and face counts '" + line + "'");
         break;
       }
@@ -456,10 +457,6 @@ void check_off_header(const std::string& path, std::uint64_t file_size) {
     in.seekg(counts_end);
     std::size_t line_no = line_number_at(path, counts_end) + 1;
     std::string line;
-    auto blank = [](const std::string& l) {
-      const auto first = l.find_first_not_of(" \t\r");
-      return first == std::string::npos || l[first] == '#';
-    };
     for (std::int64_t v = 0; v < nv; ++line_no) {
       if (!std::getline(in, line)) throw IOError(quoted(path) + ": truncated: vertex " + std::to_string(v) + " is missing");
       if (blank(line)) continue;

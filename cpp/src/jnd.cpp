@@ -376,10 +376,11 @@ std::vector<JndResult> jnd_many(const Mesh& mesh, const Scene& scene, const std:
   std::atomic<std::int64_t> next_report{0};  // steady_clock ticks
   const auto report_every = static_cast<std::int64_t>(
       std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::milliseconds(20)).count());
-  std::vector<std::uint32_t> vertex_evaluations(static_cast<std::size_t>(n) * direction_sets.size(), 0);
+  std::vector<std::uint64_t> evaluations(direction_sets.size(), 0);  // integer sums: the same in any order
 
 #pragma omp parallel num_threads(num_threads())
   {
+    std::vector<std::uint64_t> thread_evaluations(direction_sets.size(), 0);
     std::unique_ptr<LocalBaseBuilder> local;
     std::shared_ptr<detail::FastSearch> search;
     if (fast) search = detail::make_fast_search(*shared);
@@ -401,7 +402,7 @@ std::vector<JndResult> jnd_many(const Mesh& mesh, const Scene& scene, const std:
                    : reference_threshold(ctx, base, local.get(), v, u, grid, energy);
         }
         JndResult& out = outs[d];
-        vertex_evaluations[static_cast<std::size_t>(i) * direction_sets.size() + d] = r.evaluations;
+        thread_evaluations[d] += r.evaluations;
         out.threshold[i] = r.threshold;
         out.saturated[i] = r.light < 0 ? 1 : 0;
         out.deciding_face[i] = r.face;
@@ -425,15 +426,12 @@ std::vector<JndResult> jnd_many(const Mesh& mesh, const Scene& scene, const std:
         }
       }
     }
+#pragma omp critical(jndmesh_evaluations)
+    for (std::size_t d = 0; d < evaluations.size(); ++d) evaluations[d] += thread_evaluations[d];
   }
   if (cancelled) throw Cancelled("jnd: cancelled");
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  for (std::size_t d = 0; d < outs.size(); ++d) {
-    std::uint64_t total = 0;  // summed in vertex order: the same whatever the thread count
-    for (Eigen::Index i = 0; i < n; ++i) total += vertex_evaluations[static_cast<std::size_t>(i) * outs.size() + d];
-    outs[d].evaluations = total;
-    outs[d].seconds = seconds;
-  }
+  for (std::size_t d = 0; d < outs.size(); ++d) outs[d].evaluations = evaluations[d], outs[d].seconds = seconds;
   return outs;
 }
 

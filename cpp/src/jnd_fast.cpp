@@ -1032,9 +1032,8 @@ VertexThreshold FastSearch::run(std::int32_t v, const Eigen::Vector3d& u, const 
   step_ = 0;
   t_ = 0.0;
   evaluations_ = 0;
-  for (Face& fc : faces_) fc.step = 0;
-  hint_.assign(lights_.size(), 0);
   if (!reuse) start_vertex(v);
+  hint_.assign(lights_.size(), 0);
   if (sh_.flat) setup_flat(v, u);
   else setup_smooth(v, u, reuse);
   return search(grid);
@@ -1048,7 +1047,6 @@ void FastSearch::start_vertex(std::int32_t v) {
   lx_.resize(lights_.size()), ly_.resize(lights_.size()), lz_.resize(lights_.size());
   y_max_.resize(lights_.size()), y_min_.resize(lights_.size());
   for (std::size_t j = 0; j < lights_.size(); ++j) lx_[j] = light_dirs_[j][0], ly_[j] = light_dirs_[j][1], lz_[j] = light_dirs_[j][2];
-  hint_.assign(lights_.size(), 0);
 
   // Local indices of v and its one-ring (smooth shading: their normals move).
   W_.clear();

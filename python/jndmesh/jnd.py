@@ -69,13 +69,7 @@ def jnd(
     ``progress(done, total)`` is called now and then; returning False raises jndmesh.Cancelled.
     Ctrl-C stops the computation promptly (KeyboardInterrupt). The GIL is released meanwhile.
     """
-    directions = _direction_field(direction, mesh.n_vertices)
-    if not 0.0 < tau < 1.0:
-        raise _core.InputError(f"tau must be in (0, 1), got {tau}")
-    if vertices is not None:
-        vertices = _vertex_indices(vertices, mesh.n_vertices)
-    light_set = None if lights is None else lights.to_dict()
-    return _core.jnd(mesh, as_scene_dict(scene), directions, float(tau), dark_faces, progress, light_set, search, vertices)
+    return jnd_many(mesh, scene, [direction], tau, dark_faces, progress, lights, search, vertices)[0]
 
 
 def jnd_many(
