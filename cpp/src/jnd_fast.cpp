@@ -56,19 +56,23 @@ namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-// Lower bound of dis(c0 S; s) / S over S in (0, S_max] and s in [s_lo, s_hi], from dis >= max(1, k1 (k2 c0 S)^s)
-// (Eq. 13-14). For fixed s, max(1/S, k1 (k2 c0)^s S^(s-1)) is non-increasing in S when s <= 1 (its minimum
-// is at S_max); when s > 1 its minimum is where the two terms meet, k1 (k2 c0 S)^s = 1, or S_max. In s, each
-// branch is monotone, so the minimum over s is at s_lo, s_hi or 1.
-double threshold_lower_bound(double c0, double S_max, double s_lo, double s_hi, double k1, double k2) {
-  auto at = [&](double s) {
-    if (s <= 1.0) return std::max(1.0, k1 * std::pow(k2 * c0 * S_max, s)) / S_max;
+// Lower bound of dis(c0 S; s) / S over S in (0, S_max] and s in [s_lo, s_hi] (Eq. 13-14), dis(x; s) =
+// (1 + (k1 (k2 x)^s)^b)^(1/b) given as `dis(x, s)`. For fixed s <= 1, dis(c0 S; s) / S =
+// (S^-b + (k1 (k2 c0)^s)^b S^((s-1) b))^(1/b) is non-increasing in S: its minimum is dis(c0 S_max; s) / S_max,
+// monotone in s, so over s <= 1 at s_lo or min(s_hi, 1). For s > 1, from dis >= max(1, k1 (k2 c0 S)^s): the
+// minimum of max(1/S, k1 (k2 c0)^s S^(s-1)) is where the two terms meet, k1 (k2 c0 S)^s = 1, or S_max, and is
+// monotone in s, so over s > 1 at s_hi or as s falls to 1.
+template <class Dis>
+double threshold_lower_bound(double c0, double S_max, double s_lo, double s_hi, double k1, double k2, Dis dis) {
+  auto relaxed = [&](double s) {  // s >= 1
     if (!(c0 > 0.0)) return 1.0 / S_max;
     const double S_cross = std::pow(k1, -1.0 / s) / (k2 * c0);
     return 1.0 / std::min(S_cross, S_max);
   };
-  double b = std::min(at(s_lo), at(s_hi));
-  if (s_lo < 1.0 && 1.0 < s_hi) b = std::min(b, at(1.0));
+  auto exact = [&](double s) { return dis(c0 * S_max, s) / S_max; };  // s <= 1
+  double b = s_lo <= 1.0 ? exact(s_lo) : relaxed(s_lo);
+  b = std::min(b, s_hi <= 1.0 ? exact(s_hi) : relaxed(s_hi));
+  if (s_lo < 1.0 && 1.0 < s_hi) b = std::min({b, exact(1.0), relaxed(1.0)});
   return b * (1.0 - 1e-12);
 }
 
@@ -149,6 +153,15 @@ struct FastShared {
   double slope_lo, slope_hi;
   BoundTable bound;  // lower bound of the threshold over unknown frequency (and regularity), by c0
 
+  // The smallest T(c0, f, l, r0) over every frequency f, at a known regularity r0 (Eq. 14): at the
+  // CSF's peak where s(r0) <= 1 (see threshold_lower_bound), else the bound over every regularity.
+  double threshold_lower_bound_at(double c0, double r0) const {
+    const Masking& m = ctx.scene.masking;
+    const double s = masking_slope(r0, m);
+    if (!(s <= 1.0)) return bound(c0);
+    return std::max(bound(c0), discrimination_at_slope(c0 * S_max, s, m) / S_max * (1.0 - 1e-12));
+  }
+
   // The smallest T(c0, f, l, r) over every regularity r and both frequencies f0, f_t (f_t NaN: f0
   // only) (Eq. 14): dis is monotone in s, so its extremes over r are at the ends of s's range.
   double threshold_any_regularity(const Context& c, double c0, double f0, double f_t) const {
@@ -187,8 +200,10 @@ struct FastShared {
   double lower_bound(double c0) const {
     const Scene& s = ctx.scene;
     if (s.shading == Shading::Flat)
-      return threshold_lower_bound(c0, S_max, s.flat_masking.s, s.flat_masking.s, s.flat_masking.k1, s.flat_masking.k2);
-    return threshold_lower_bound(c0, S_max, slope_lo, slope_hi, s.masking.k1, s.masking.k2);
+      return threshold_lower_bound(c0, S_max, s.flat_masking.s, s.flat_masking.s, s.flat_masking.k1, s.flat_masking.k2,
+                                   [&](double x, double) { return discrimination_flat(x, s.flat_masking); });
+    return threshold_lower_bound(c0, S_max, slope_lo, slope_hi, s.masking.k1, s.masking.k2,
+                                 [&](double x, double slope) { return discrimination_at_slope(x, slope, s.masking); });
   }
 };
 
@@ -224,15 +239,24 @@ class FastSearch {
     PreparedNormals prepared;
     Eigen::Vector3d n = Eigen::Vector3d::Zero();  // flat: the face normal
   };
-  // A unit of the model and one light: a face (smooth) or an edge pair (flat).
+  // A unit of the model and one light: a face (smooth) or an edge pair (flat). Split in two so that the
+  // scan, which visits every unit of every light in play, reads one cache line per unit: the state every
+  // visit needs (UnitLight, 64 bytes) and the state of the few units bounded or fitted (UnitAnchor).
   struct UnitLight {
     double c0 = 0.0, A = 0.0;
     double T_lb = 0.0;   // lower bound of the threshold (any frequency after the move)
     double T0 = kNaN;    // T(c0, f0, ...), lazily; +inf when c0 = 0 (no initial frequency)
-    double r0 = kNaN;    // regularity, lazily (light sets)
-    double f0 = kNaN;    // initial frequency, lazily (light sets; NaN until needed)
     double t_lb = 0.0;   // below this displacement the unit cannot reach tau under this light
+    double y_max0 = 0.0, y_min0 = 0.0;  // smooth: unquantized extremes before the move
     bool dark = false;
+    // Smooth: the anchor at t = 0 is set on the unit's first bounded evaluation (most units never get
+    // one: their t_lb is past the threshold), from the brightest cosine before the move.
+    bool anchored = false, degenerate = false;
+    bool has_r0 = false, has_f0 = false;  // UnitAnchor::r0 and f0 are known
+  };
+  struct UnitAnchor {
+    double r0 = kNaN;    // regularity, lazily (light sets)
+    double f0 = kNaN;    // initial frequency, lazily (light sets)
     // Cosines (and sines) of the angles from the light: smooth, the brightest point's (an upper bound
     // where the face is dark) and the darkest vertex's; flat, the two faces' normals.
     // They are known at the anchor: the last displacement at which the unit was evaluated exactly
@@ -241,10 +265,9 @@ class FastSearch {
     double vc[3] = {1, 1, 1}, vs[3] = {0, 0, 0};  // smooth: the vertex cosines with the light, and sines
     bool lit = false;  // smooth: Ymax > 0, so that the brightest point's cosine is known exactly
     double anchor_t = 0.0, rho_anchor = 0.0;
-    // Smooth: the anchor at t = 0 is set on the unit's first bounded evaluation (most units never get
-    // one: their t_lb is past the threshold), from the brightest cosine before the move.
-    bool anchored = false, degenerate = false;
-    double y_max0 = 0.0, y_min0 = 0.0;  // unquantized extremes before the move
+    // Smooth shading: within this distance of anchor_t the unit provably stays below kappa T_lb (from
+    // its contrast at the anchor and the rotation bound), so the reach test skips it without the box.
+    double silent = 0.0;
   };
   struct Pair {
     int f, g;                // indices into faces_
@@ -263,11 +286,11 @@ class FastSearch {
   Face& face_at_step(int i);
   // Bound on the rotation of a face's (interpolated) normals between the anchor and the current step.
   Rotation rotation_from(const Face& fc, double anchor_t, double rho) const;
-  // Anchors (UnitLight::anchor_t) at displacement t: smooth, from the face's normals N there and its
+  // Anchors (UnitAnchor::anchor_t) at displacement t: smooth, from the face's normals N there and its
   // brightest cosine; flat, from its two face normals.
-  static void anchor_smooth(UnitLight& x, const Eigen::Matrix3d& N, double y_max, bool degenerate,
+  static void anchor_smooth(UnitLight& x, UnitAnchor& a, const Eigen::Matrix3d& N, double y_max, bool degenerate,
                             const Eigen::Vector3d& l, double t);
-  static void anchor_flat(UnitLight& x, const Eigen::Vector3d& nf, const Eigen::Vector3d& ng, const Eigen::Vector3d& l,
+  static void anchor_flat(UnitAnchor& a, const Eigen::Vector3d& nf, const Eigen::Vector3d& ng, const Eigen::Vector3d& l,
                           double t);
   // T = min(T(c0, f0), T(c0, f(t))) of a face past its bound (Eq. 14): the initial one lazily, the one
   // after the move when it matters (dc below kappa T0, or `always`).
@@ -276,9 +299,12 @@ class FastSearch {
   double frequency_after(const Face& fc, const FaceExtremes& e, double c) const {
     return c > 0.0 ? spatial_frequency(fc.P * e.b_min, fc.P * e.b_max, ctx_.view) : kNaN;
   }
+  // The half-width of the displacements around unit (x, a)'s anchor at which it provably stays below
+  // kappa T_lb, given its extremes' sum A and contrast change dc there (smooth shading; 0: none).
+  double silent_radius(const Face& fc, const UnitLight& x, const UnitAnchor& a, double A, double dc) const;
   // Upper bound of the contrast change of a unit at the current step (box over the cosine intervals).
-  double contrast_change_bound_smooth(const UnitLight& x, const Rotation& r, const Face& fc) const;
-  double contrast_change_bound_flat(const UnitLight& x, const Rotation& rf, const Rotation& rg) const;
+  double contrast_change_bound_smooth(const UnitLight& x, const UnitAnchor& a, const Rotation& r, const Face& fc) const;
+  double contrast_change_bound_flat(const UnitLight& x, const UnitAnchor& a, const Rotation& rf, const Rotation& rg) const;
   // The largest ratio dc / (kappa T) of light j's units at the current step (>= 1: p >= tau), with its
   // unit's face and dark flag. Reach test (margin = false): stops at the first ratio >= 1. Margin: the
   // largest ratio (exact where >= 1), for the root finder.
@@ -297,15 +323,17 @@ class FastSearch {
   double initial_threshold_smooth(int i, int j);
   double initial_frequency(int i, int j);  // f0 of face i under light j (light sets), lazily
   double regularity_under(int i, int j);
+  // A face's contrast under one light before the move, and its row of the regularity fit (Eq. 11).
   struct Row {
     Eigen::Vector3d a = Eigen::Vector3d::Zero();
     double c = 0.0;
-    std::uint32_t stamp = 0;  // valid when equal to row_stamp_
+    std::uint32_t c_stamp = 0, stamp = 0;  // c, and the row, valid when equal to row_stamp_
   };
   const Row& row_under(std::int32_t g, int j);
   double base_contrast(std::int32_t g, int j);  // contrast of any face under light j before the move (light sets)
   std::int32_t slot_for(std::int32_t g);         // that face's entry in the per-vertex cache
   UnitLight& ul(int i, int j) { return unit_light_[static_cast<std::size_t>(i) * lights_.size() + static_cast<std::size_t>(j)]; }
+  UnitAnchor& ua(int i, int j) { return unit_anchor_[static_cast<std::size_t>(i) * lights_.size() + static_cast<std::size_t>(j)]; }
 
   const FastShared& sh_;
   const Context& ctx_;
@@ -325,6 +353,7 @@ class FastSearch {
   std::vector<Light> lights_;
   std::vector<Eigen::Vector3d> light_dirs_;
   std::vector<UnitLight> unit_light_;
+  std::vector<UnitAnchor> unit_anchor_;  // read only where UnitLight's flags say it is set
   std::vector<double> light_bound_;
   std::vector<int> hint_;  // per light: the unit that had the largest ratio last time (evaluated first)
   std::vector<std::pair<double, int>> candidates_;  // (-ratio, light) reaching tau first: the most advanced first
@@ -348,9 +377,15 @@ class FastSearch {
   std::vector<std::int32_t> face_slot_;
   std::vector<std::int32_t> slot_faces_;
   std::vector<PreparedNormals> slot_prepared_;
-  std::vector<double> slot_contrast_;
-  std::vector<Row> slot_row_;                       // per slot and light: regularity rows
+  // Per light and slot (light-major: a fit under one light reads one run of memory): contrasts and
+  // rows of the faces outside the two-ring (those of the two-ring are its units' c0).
+  std::vector<Row> slot_row_;
+  std::size_t slot_cap_ = 0;                        // slots per light in slot_row_
+  std::size_t ring_slots_ = 0;                      // slots 0 .. ring_slots_ - 1: the two-ring, in faces_' order
   std::uint32_t row_stamp_ = 0;                     // one per vertex search
+  Row& slot_entry(std::int32_t slot, int j) {
+    return slot_row_[static_cast<std::size_t>(j) * slot_cap_ + static_cast<std::size_t>(slot)];
+  }
   std::vector<std::vector<std::int32_t>> neighborhoods_;  // per two-ring face: its regularity neighbourhood
   std::uint32_t evaluations_ = 0;
 };
@@ -409,7 +444,10 @@ void FastSearch::setup_smooth(std::int32_t v, const Eigen::Vector3d& u, bool reu
   }
 
   // Initial state of every face under every light, and the displacement below which it is silent.
-  if (!reuse) unit_light_.assign(faces_.size() * nL, UnitLight{});
+  if (!reuse) {
+    unit_light_.assign(faces_.size() * nL, UnitLight{});
+    unit_anchor_.resize(faces_.size() * nL);
+  }
   light_bound_.assign(nL, kInf);
   const Scene& sc = ctx_.scene;
   for (std::size_t i = 0; i < faces_.size(); ++i) {
@@ -425,14 +463,14 @@ void FastSearch::setup_smooth(std::int32_t v, const Eigen::Vector3d& u, bool reu
       bool degenerate = false;          // found by sampling: no bound
       if (reuse) {
         x.anchored = false;  // the anchors and t_lb below depend on the direction, nothing else does
-        x.anchor_t = 0.0;
         y_max = x.y_max0, y_min = x.y_min0, degenerate = x.degenerate;
       } else if (sh_.fixed_light && sh_.analysis) {
         const FaceAnalysis& a = *sh_.analysis;
         degenerate = a.degenerate[fc.id] != 0;
         x.c0 = a.contrast[fc.id];
         x.T0 = x.c0 > 0.0 ? a.threshold[fc.id] : kInf;
-        x.r0 = a.regularity[fc.id];
+        ua(static_cast<int>(i), static_cast<int>(j)).r0 = a.regularity[fc.id];
+        x.has_r0 = true;
         x.dark = a.luminance_max[fc.id] == sc.display.black_luminance;
         if (sc.shading == Shading::Cell) {
           const FaceExtremes e = extremes(lights_[j], sc.method, fc.N0, fc.P0);
@@ -446,7 +484,6 @@ void FastSearch::setup_smooth(std::int32_t v, const Eigen::Vector3d& u, bool reu
         FaceExtremes e;
         e.y_max = y_max, e.y_min = y_min;
         x.c0 = contrast_of(ctx_, e);
-        slot_contrast_[static_cast<std::size_t>(face_slot_[static_cast<std::size_t>(fc.id)]) * nL + j] = x.c0;
         x.dark = y_max == 0.0;
       } else {
         const std::int32_t slot = face_slot_[static_cast<std::size_t>(fc.id)];
@@ -455,12 +492,13 @@ void FastSearch::setup_smooth(std::int32_t v, const Eigen::Vector3d& u, bool reu
         y_max = e.y_max, y_min = e.y_min;
         degenerate = e.degenerate;
         x.c0 = contrast_of(ctx_, e);
-        slot_contrast_[static_cast<std::size_t>(slot) * nL + j] = x.c0;
         x.dark = e.y_max == 0.0;
       }
       if (!reuse) {
         x.A = y_max + y_min + 2.0 * ctx_.black;
-        x.T_lb = sh_.bound(x.c0);
+        // With the regularity known (the fixed light's analysis), the bound over frequencies at its
+        // masking slope, else over every regularity (light sets; tightened once the face is fitted).
+        x.T_lb = x.has_r0 ? sh_.threshold_lower_bound_at(x.c0, ua(static_cast<int>(i), static_cast<int>(j)).r0) : sh_.bound(x.c0);
         if (std::isfinite(x.T0)) x.T_lb = std::min(x.T_lb, x.T0);
         x.y_max0 = y_max, x.y_min0 = y_min, x.degenerate = degenerate;
       }
@@ -494,48 +532,58 @@ std::int32_t FastSearch::slot_for(std::int32_t g) {
     for (int k = 0; k < 3; ++k) N.col(k) = mesh_.vertex_normals().row(mesh_.faces()(g, k)).transpose();
     if (slot_prepared_.size() < slot_faces_.size()) slot_prepared_.resize(slot_faces_.size());
     slot_prepared_[static_cast<std::size_t>(slot)] = prepare_normals(N);
-    slot_contrast_.resize(slot_faces_.size() * lights_.size(), kNaN);
+    if (slot_faces_.size() > slot_cap_) {  // grow, keeping this vertex's entries
+      const std::size_t cap = std::max<std::size_t>(256, 2 * slot_cap_);
+      std::vector<Row> grown(cap * lights_.size());
+      for (std::size_t j = 0; j < lights_.size() && slot_cap_ > 0; ++j)
+        std::copy_n(slot_row_.begin() + static_cast<std::ptrdiff_t>(j * slot_cap_), slot_cap_,
+                    grown.begin() + static_cast<std::ptrdiff_t>(j * cap));
+      slot_row_.swap(grown);
+      slot_cap_ = cap;
+    }
   }
   return slot;
 }
 
 double FastSearch::base_contrast(std::int32_t g, int j) {
-  const std::size_t nL = lights_.size();
   const std::int32_t slot = slot_for(g);
-  double& c = slot_contrast_[static_cast<std::size_t>(slot) * nL + static_cast<std::size_t>(j)];
-  if (std::isnan(c)) {
+  if (static_cast<std::size_t>(slot) < ring_slots_) return ul(slot, j).c0;  // set up with the units
+  Row& entry = slot_entry(slot, j);
+  if (entry.c_stamp != row_stamp_) {
     const PreparedNormals& pn = slot_prepared_[static_cast<std::size_t>(slot)];
     if (sh_.bounded && pn.hemisphere) {
       FaceExtremes e;  // only the two cosines matter for a contrast
       extremes_exact_cosines(pn, light_dirs_[static_cast<std::size_t>(j)], &e.y_max, &e.y_min);
-      c = contrast_of(ctx_, e);
+      entry.c = contrast_of(ctx_, e);
     } else if (sh_.bounded) {
-      c = contrast_of(ctx_, extremes_exact(pn, light_dirs_[static_cast<std::size_t>(j)]));
+      entry.c = contrast_of(ctx_, extremes_exact(pn, light_dirs_[static_cast<std::size_t>(j)]));
     } else {
       Eigen::Matrix3d P;
       for (int k = 0; k < 3; ++k) P.col(k) = mesh_.vertices().row(mesh_.faces()(g, k)).transpose();
-      c = contrast_of(ctx_, extremes(lights_[static_cast<std::size_t>(j)], ctx_.scene.method,
-                                     slot_prepared_[static_cast<std::size_t>(slot)].N, P));
+      entry.c = contrast_of(ctx_, extremes(lights_[static_cast<std::size_t>(j)], ctx_.scene.method, pn.N, P));
     }
+    entry.c_stamp = row_stamp_;
   }
-  return c;
+  return entry.c;
 }
 
 // A face's row of the regularity fit under light j (Eq. 11): its descending neighbour contrasts and its
 // own contrast, kept per slot and light for this vertex's search (neighbourhoods overlap).
 const FastSearch::Row& FastSearch::row_under(std::int32_t g, int j) {
   const std::int32_t slot = slot_for(g);
-  const std::size_t at = static_cast<std::size_t>(slot) * lights_.size() + static_cast<std::size_t>(j);
-  if (slot_row_.size() < slot_contrast_.size()) slot_row_.resize(slot_contrast_.size());
-  Row& row = slot_row_[at];
+  Row& row = slot_entry(slot, j);
   if (row.stamp != row_stamp_) {
+    Eigen::Vector3d a;
     for (int k = 0; k < 3; ++k) {
       const std::int32_t h = mesh_.face_adjacency()(g, k);
-      row.a[k] = h >= 0 ? base_contrast(h, j) : 0.0;  // a missing neighbour counts as 0 (MODEL_NOTES §5)
+      a[k] = h >= 0 ? base_contrast(h, j) : 0.0;  // a missing neighbour counts as 0 (MODEL_NOTES §5)
     }
-    std::sort(row.a.data(), row.a.data() + 3, std::greater<double>());
-    row.c = base_contrast(g, j);
-    row.stamp = row_stamp_;
+    std::sort(a.data(), a.data() + 3, std::greater<double>());
+    const double c = base_contrast(g, j);
+    Row& r = slot_entry(slot, j);  // base_contrast may have grown the cache
+    r.a = a, r.c = c;
+    r.c_stamp = r.stamp = row_stamp_;
+    return r;
   }
   return row;
 }
@@ -544,12 +592,13 @@ const FastSearch::Row& FastSearch::row_under(std::int32_t g, int j) {
 // order), from this search's cached neighbourhoods and rows.
 double FastSearch::regularity_under(int i, int j) {
   UnitLight& x = ul(i, j);
-  if (std::isnan(x.r0)) {
+  UnitAnchor& xa = ua(i, j);
+  if (!x.has_r0) {
     if (!regularity_) regularity_.emplace(mesh_, ctx_.scene);
     const std::int32_t f = faces_[static_cast<std::size_t>(i)].id;
     const Row own = row_under(f, j);
     if (own.a.isZero(0.0)) {
-      x.r0 = std::fabs(own.c);  // the prediction is 0 whatever the fit
+      xa.r0 = std::fabs(own.c);  // the prediction is 0 whatever the fit
     } else {
       std::vector<std::int32_t>& nb = neighborhoods_[static_cast<std::size_t>(i)];
       if (nb.empty()) regularity_->neighborhood(f, nb);
@@ -558,10 +607,11 @@ double FastSearch::regularity_under(int i, int j) {
         const Row& r = row_under(g, j);
         fit.add(r.a, r.c);
       }
-      x.r0 = fit.residual(own.c, own.a);
+      xa.r0 = fit.residual(own.c, own.a);
     }
+    x.has_r0 = true;
   }
-  return x.r0;
+  return xa.r0;
 }
 
 double FastSearch::initial_threshold_smooth(int i, int j) {
@@ -570,7 +620,10 @@ double FastSearch::initial_threshold_smooth(int i, int j) {
     if (!(x.c0 > 0.0)) {
       x.T0 = kInf;
     } else {
-      x.T0 = face_threshold(ctx_, x.c0, regularity_under(i, j), initial_frequency(i, j));
+      const double r0 = regularity_under(i, j);
+      x.T0 = face_threshold(ctx_, x.c0, r0, initial_frequency(i, j));
+      // r0 known: the unit's bound over frequencies tightens to its masking slope (later steps skip more).
+      x.T_lb = std::max(x.T_lb, std::min(x.T0, sh_.threshold_lower_bound_at(x.c0, r0)));
     }
   }
   return x.T0;
@@ -578,14 +631,16 @@ double FastSearch::initial_threshold_smooth(int i, int j) {
 
 double FastSearch::initial_frequency(int i, int j) {
   UnitLight& x = ul(i, j);
-  if (std::isnan(x.f0)) {
+  UnitAnchor& xa = ua(i, j);
+  if (!x.has_f0) {
     const Face& fc = faces_[static_cast<std::size_t>(i)];
     const FaceExtremes e = sh_.bounded ? extremes_exact(slot_prepared_[static_cast<std::size_t>(face_slot_[static_cast<std::size_t>(fc.id)])],
                                                         light_dirs_[static_cast<std::size_t>(j)])
                                        : extremes(lights_[static_cast<std::size_t>(j)], ctx_.scene.method, fc.N0, fc.P0);
-    x.f0 = spatial_frequency(fc.P0 * e.b_min, fc.P0 * e.b_max, ctx_.view);
+    xa.f0 = spatial_frequency(fc.P0 * e.b_min, fc.P0 * e.b_max, ctx_.view);
+    x.has_f0 = true;
   }
-  return x.f0;
+  return xa.f0;
 }
 
 // Returns T, or (not `always`) a lower bound of T where that already shows dc < kappa T: callers only
@@ -669,24 +724,27 @@ double FastSearch::evaluate_smooth(int j, bool margin, std::int32_t* face, bool*
   const Eigen::Vector3d& l = light_dirs_[static_cast<std::size_t>(j)];
   return select(j, margin, static_cast<int>(faces_.size()), face, dark, [&](int i, UnitLight& x, double floor) {
     Outcome o;
+    UnitAnchor& xa = ua(i, j);
     if (sh_.bounded) {
       const Face& f0 = faces_[static_cast<std::size_t>(i)];
-      if (!x.anchored) anchor_smooth(x, f0.N0, x.y_max0, x.degenerate, l, 0.0);
-      const Rotation r = rotation_from(f0, x.anchor_t, x.rho_anchor);
-      if (!r.unbounded && contrast_change_bound_smooth(x, r, f0) < floor * kappa * x.T_lb) return o;
+      if (!x.anchored) anchor_smooth(x, xa, f0.N0, x.y_max0, x.degenerate, l, 0.0);
+      else if (floor >= 1.0 && std::fabs(t_ - xa.anchor_t) < xa.silent) return o;
+      const Rotation r = rotation_from(f0, xa.anchor_t, xa.rho_anchor);
+      if (!r.unbounded && contrast_change_bound_smooth(x, xa, r, f0) < floor * kappa * x.T_lb) return o;
     }
     const Face& fc = face_at_step(i);
     if (sh_.bounded && fc.prepared.hemisphere) {
       // The two cosines first (where they lie is needed only for the frequency, past the bound).
       FaceExtremes ec;
       extremes_exact_cosines(fc.prepared, l, &ec.y_max, &ec.y_min);
-      anchor_smooth(x, fc.N, ec.y_max, false, l, t_);  // the new anchor
+      anchor_smooth(x, xa, fc.N, ec.y_max, false, l, t_);  // the new anchor
       const double dc = std::fabs(contrast_of(ctx_, ec) - x.c0);
+      if (ctx_.scene.shading == Shading::Smooth) xa.silent = silent_radius(faces_[static_cast<std::size_t>(i)], x, xa, ec.y_max + ec.y_min + 2.0 * ctx_.black, dc);
       if (dc == 0.0 || dc < floor * kappa * x.T_lb) return o;
     }
     const FaceExtremes e = sh_.bounded ? extremes_exact(fc.prepared, l)
                                        : extremes(lights_[static_cast<std::size_t>(j)], ctx_.scene.method, fc.N, fc.P);
-    if (sh_.bounded && !fc.prepared.hemisphere) anchor_smooth(x, fc.N, e.y_max, e.degenerate, l, t_);  // the new anchor
+    if (sh_.bounded && !fc.prepared.hemisphere) anchor_smooth(x, xa, fc.N, e.y_max, e.degenerate, l, t_);  // the new anchor
     const double c = contrast_of(ctx_, e);
     o.dc = std::fabs(c - x.c0);
     if (o.dc == 0.0 || o.dc < floor * kappa * x.T_lb) return o;
@@ -744,6 +802,7 @@ void FastSearch::setup_flat(std::int32_t v, const Eigen::Vector3d& u) {
     }
   }
   unit_light_.assign(pairs_.size() * nL, UnitLight{});
+  unit_anchor_.assign(pairs_.size() * nL, UnitAnchor{});
   light_bound_.assign(nL, kInf);
   const bool point = !sh_.bounded;
   for (std::size_t i = 0; i < pairs_.size(); ++i) {
@@ -752,22 +811,23 @@ void FastSearch::setup_flat(std::int32_t v, const Eigen::Vector3d& u) {
     const double Q = std::max(ff.Q, fg.Q);
     for (std::size_t j = 0; j < nL; ++j) {
       UnitLight& x = ul(static_cast<int>(i), static_cast<int>(j));
+      UnitAnchor& xa = ua(static_cast<int>(i), static_cast<int>(j));
       const double y1 = flat_shade(lights_[j], ff.n, ff.P0.rowwise().mean());
       const double y2 = flat_shade(lights_[j], fg.n, fg.P0.rowwise().mean());
       x.c0 = michelson(std::max(y1, y2), std::min(y1, y2), ctx_.black);
       x.A = y1 + y2 + 2.0 * ctx_.black;
       x.dark = y1 == 0.0 && y2 == 0.0;
       x.T_lb = sh_.bound(x.c0);
-      if (!point) anchor_flat(x, ff.n, fg.n, light_dirs_[j], 0.0);
+      if (!point) anchor_flat(xa, ff.n, fg.n, light_dirs_[j], 0.0);
       if (!sh_.bounded || !std::isfinite(Q)) {
         x.t_lb = 0.0;
       } else {
         const double delta = smooth_critical_change(x.A, sh_.kappa * x.T_lb);
         x.t_lb = delta >= 2.0 ? kInf : smallest_displacement(Q, 1.0, false, sin_of_chord(delta));
         // Two dark faces stay dark until one of them turns past the terminator.
-        if (x.dark && x.cos_a < 0.0 && x.cos_b < 0.0)
-          x.t_lb = std::max(x.t_lb, std::min(smallest_displacement(ff.Q, 1.0, false, -x.cos_a),
-                                             smallest_displacement(fg.Q, 1.0, false, -x.cos_b)));
+        if (x.dark && xa.cos_a < 0.0 && xa.cos_b < 0.0)
+          x.t_lb = std::max(x.t_lb, std::min(smallest_displacement(ff.Q, 1.0, false, -xa.cos_a),
+                                             smallest_displacement(fg.Q, 1.0, false, -xa.cos_b)));
       }
       light_bound_[j] = std::min(light_bound_[j], x.t_lb);
     }
@@ -791,15 +851,16 @@ double FastSearch::evaluate_flat(int j, bool margin, std::int32_t* face, bool* d
   };
   return select(j, margin, static_cast<int>(pairs_.size()), face, dark, [&](int i, UnitLight& x, double floor) {
     Outcome o;
+    UnitAnchor& xa = ua(i, j);
     const Pair& p = pairs_[static_cast<std::size_t>(i)];
     if (sh_.bounded) {
-      const Rotation rf = rotation_from(faces_[static_cast<std::size_t>(p.f)], x.anchor_t, 1.0);
-      const Rotation rg = rotation_from(faces_[static_cast<std::size_t>(p.g)], x.anchor_t, 1.0);
-      if (!rf.unbounded && !rg.unbounded && contrast_change_bound_flat(x, rf, rg) < floor * kappa * x.T_lb) return o;
+      const Rotation rf = rotation_from(faces_[static_cast<std::size_t>(p.f)], xa.anchor_t, 1.0);
+      const Rotation rg = rotation_from(faces_[static_cast<std::size_t>(p.g)], xa.anchor_t, 1.0);
+      if (!rf.unbounded && !rg.unbounded && contrast_change_bound_flat(x, xa, rf, rg) < floor * kappa * x.T_lb) return o;
     }
     const double y1 = shade_after(p.f), y2 = shade_after(p.g);
     if (sh_.bounded)  // the new anchor
-      anchor_flat(x, faces_[static_cast<std::size_t>(p.f)].n, faces_[static_cast<std::size_t>(p.g)].n,
+      anchor_flat(xa, faces_[static_cast<std::size_t>(p.f)].n, faces_[static_cast<std::size_t>(p.g)].n,
                   light_dirs_[static_cast<std::size_t>(j)], t_);
     const double c = michelson(std::max(y1, y2), std::min(y1, y2), ctx_.black);
     o.dc = std::fabs(c - x.c0);
@@ -821,7 +882,7 @@ double FastSearch::evaluate_flat(int j, bool margin, std::int32_t* face, bool* d
 // The rotation bound of a face's normals between displacements t' (the anchor) and t. Smooth: a moved
 // vertex normal normalize(s + t a) turns by at most asin(|t - t'| |a| / |s + t' a|), and
 // |s + t' a| >= |s| (1 - t' |a| / |s|), so by at most asin(x), x = |t - t'| Q / (1 - t' Q) with Q the largest
-// |a| / |s| of the face's corners; its chord is at most 2 sin(asin(x) / 2) = sqrt(2 - 2 sqrt(1 - x^2)), and an
+// |a| / |s| of the face's corners; its chord is at most 2 sin(asin(x) / 2) = x sqrt(2 / (1 + sqrt(1 - x^2))), and an
 // interpolated normal N b, |N b| >= rho, turns by at most asin(chord / rho) (which also bounds the
 // vertex normals). Flat: the face normal normalize(A + t B) turns by at most asin(x).
 Rotation FastSearch::rotation_from(const Face& fc, double anchor_t, double rho) const {
@@ -839,7 +900,10 @@ Rotation FastSearch::rotation_from(const Face& fc, double anchor_t, double rho) 
   }
   double sin_phi = x;
   if (!sh_.flat) {
-    const double chord = std::sqrt(std::max(0.0, 2.0 - 2.0 * std::sqrt(1.0 - x * x)));
+    // 2 - 2 sqrt(1 - x^2) = 2 x^2 / (1 + sqrt(1 - x^2)), without the cancellation that made the chord of a
+    // rotation below ~1e-8 rad exactly 0 (a bound of 0 then let a face near the terminator, where the
+    // contrast is steepest, be skipped at a bisection step that changed its contrast).
+    const double chord = x * std::sqrt(2.0 / (1.0 + std::sqrt(1.0 - x * x)));
     if (!(chord < rho)) {
       r.unbounded = true;
       return r;
@@ -851,7 +915,7 @@ Rotation FastSearch::rotation_from(const Face& fc, double anchor_t, double rho) 
   return r;
 }
 
-void FastSearch::anchor_smooth(UnitLight& x, const Eigen::Matrix3d& N, double y_max, bool degenerate,
+void FastSearch::anchor_smooth(UnitLight& u, UnitAnchor& x, const Eigen::Matrix3d& N, double y_max, bool degenerate,
                                const Eigen::Vector3d& l, double t) {
   double vc_min = 2.0, vc_max = -2.0, min_dot = 1.0;
   for (int k = 0; k < 3; ++k) {
@@ -861,7 +925,8 @@ void FastSearch::anchor_smooth(UnitLight& x, const Eigen::Matrix3d& N, double y_
     min_dot = std::min(min_dot, N.col(k).dot(N.col((k + 1) % 3)));
   }
   x.anchor_t = t;
-  x.anchored = true;
+  x.silent = 0.0;
+  u.anchored = true;
   x.lit = y_max > 0.0;
   // Where the face is dark, the brightest cosine is at most the largest vertex cosine (<= 0).
   x.cos_a = std::clamp(x.lit ? y_max : vc_max, -1.0, 1.0), x.sin_a = std::sqrt(1.0 - x.cos_a * x.cos_a);
@@ -869,14 +934,25 @@ void FastSearch::anchor_smooth(UnitLight& x, const Eigen::Matrix3d& N, double y_
   x.rho_anchor = (min_dot > 0.0 && !degenerate) ? std::sqrt(min_dot) : 0.0;
 }
 
-void FastSearch::anchor_flat(UnitLight& x, const Eigen::Vector3d& nf, const Eigen::Vector3d& ng, const Eigen::Vector3d& l,
+void FastSearch::anchor_flat(UnitAnchor& x, const Eigen::Vector3d& nf, const Eigen::Vector3d& ng, const Eigen::Vector3d& l,
                              double t) {
   x.anchor_t = t;
   x.cos_a = std::clamp(nf.dot(l), -1.0, 1.0), x.sin_a = std::sqrt(1.0 - x.cos_a * x.cos_a);
   x.cos_b = std::clamp(ng.dot(l), -1.0, 1.0), x.sin_b = std::sqrt(1.0 - x.cos_b * x.cos_b);
 }
 
-double FastSearch::contrast_change_bound_smooth(const UnitLight& x, const Rotation& r, const Face& fc) const {
+double FastSearch::silent_radius(const Face& fc, const UnitLight& x, const UnitAnchor& a, double A, double dc) const {
+  // From the anchor each extreme moves by at most the chord delta of the interpolated normals' rotation,
+  // so the contrast by at most 2 delta / (A - 2 delta) (smooth_critical_change): it stays below kappa T_lb
+  // while that is below the room kappa T_lb - dc. rotation_from's bound, inverted for delta.
+  const double room = sh_.kappa * x.T_lb - dc;
+  const double q_room = 1.0 - a.anchor_t * fc.Q;
+  if (!(room > 0.0) || !(a.rho_anchor > 0.0) || !(q_room > 0.0) || !std::isfinite(fc.Q)) return 0.0;
+  const double delta = smooth_critical_change(A, room);
+  return delta >= 2.0 ? kInf : smallest_displacement(fc.Q / q_room, a.rho_anchor, true, sin_of_chord(delta));
+}
+
+double FastSearch::contrast_change_bound_smooth(const UnitLight& u, const UnitAnchor& x, const Rotation& r, const Face& fc) const {
   const Scene& sc = ctx_.scene;
   Interval M = cosine_interval(r, x.cos_a, x.sin_a), m = cosine_interval(r, x.cos_b, x.sin_b);
   if (!x.lit) M.lo = 0.0;  // only an upper bound of the dark face's brightest cosine is known
@@ -900,16 +976,16 @@ double FastSearch::contrast_change_bound_smooth(const UnitLight& x, const Rotati
   }
   const double c_max = michelson(M.hi, m.lo, ctx_.black);
   const double c_min = M.lo > m.hi ? michelson(M.lo, m.hi, ctx_.black) : 0.0;
-  return std::max(c_max - x.c0, x.c0 - c_min);
+  return std::max(c_max - u.c0, u.c0 - c_min);
 }
 
-double FastSearch::contrast_change_bound_flat(const UnitLight& x, const Rotation& rf, const Rotation& rg) const {
+double FastSearch::contrast_change_bound_flat(const UnitLight& u, const UnitAnchor& x, const Rotation& rf, const Rotation& rg) const {
   const Interval a = cosine_interval(rf, x.cos_a, x.sin_a), b = cosine_interval(rg, x.cos_b, x.sin_b);
   const double c_max = std::max(michelson(a.hi, b.lo, ctx_.black), michelson(b.hi, a.lo, ctx_.black));
   double c_min = 0.0;
   if (a.lo > b.hi) c_min = michelson(a.lo, b.hi, ctx_.black);
   else if (b.lo > a.hi) c_min = michelson(b.lo, a.hi, ctx_.black);
-  return std::max(c_max - x.c0, x.c0 - c_min);
+  return std::max(c_max - u.c0, u.c0 - c_min);
 }
 
 // ---- the search ----------------------------------------------------------------------------------
@@ -1058,10 +1134,13 @@ void FastSearch::start_vertex(std::int32_t v) {
   n_t_.resize(W_.size());
   // Faces whose initial contrast under the set's lights is computed here (the two-ring first).
   slot_faces_.clear();
-  slot_contrast_.clear();
   ++row_stamp_;
-  if (!sh_.flat && !(sh_.fixed_light && sh_.analysis))
+  if (slot_row_.size() < slot_cap_ * lights_.size()) slot_row_.resize(slot_cap_ * lights_.size());
+  ring_slots_ = 0;
+  if (!sh_.flat && !(sh_.fixed_light && sh_.analysis)) {
     for (const std::int32_t g : mesh_.two_ring_faces()[static_cast<std::size_t>(v)]) slot_for(g);
+    ring_slots_ = slot_faces_.size();
+  }
 }
 
 VertexThreshold FastSearch::search(const ScanGrid& grid) {

@@ -77,6 +77,21 @@ def test_fast_matches_reference_along_given_directions(real_mesh):
     assert_agree(fast, ref, rel)
 
 
+def test_tiny_rotations_are_bounded_near_the_terminator(real_mesh):
+    """The rotation bound's chord, 2 sin(asin(x) / 2), was computed as sqrt(2 - 2 sqrt(1 - x^2)): 0 for
+    x < ~1e-8, the late bisection steps of these vertices, whose deciding face lies at the terminator
+    (Ymax ~ 2e-4: its contrast is steepest there). Once the bound on the threshold was tightened with the
+    fitted regularity, that 0 let the face be skipped at a midpoint that crossed tau, and the fast
+    thresholds came out one bisection step (5e-5) above the reference's."""
+    mesh = real_mesh("bimba_8857.ply")
+    vertices = [122, 5029, 6274]
+    lights = jndmesh.HemisphereLights(n=64)
+    fast = jndmesh.jnd(mesh, lights=lights, vertices=vertices)
+    ref = jndmesh.jnd(mesh, lights=lights, vertices=vertices, search="reference")
+    np.testing.assert_allclose(fast.threshold, ref.threshold, rtol=1e-9)
+    np.testing.assert_array_equal(fast.light_index, ref.light_index)
+
+
 def test_fast_is_the_default_and_bad_search_is_rejected(sample_mesh):
     assert jndmesh.jnd(sample_mesh).search == "fast"
     with pytest.raises(jndmesh.InputError, match="search"):
