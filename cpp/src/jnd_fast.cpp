@@ -34,6 +34,7 @@
 // Cell shading bounds by the distance of the extremes to the next band edge (and quantizes the box);
 // point lights and the gnomonic method are not bounded (every light and face is evaluated at every step).
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -323,15 +324,19 @@ class FastSearch {
   double initial_threshold_smooth(int i, int j);
   double initial_frequency(int i, int j);  // f0 of face i under light j (light sets), lazily
   double regularity_under(int i, int j);
-  // A face's contrast under one light before the move, and its row of the regularity fit (Eq. 11).
-  struct Row {
-    Eigen::Vector3d a = Eigen::Vector3d::Zero();
-    double c = 0.0;
-    std::uint32_t c_stamp = 0, stamp = 0;  // c, and the row, valid when equal to row_stamp_
-  };
-  const Row& row_under(std::int32_t g, int j);
-  double base_contrast(std::int32_t g, int j);  // contrast of any face under light j before the move (light sets)
-  std::int32_t slot_for(std::int32_t g);         // that face's entry in the per-vertex cache
+  // A face's row of the regularity fit (Eq. 11) as slots: the face's own, then its edge neighbours' (-1: none).
+  using RowSlots = std::array<std::int32_t, 4>;
+  RowSlots row_slots(std::int32_t g);
+  // The row under light j: the neighbours' contrasts in descending order (a missing one counts as 0,
+  // MODEL_NOTES §5), and the face's own contrast.
+  double row_under(const RowSlots& r, int j, Eigen::Vector3d& a);
+  // The contrast of a slot's face under light j before the move (the light's two-ring column filled).
+  double base_contrast(std::int32_t slot, int j) {
+    const std::size_t at = static_cast<std::size_t>(j) * slot_cap_ + static_cast<std::size_t>(slot);
+    return slot_stamp_[at] == row_stamp_ ? slot_contrast_[at] : shade_slot(slot, j, at);
+  }
+  double shade_slot(std::int32_t slot, int j, std::size_t at);
+  std::int32_t slot_for(std::int32_t g);          // a face's entry in the per-vertex cache
   UnitLight& ul(int i, int j) { return unit_light_[static_cast<std::size_t>(i) * lights_.size() + static_cast<std::size_t>(j)]; }
   UnitAnchor& ua(int i, int j) { return unit_anchor_[static_cast<std::size_t>(i) * lights_.size() + static_cast<std::size_t>(j)]; }
 
@@ -377,16 +382,24 @@ class FastSearch {
   std::vector<std::int32_t> face_slot_;
   std::vector<std::int32_t> slot_faces_;
   std::vector<PreparedNormals> slot_prepared_;
-  // Per light and slot (light-major: a fit under one light reads one run of memory): contrasts and
-  // rows of the faces outside the two-ring (those of the two-ring are its units' c0).
-  std::vector<Row> slot_row_;
-  std::size_t slot_cap_ = 0;                        // slots per light in slot_row_
-  std::size_t ring_slots_ = 0;                      // slots 0 .. ring_slots_ - 1: the two-ring, in faces_' order
-  std::uint32_t row_stamp_ = 0;                     // one per vertex search
-  Row& slot_entry(std::int32_t slot, int j) {
-    return slot_row_[static_cast<std::size_t>(j) * slot_cap_ + static_cast<std::size_t>(slot)];
-  }
-  std::vector<std::vector<std::int32_t>> neighborhoods_;  // per two-ring face: its regularity neighbourhood
+  // Per light and slot (light-major: a fit under one light reads one run of memory): the contrasts of
+  // the faces outside the two-ring (those of the two-ring are its units' c0), valid where the stamp is
+  // this vertex's.
+  std::vector<double> slot_contrast_;
+  std::vector<std::uint32_t> slot_stamp_;
+  std::size_t slot_cap_ = 0;    // slots per light in those
+  std::size_t ring_slots_ = 0;  // slots 0 .. ring_slots_ - 1: the two-ring, in faces_' order
+  std::vector<std::uint32_t> ring_stamp_;  // per light: its two-ring units' c0 copied into the slots
+  std::uint32_t row_stamp_ = 0;  // one per vertex search
+  // Per two-ring face, its fit as slots, built on its first fit at this vertex: its own row, and its
+  // neighbourhood's rows in LocalRegularity's order.
+  struct FitTable {
+    bool own_built = false, rows_built = false;
+    RowSlots own{};
+    std::vector<RowSlots> rows;
+  };
+  std::vector<FitTable> fit_tables_;
+  std::vector<std::int32_t> neighborhood_;  // scratch
   std::uint32_t evaluations_ = 0;
 };
 
@@ -415,9 +428,9 @@ void FastSearch::setup_smooth(std::int32_t v, const Eigen::Vector3d& u, bool reu
   }
   const auto& ring2 = mesh_.two_ring_faces()[static_cast<std::size_t>(v)];
   faces_.resize(ring2.size());
-  if (neighborhoods_.size() < faces_.size()) neighborhoods_.resize(faces_.size());
+  if (fit_tables_.size() < faces_.size()) fit_tables_.resize(faces_.size());
   if (!reuse)
-    for (auto& nb : neighborhoods_) nb.clear();
+    for (FitTable& t : fit_tables_) t.own_built = t.rows_built = false;
   for (std::size_t i = 0; i < ring2.size(); ++i) {
     Face& fc = faces_[i];
     fc.id = ring2[i];
@@ -533,59 +546,60 @@ std::int32_t FastSearch::slot_for(std::int32_t g) {
     if (slot_prepared_.size() < slot_faces_.size()) slot_prepared_.resize(slot_faces_.size());
     slot_prepared_[static_cast<std::size_t>(slot)] = prepare_normals(N);
     if (slot_faces_.size() > slot_cap_) {  // grow, keeping this vertex's entries
-      const std::size_t cap = std::max<std::size_t>(256, 2 * slot_cap_);
-      std::vector<Row> grown(cap * lights_.size());
-      for (std::size_t j = 0; j < lights_.size() && slot_cap_ > 0; ++j)
-        std::copy_n(slot_row_.begin() + static_cast<std::ptrdiff_t>(j * slot_cap_), slot_cap_,
-                    grown.begin() + static_cast<std::ptrdiff_t>(j * cap));
-      slot_row_.swap(grown);
+      const std::size_t cap = std::max<std::size_t>(256, 2 * slot_cap_), nL = lights_.size();
+      std::vector<double> contrast(cap * nL);
+      std::vector<std::uint32_t> stamp(cap * nL, 0);
+      for (std::size_t j = 0; j < nL && slot_cap_ > 0; ++j) {
+        std::copy_n(slot_contrast_.begin() + static_cast<std::ptrdiff_t>(j * slot_cap_), slot_cap_,
+                    contrast.begin() + static_cast<std::ptrdiff_t>(j * cap));
+        std::copy_n(slot_stamp_.begin() + static_cast<std::ptrdiff_t>(j * slot_cap_), slot_cap_,
+                    stamp.begin() + static_cast<std::ptrdiff_t>(j * cap));
+      }
+      slot_contrast_.swap(contrast);
+      slot_stamp_.swap(stamp);
       slot_cap_ = cap;
     }
   }
   return slot;
 }
 
-double FastSearch::base_contrast(std::int32_t g, int j) {
-  const std::int32_t slot = slot_for(g);
-  if (static_cast<std::size_t>(slot) < ring_slots_) return ul(slot, j).c0;  // set up with the units
-  Row& entry = slot_entry(slot, j);
-  if (entry.c_stamp != row_stamp_) {
-    const PreparedNormals& pn = slot_prepared_[static_cast<std::size_t>(slot)];
-    if (sh_.bounded && pn.hemisphere) {
-      FaceExtremes e;  // only the two cosines matter for a contrast
-      extremes_exact_cosines(pn, light_dirs_[static_cast<std::size_t>(j)], &e.y_max, &e.y_min);
-      entry.c = contrast_of(ctx_, e);
-    } else if (sh_.bounded) {
-      entry.c = contrast_of(ctx_, extremes_exact(pn, light_dirs_[static_cast<std::size_t>(j)]));
-    } else {
-      Eigen::Matrix3d P;
-      for (int k = 0; k < 3; ++k) P.col(k) = mesh_.vertices().row(mesh_.faces()(g, k)).transpose();
-      entry.c = contrast_of(ctx_, extremes(lights_[static_cast<std::size_t>(j)], ctx_.scene.method, pn.N, P));
-    }
-    entry.c_stamp = row_stamp_;
+double FastSearch::shade_slot(std::int32_t slot, int j, std::size_t at) {
+  const PreparedNormals& pn = slot_prepared_[static_cast<std::size_t>(slot)];
+  double c;
+  if (sh_.bounded && pn.hemisphere) {
+    FaceExtremes e;  // only the two cosines matter for a contrast
+    extremes_exact_cosines(pn, light_dirs_[static_cast<std::size_t>(j)], &e.y_max, &e.y_min);
+    c = contrast_of(ctx_, e);
+  } else if (sh_.bounded) {
+    c = contrast_of(ctx_, extremes_exact(pn, light_dirs_[static_cast<std::size_t>(j)]));
+  } else {
+    const std::int32_t g = slot_faces_[static_cast<std::size_t>(slot)];
+    Eigen::Matrix3d P;
+    for (int k = 0; k < 3; ++k) P.col(k) = mesh_.vertices().row(mesh_.faces()(g, k)).transpose();
+    c = contrast_of(ctx_, extremes(lights_[static_cast<std::size_t>(j)], ctx_.scene.method, pn.N, P));
   }
-  return entry.c;
+  slot_contrast_[at] = c;
+  slot_stamp_[at] = row_stamp_;
+  return c;
 }
 
-// A face's row of the regularity fit under light j (Eq. 11): its descending neighbour contrasts and its
-// own contrast, kept per slot and light for this vertex's search (neighbourhoods overlap).
-const FastSearch::Row& FastSearch::row_under(std::int32_t g, int j) {
-  const std::int32_t slot = slot_for(g);
-  Row& row = slot_entry(slot, j);
-  if (row.stamp != row_stamp_) {
-    Eigen::Vector3d a;
-    for (int k = 0; k < 3; ++k) {
-      const std::int32_t h = mesh_.face_adjacency()(g, k);
-      a[k] = h >= 0 ? base_contrast(h, j) : 0.0;  // a missing neighbour counts as 0 (MODEL_NOTES §5)
-    }
-    std::sort(a.data(), a.data() + 3, std::greater<double>());
-    const double c = base_contrast(g, j);
-    Row& r = slot_entry(slot, j);  // base_contrast may have grown the cache
-    r.a = a, r.c = c;
-    r.c_stamp = r.stamp = row_stamp_;
-    return r;
+FastSearch::RowSlots FastSearch::row_slots(std::int32_t g) {
+  RowSlots r;
+  r[0] = slot_for(g);
+  for (int k = 0; k < 3; ++k) {
+    const std::int32_t h = mesh_.face_adjacency()(g, k);
+    r[static_cast<std::size_t>(k) + 1] = h >= 0 ? slot_for(h) : -1;
   }
-  return row;
+  return r;
+}
+
+double FastSearch::row_under(const RowSlots& r, int j, Eigen::Vector3d& a) {
+  for (int k = 0; k < 3; ++k) {
+    const std::int32_t h = r[static_cast<std::size_t>(k) + 1];
+    a[k] = h >= 0 ? base_contrast(h, j) : 0.0;
+  }
+  std::sort(a.data(), a.data() + 3, std::greater<double>());
+  return base_contrast(r[0], j);
 }
 
 // The regularity of face i under light j, as LocalRegularity computes it (the same rows in the same
@@ -596,18 +610,34 @@ double FastSearch::regularity_under(int i, int j) {
   if (!x.has_r0) {
     if (!regularity_) regularity_.emplace(mesh_, ctx_.scene);
     const std::int32_t f = faces_[static_cast<std::size_t>(i)].id;
-    const Row own = row_under(f, j);
-    if (own.a.isZero(0.0)) {
-      xa.r0 = std::fabs(own.c);  // the prediction is 0 whatever the fit
-    } else {
-      std::vector<std::int32_t>& nb = neighborhoods_[static_cast<std::size_t>(i)];
-      if (nb.empty()) regularity_->neighborhood(f, nb);
-      RegularityFit fit;
-      for (const std::int32_t g : nb) {
-        const Row& r = row_under(g, j);
-        fit.add(r.a, r.c);
+    if (ring_stamp_[static_cast<std::size_t>(j)] != row_stamp_) {  // the two-ring's contrasts, set up with the units
+      for (std::size_t k = 0; k < ring_slots_; ++k) {
+        const std::size_t at = static_cast<std::size_t>(j) * slot_cap_ + k;
+        slot_contrast_[at] = ul(static_cast<int>(k), j).c0;
+        slot_stamp_[at] = row_stamp_;
       }
-      xa.r0 = fit.residual(own.c, own.a);
+      ring_stamp_[static_cast<std::size_t>(j)] = row_stamp_;
+    }
+    FitTable& table = fit_tables_[static_cast<std::size_t>(i)];
+    if (!table.own_built) table.own = row_slots(f), table.own_built = true;
+    Eigen::Vector3d own_a;
+    const double own_c = row_under(table.own, j, own_a);
+    if (own_a.isZero(0.0)) {
+      xa.r0 = std::fabs(own_c);  // the prediction is 0 whatever the fit
+    } else {
+      if (!table.rows_built) {
+        regularity_->neighborhood(f, neighborhood_);
+        table.rows.clear();
+        for (const std::int32_t g : neighborhood_) table.rows.push_back(row_slots(g));
+        table.rows_built = true;
+      }
+      RegularityFit fit;
+      Eigen::Vector3d a;
+      for (const RowSlots& r : table.rows) {
+        const double c = row_under(r, j, a);
+        fit.add(a, c);
+      }
+      xa.r0 = fit.residual(own_c, own_a);
     }
     x.has_r0 = true;
   }
@@ -1135,7 +1165,11 @@ void FastSearch::start_vertex(std::int32_t v) {
   // Faces whose initial contrast under the set's lights is computed here (the two-ring first).
   slot_faces_.clear();
   ++row_stamp_;
-  if (slot_row_.size() < slot_cap_ * lights_.size()) slot_row_.resize(slot_cap_ * lights_.size());
+  ring_stamp_.resize(lights_.size(), 0);
+  if (slot_contrast_.size() < slot_cap_ * lights_.size()) {  // more lights than before
+    slot_contrast_.resize(slot_cap_ * lights_.size());
+    slot_stamp_.resize(slot_cap_ * lights_.size(), 0);
+  }
   ring_slots_ = 0;
   if (!sh_.flat && !(sh_.fixed_light && sh_.analysis)) {
     for (const std::int32_t g : mesh_.two_ring_faces()[static_cast<std::size_t>(v)]) slot_for(g);
