@@ -237,7 +237,8 @@ class FastSearch {
     // at the current step
     std::uint32_t step = 0;
     Eigen::Matrix3d N = Eigen::Matrix3d::Zero(), P = Eigen::Matrix3d::Zero();
-    PreparedNormals prepared;
+    PreparedNormals prepared;  // of N, for the exact extremes (prepared_at_step)
+    std::uint32_t prepared_step = 0;
     Eigen::Vector3d n = Eigen::Vector3d::Zero();  // flat: the face normal
   };
   // A unit of the model and one light: a face (smooth) or an edge pair (flat). Split in two so that the
@@ -267,7 +268,8 @@ class FastSearch {
     bool lit = false;  // smooth: Ymax > 0, so that the brightest point's cosine is known exactly
     double anchor_t = 0.0, rho_anchor = 0.0;
     // Smooth shading: within this distance of anchor_t the unit provably stays below kappa T_lb (from
-    // its contrast at the anchor and the rotation bound), so the reach test skips it without the box.
+    // its contrast at the anchor and the rotation bound, or the box at a step that far), so the reach
+    // test skips it without the box.
     double silent = 0.0;
   };
   struct Pair {
@@ -284,12 +286,14 @@ class FastSearch {
   void start_vertex(std::int32_t v);   // the light set, local indices and cached faces of a new vertex
   VertexThreshold search(const ScanGrid& grid);  // the scan and bisections, once set up
   void set_step(double t);
-  Face& face_at_step(int i);
+  Face& face_at_step(int i);              // its normals and positions at the current step
+  const Face& prepared_at_step(int i);    // and its prepared normals (bounded searches)
   // Bound on the rotation of a face's (interpolated) normals between the anchor and the current step.
   Rotation rotation_from(const Face& fc, double anchor_t, double rho) const;
   // Anchors (UnitAnchor::anchor_t) at displacement t: smooth, from the face's normals N there and its
   // brightest cosine; flat, from its two face normals.
-  static void anchor_smooth(UnitLight& x, UnitAnchor& a, const Eigen::Matrix3d& N, double y_max, bool degenerate,
+  // `exact`: y_max is the brightest cosine (else an upper bound of it).
+  static void anchor_smooth(UnitLight& x, UnitAnchor& a, const Eigen::Matrix3d& N, double y_max, bool exact, bool degenerate,
                             const Eigen::Vector3d& l, double t);
   static void anchor_flat(UnitAnchor& a, const Eigen::Vector3d& nf, const Eigen::Vector3d& ng, const Eigen::Vector3d& l,
                           double t);
@@ -434,7 +438,7 @@ void FastSearch::setup_smooth(std::int32_t v, const Eigen::Vector3d& u, bool reu
   for (std::size_t i = 0; i < ring2.size(); ++i) {
     Face& fc = faces_[i];
     fc.id = ring2[i];
-    fc.step = 0;
+    fc.step = fc.prepared_step = 0;  // steps count from 1 at every vertex
     fc.Q = 0.0;
     fc.corner_v = -1;
     double min_dot = 1.0;
@@ -712,7 +716,12 @@ FastSearch::Face& FastSearch::face_at_step(int i) {
   for (int k = 0; k < 3; ++k)
     if (fc.local[k] >= 0) fc.N.col(k) = n_t_[static_cast<std::size_t>(fc.local[k])];
   if (fc.corner_v >= 0) fc.P.col(fc.corner_v) = moved_;
-  if (sh_.bounded) fc.prepared = prepare_normals(fc.N);
+  return fc;
+}
+
+const FastSearch::Face& FastSearch::prepared_at_step(int i) {
+  Face& fc = face_at_step(i);
+  if (fc.prepared_step != step_) fc.prepared = prepare_normals(fc.N), fc.prepared_step = step_;
   return fc;
 }
 
@@ -757,24 +766,51 @@ double FastSearch::evaluate_smooth(int j, bool margin, std::int32_t* face, bool*
     UnitAnchor& xa = ua(i, j);
     if (sh_.bounded) {
       const Face& f0 = faces_[static_cast<std::size_t>(i)];
-      if (!x.anchored) anchor_smooth(x, xa, f0.N0, x.y_max0, x.degenerate, l, 0.0);
+      if (!x.anchored) anchor_smooth(x, xa, f0.N0, x.y_max0, true, x.degenerate, l, 0.0);
       else if (floor >= 1.0 && std::fabs(t_ - xa.anchor_t) < xa.silent) return o;
       const Rotation r = rotation_from(f0, xa.anchor_t, xa.rho_anchor);
-      if (!r.unbounded && contrast_change_bound_smooth(x, xa, r, f0) < floor * kappa * x.T_lb) return o;
+      if (!r.unbounded && contrast_change_bound_smooth(x, xa, r, f0) < floor * kappa * x.T_lb) {
+        // The box grows with the distance from the anchor: silent at every step at most as far.
+        xa.silent = std::max(xa.silent, std::fabs(t_ - xa.anchor_t));
+        return o;
+      }
     }
-    const Face& fc = face_at_step(i);
+    if (sh_.bounded && ctx_.scene.shading == Shading::Smooth) {
+      // Before shading the face exactly: its darkest cosine is its smallest vertex cosine, and its
+      // brightest lies between the largest, vc_max, and vc_max / rho, rho^2 the smallest dot product of
+      // its normals (n(b) · l = N b · l / |N b|, |N b| >= rho): if that range keeps the contrast change
+      // below the bound, the face is skipped and anchored with the upper end (1e-9 of margin for the
+      // rounding of the exact shading).
+      const Face& fn = face_at_step(i);
+      const Eigen::Vector3d vc = fn.N.transpose() * l;
+      double min_dot = 1.0;
+      for (int k = 0; k < 3; ++k) min_dot = std::min(min_dot, fn.N.col(k).dot(fn.N.col((k + 1) % 3)));
+      const double vc_max = vc.maxCoeff();
+      if (min_dot > 0.0) {
+        const double y_min = std::max(0.0, vc.minCoeff());
+        const double M_lo = std::max(0.0, vc_max) * (1.0 - 1e-9);
+        const double M_hi = vc_max > 0.0 ? std::min(1.0, vc_max / std::sqrt(min_dot) * (1.0 + 1e-9)) : 0.0;
+        const double dc_hi = std::max(michelson(M_hi, std::max(0.0, y_min * (1.0 - 1e-9)), ctx_.black) - x.c0,
+                                      x.c0 - michelson(M_lo, std::min(M_lo, y_min * (1.0 + 1e-9)), ctx_.black));
+        if (dc_hi < floor * kappa * x.T_lb) {
+          anchor_smooth(x, xa, fn.N, M_hi, false, false, l, t_);
+          return o;
+        }
+      }
+    }
+    const Face& fc = prepared_at_step(i);
     if (sh_.bounded && fc.prepared.hemisphere) {
       // The two cosines first (where they lie is needed only for the frequency, past the bound).
       FaceExtremes ec;
       extremes_exact_cosines(fc.prepared, l, &ec.y_max, &ec.y_min);
-      anchor_smooth(x, xa, fc.N, ec.y_max, false, l, t_);  // the new anchor
+      anchor_smooth(x, xa, fc.N, ec.y_max, true, false, l, t_);  // the new anchor
       const double dc = std::fabs(contrast_of(ctx_, ec) - x.c0);
       if (ctx_.scene.shading == Shading::Smooth) xa.silent = silent_radius(faces_[static_cast<std::size_t>(i)], x, xa, ec.y_max + ec.y_min + 2.0 * ctx_.black, dc);
       if (dc == 0.0 || dc < floor * kappa * x.T_lb) return o;
     }
     const FaceExtremes e = sh_.bounded ? extremes_exact(fc.prepared, l)
                                        : extremes(lights_[static_cast<std::size_t>(j)], ctx_.scene.method, fc.N, fc.P);
-    if (sh_.bounded && !fc.prepared.hemisphere) anchor_smooth(x, xa, fc.N, e.y_max, e.degenerate, l, t_);  // the new anchor
+    if (sh_.bounded && !fc.prepared.hemisphere) anchor_smooth(x, xa, fc.N, e.y_max, true, e.degenerate, l, t_);  // the new anchor
     const double c = contrast_of(ctx_, e);
     o.dc = std::fabs(c - x.c0);
     if (o.dc == 0.0 || o.dc < floor * kappa * x.T_lb) return o;
@@ -945,8 +981,8 @@ Rotation FastSearch::rotation_from(const Face& fc, double anchor_t, double rho) 
   return r;
 }
 
-void FastSearch::anchor_smooth(UnitLight& u, UnitAnchor& x, const Eigen::Matrix3d& N, double y_max, bool degenerate,
-                               const Eigen::Vector3d& l, double t) {
+void FastSearch::anchor_smooth(UnitLight& u, UnitAnchor& x, const Eigen::Matrix3d& N, double y_max, bool exact,
+                               bool degenerate, const Eigen::Vector3d& l, double t) {
   double vc_min = 2.0, vc_max = -2.0, min_dot = 1.0;
   for (int k = 0; k < 3; ++k) {
     const double vc = std::clamp(N.col(k).dot(l), -1.0, 1.0);
@@ -957,9 +993,9 @@ void FastSearch::anchor_smooth(UnitLight& u, UnitAnchor& x, const Eigen::Matrix3
   x.anchor_t = t;
   x.silent = 0.0;
   u.anchored = true;
-  x.lit = y_max > 0.0;
+  x.lit = exact && y_max > 0.0;
   // Where the face is dark, the brightest cosine is at most the largest vertex cosine (<= 0).
-  x.cos_a = std::clamp(x.lit ? y_max : vc_max, -1.0, 1.0), x.sin_a = std::sqrt(1.0 - x.cos_a * x.cos_a);
+  x.cos_a = std::clamp(y_max > 0.0 ? y_max : vc_max, -1.0, 1.0), x.sin_a = std::sqrt(1.0 - x.cos_a * x.cos_a);
   x.cos_b = std::clamp(vc_min, -1.0, 1.0), x.sin_b = std::sqrt(1.0 - x.cos_b * x.cos_b);
   x.rho_anchor = (min_dot > 0.0 && !degenerate) ? std::sqrt(min_dot) : 0.0;
 }
@@ -1068,7 +1104,7 @@ void FastSearch::scan_lights(std::vector<double>& reached) {
     bool any = false;
     for (std::size_t j = 0; j < nL && !any; ++j) any = t_ >= light_bound_[j] && t_ >= ul(i, static_cast<int>(j)).t_lb;
     if (!any) continue;
-    const Face& fc = face_at_step(i);
+    const Face& fc = prepared_at_step(i);
     if (fc.prepared.hemisphere) extremes_exact_cosines(fc.prepared, lx_.data(), ly_.data(), lz_.data(), nL, y_max_.data(), y_min_.data());
     for (std::size_t j = 0; j < nL; ++j) {
       if (reached[j] >= 1.0 || t_ < light_bound_[j]) continue;
