@@ -11,13 +11,15 @@
 //     normals) by at most asin(chord / rho). A rotation by phi keeps a cosine cos(theta) within
 //     [cos(theta + phi), cos(theta - phi)]: with each vertex's own rotation this boxes a face's Ymin
 //     (a vertex cosine) and Ymax, hence its contrast change; a face reaches tau only if dc >= kappa T,
-//     with T bounded below over every frequency and regularity it could have (dis >= max(1, k1 (k2 ĉ)^s),
-//     Eq. 13, at the CSF's peak and the smallest slope s). The bound restarts from each face's last exact
-//     evaluation (its anchor). From t' = 0 it gives each face and light a displacement below which it
-//     cannot reach tau (a dark face: until its brightest normal turns past the terminator): the scan
-//     skips the grid points below every light's, and evaluates only the faces and lights past theirs
-//     and not boxed below kappa T. The first grid point where some light reaches tau is the
-//     reference's, exactly (up to rounding at the threshold).
+//     with T bounded below over every frequency it could have (Eqs. 13-14 at the CSF's peak, exact where
+//     the masking slope s <= 1) and, until the face's regularity is known, every regularity (the end of
+//     s's range that gives the smaller T). The bound restarts from each face's last exact evaluation (its
+//     anchor). From t' = 0 it gives each face and light a displacement below which it cannot reach tau
+//     (a dark face: until its brightest normal turns past the terminator): the scan skips the grid points
+//     below every light's, and evaluates only the faces and lights past theirs and not boxed below
+//     kappa T. The first grid point where some light reaches tau is the reference's, exactly (up to
+//     rounding at the threshold). Flat shading bounds only from t' = 0: its exact evaluation, two dot
+//     products with face normals updated once per step, costs less than a box.
 //  3. Only candidates bisect. A light that does not reach tau at that grid point cannot beat one that
 //     does. Each candidate bisects the same bracket as the reference to the same tolerance, visiting
 //     the same midpoints (so a p that is not monotone in the bracket gives the same crossing), and
@@ -276,6 +278,7 @@ class FastSearch {
     int f, g;                // indices into faces_
     std::int32_t opp_f, opp_g;
     double freq0;            // frequency of the initial pattern (light-independent)
+    bool moves = false;      // v is opp_f or opp_g: the pattern, and its frequency, move with it
   };
 
   // `reuse`: the same vertex as the last search, along another direction: what does not depend on the
@@ -290,13 +293,11 @@ class FastSearch {
   const Face& prepared_at_step(int i);    // and its prepared normals (bounded searches)
   // Bound on the rotation of a face's (interpolated) normals between the anchor and the current step.
   Rotation rotation_from(const Face& fc, double anchor_t, double rho) const;
-  // Anchors (UnitAnchor::anchor_t) at displacement t: smooth, from the face's normals N there and its
-  // brightest cosine; flat, from its two face normals.
+  // The anchor (UnitAnchor::anchor_t) at displacement t, from the face's normals N there and its
+  // brightest cosine (smooth and cell shading; flat shading evaluates exactly, see evaluate_flat).
   // `exact`: y_max is the brightest cosine (else an upper bound of it).
   static void anchor_smooth(UnitLight& x, UnitAnchor& a, const Eigen::Matrix3d& N, double y_max, bool exact, bool degenerate,
                             const Eigen::Vector3d& l, double t);
-  static void anchor_flat(UnitAnchor& a, const Eigen::Vector3d& nf, const Eigen::Vector3d& ng, const Eigen::Vector3d& l,
-                          double t);
   // T = min(T(c0, f0), T(c0, f(t))) of a face past its bound (Eq. 14): the initial one lazily, the one
   // after the move when it matters (dc below kappa T0, or `always`).
   double threshold_after(int i, int j, double f_t, double c, double dc, bool always);
@@ -309,7 +310,6 @@ class FastSearch {
   double silent_radius(const Face& fc, const UnitLight& x, const UnitAnchor& a, double A, double dc) const;
   // Upper bound of the contrast change of a unit at the current step (box over the cosine intervals).
   double contrast_change_bound_smooth(const UnitLight& x, const UnitAnchor& a, const Rotation& r, const Face& fc) const;
-  double contrast_change_bound_flat(const UnitLight& x, const UnitAnchor& a, const Rotation& rf, const Rotation& rg) const;
   // The largest ratio dc / (kappa T) of light j's units at the current step (>= 1: p >= tau), with its
   // unit's face and dark flag. Reach test (margin = false): stops at the first ratio >= 1. Margin: the
   // largest ratio (exact where >= 1), for the root finder.
@@ -864,11 +864,11 @@ void FastSearch::setup_flat(std::int32_t v, const Eigen::Vector3d& u) {
       const std::int32_t a = F(f, k), b = F(f, (k + 1) % 3);
       Pair p{add_face(f), add_face(g), F(f, (k + 2) % 3), opposite_vertex(F, g, a, b), 0.0};
       p.freq0 = spatial_frequency(V.row(p.opp_f).transpose(), V.row(p.opp_g).transpose(), ctx_.view);
+      p.moves = p.opp_f == v || p.opp_g == v;
       pairs_.push_back(p);
     }
   }
   unit_light_.assign(pairs_.size() * nL, UnitLight{});
-  unit_anchor_.assign(pairs_.size() * nL, UnitAnchor{});
   light_bound_.assign(nL, kInf);
   const bool point = !sh_.bounded;
   for (std::size_t i = 0; i < pairs_.size(); ++i) {
@@ -877,23 +877,23 @@ void FastSearch::setup_flat(std::int32_t v, const Eigen::Vector3d& u) {
     const double Q = std::max(ff.Q, fg.Q);
     for (std::size_t j = 0; j < nL; ++j) {
       UnitLight& x = ul(static_cast<int>(i), static_cast<int>(j));
-      UnitAnchor& xa = ua(static_cast<int>(i), static_cast<int>(j));
-      const double y1 = flat_shade(lights_[j], ff.n, ff.P0.rowwise().mean());
-      const double y2 = flat_shade(lights_[j], fg.n, fg.P0.rowwise().mean());
+      const Eigen::Vector3d& l = light_dirs_[j];
+      const double cos_f = point ? 0.0 : ff.n.dot(l), cos_g = point ? 0.0 : fg.n.dot(l);
+      const double y1 = point ? flat_shade(lights_[j], ff.n, ff.P0.rowwise().mean()) : std::clamp(cos_f, 0.0, 1.0);
+      const double y2 = point ? flat_shade(lights_[j], fg.n, fg.P0.rowwise().mean()) : std::clamp(cos_g, 0.0, 1.0);
       x.c0 = michelson(std::max(y1, y2), std::min(y1, y2), ctx_.black);
       x.A = y1 + y2 + 2.0 * ctx_.black;
       x.dark = y1 == 0.0 && y2 == 0.0;
       x.T_lb = sh_.bound(x.c0);
-      if (!point) anchor_flat(xa, ff.n, fg.n, light_dirs_[j], 0.0);
       if (!sh_.bounded || !std::isfinite(Q)) {
         x.t_lb = 0.0;
       } else {
         const double delta = smooth_critical_change(x.A, sh_.kappa * x.T_lb);
         x.t_lb = delta >= 2.0 ? kInf : smallest_displacement(Q, 1.0, false, sin_of_chord(delta));
         // Two dark faces stay dark until one of them turns past the terminator.
-        if (x.dark && xa.cos_a < 0.0 && xa.cos_b < 0.0)
-          x.t_lb = std::max(x.t_lb, std::min(smallest_displacement(ff.Q, 1.0, false, -xa.cos_a),
-                                             smallest_displacement(fg.Q, 1.0, false, -xa.cos_b)));
+        if (x.dark && cos_f < 0.0 && cos_g < 0.0)
+          x.t_lb = std::max(x.t_lb, std::min(smallest_displacement(ff.Q, 1.0, false, -std::max(cos_f, -1.0)),
+                                             smallest_displacement(fg.Q, 1.0, false, -std::max(cos_g, -1.0))));
       }
       light_bound_[j] = std::min(light_bound_[j], x.t_lb);
     }
@@ -905,9 +905,10 @@ double FastSearch::evaluate_flat(int j, bool margin, std::int32_t* face, bool* d
   const Scene& sc = ctx_.scene;
   const Light& light = lights_[static_cast<std::size_t>(j)];
   const bool point = !std::holds_alternative<DirectionalLight>(light);
+  const Eigen::Vector3d& l = light_dirs_[static_cast<std::size_t>(j)];
   auto shade_after = [&](int fi) {
     const Face& fc = face_at_step(fi);
-    if (!point) return flat_shade(light, fc.n, Eigen::Vector3d::Zero());
+    if (!point) return std::clamp(fc.n.dot(l), 0.0, 1.0);  // flat_shade with the normalized direction
     Eigen::Matrix3d P = fc.P0;
     if (fc.corner_v >= 0) P.col(fc.corner_v) = moved_;
     return fc.n.squaredNorm() > 0 ? flat_shade(light, fc.n, P.rowwise().mean()) : 0.0;
@@ -915,25 +916,21 @@ double FastSearch::evaluate_flat(int j, bool margin, std::int32_t* face, bool* d
   auto position = [&](std::int32_t w) -> Eigen::Vector3d {
     return w == v_ ? moved_ : Eigen::Vector3d(mesh_.vertices().row(w).transpose());
   };
+  // A pair's shading after the move is two dot products with its faces' normals, which each step updates
+  // once for every light: an exact evaluation costs less than bounding it, so every unit past its
+  // silence bound (t_lb) is evaluated.
   return select(j, margin, static_cast<int>(pairs_.size()), face, dark, [&](int i, UnitLight& x, double floor) {
     Outcome o;
-    UnitAnchor& xa = ua(i, j);
     const Pair& p = pairs_[static_cast<std::size_t>(i)];
-    if (sh_.bounded) {
-      const Rotation rf = rotation_from(faces_[static_cast<std::size_t>(p.f)], xa.anchor_t, 1.0);
-      const Rotation rg = rotation_from(faces_[static_cast<std::size_t>(p.g)], xa.anchor_t, 1.0);
-      if (!rf.unbounded && !rg.unbounded && contrast_change_bound_flat(x, xa, rf, rg) < floor * kappa * x.T_lb) return o;
-    }
     const double y1 = shade_after(p.f), y2 = shade_after(p.g);
-    if (sh_.bounded)  // the new anchor
-      anchor_flat(xa, faces_[static_cast<std::size_t>(p.f)].n, faces_[static_cast<std::size_t>(p.g)].n,
-                  light_dirs_[static_cast<std::size_t>(j)], t_);
     const double c = michelson(std::max(y1, y2), std::min(y1, y2), ctx_.black);
     o.dc = std::fabs(c - x.c0);
     if (o.dc == 0.0 || o.dc < floor * kappa * x.T_lb) return o;
     if (std::isnan(x.T0)) x.T0 = x.c0 > 0.0 ? threshold_flat(x.c0, p.freq0, sc.flat_csf, sc.flat_masking) : kInf;
     o.T = x.T0;
-    if ((o.dc < kappa * o.T || margin) && c > 0.0)
+    // The frequency after the move differs from freq0 only where the pattern moves; otherwise
+    // T(c0, f(t)) is T0 itself, except where c0 = 0 leaves T0 undefined.
+    if ((o.dc < kappa * o.T || margin) && c > 0.0 && (p.moves || !(x.c0 > 0.0)))
       o.T = std::min(o.T, threshold_flat(x.c0, spatial_frequency(position(p.opp_f), position(p.opp_g), ctx_.view),
                                          sc.flat_csf, sc.flat_masking));
     o.evaluated = true;
@@ -950,7 +947,7 @@ double FastSearch::evaluate_flat(int j, bool margin, std::int32_t* face, bool* d
 // |s + t' a| >= |s| (1 - t' |a| / |s|), so by at most asin(x), x = |t - t'| Q / (1 - t' Q) with Q the largest
 // |a| / |s| of the face's corners; its chord is at most 2 sin(asin(x) / 2) = x sqrt(2 / (1 + sqrt(1 - x^2))), and an
 // interpolated normal N b, |N b| >= rho, turns by at most asin(chord / rho) (which also bounds the
-// vertex normals). Flat: the face normal normalize(A + t B) turns by at most asin(x).
+// vertex normals). (Flat shading uses only the face normals' rate fc.Q, for t_lb: normalize(A + t B) turns by at most asin(t Q).)
 Rotation FastSearch::rotation_from(const Face& fc, double anchor_t, double rho) const {
   Rotation r;
   const double room = 1.0 - anchor_t * fc.Q;
@@ -964,18 +961,15 @@ Rotation FastSearch::rotation_from(const Face& fc, double anchor_t, double rho) 
     r.unbounded = true;
     return r;
   }
-  double sin_phi = x;
-  if (!sh_.flat) {
-    // 2 - 2 sqrt(1 - x^2) = 2 x^2 / (1 + sqrt(1 - x^2)), without the cancellation that made the chord of a
-    // rotation below ~1e-8 rad exactly 0 (a bound of 0 then let a face near the terminator, where the
-    // contrast is steepest, be skipped at a bisection step that changed its contrast).
-    const double chord = x * std::sqrt(2.0 / (1.0 + std::sqrt(1.0 - x * x)));
-    if (!(chord < rho)) {
-      r.unbounded = true;
-      return r;
-    }
-    sin_phi = chord / rho;
+  // 2 - 2 sqrt(1 - x^2) = 2 x^2 / (1 + sqrt(1 - x^2)), without the cancellation that made the chord of a
+  // rotation below ~1e-8 rad exactly 0 (a bound of 0 then let a face near the terminator, where the
+  // contrast is steepest, be skipped at a bisection step that changed its contrast).
+  const double chord = x * std::sqrt(2.0 / (1.0 + std::sqrt(1.0 - x * x)));
+  if (!(chord < rho)) {
+    r.unbounded = true;
+    return r;
   }
+  const double sin_phi = chord / rho;
   r.s = sin_phi;
   r.c = std::sqrt(1.0 - sin_phi * sin_phi);
   return r;
@@ -998,13 +992,6 @@ void FastSearch::anchor_smooth(UnitLight& u, UnitAnchor& x, const Eigen::Matrix3
   x.cos_a = std::clamp(y_max > 0.0 ? y_max : vc_max, -1.0, 1.0), x.sin_a = std::sqrt(1.0 - x.cos_a * x.cos_a);
   x.cos_b = std::clamp(vc_min, -1.0, 1.0), x.sin_b = std::sqrt(1.0 - x.cos_b * x.cos_b);
   x.rho_anchor = (min_dot > 0.0 && !degenerate) ? std::sqrt(min_dot) : 0.0;
-}
-
-void FastSearch::anchor_flat(UnitAnchor& x, const Eigen::Vector3d& nf, const Eigen::Vector3d& ng, const Eigen::Vector3d& l,
-                             double t) {
-  x.anchor_t = t;
-  x.cos_a = std::clamp(nf.dot(l), -1.0, 1.0), x.sin_a = std::sqrt(1.0 - x.cos_a * x.cos_a);
-  x.cos_b = std::clamp(ng.dot(l), -1.0, 1.0), x.sin_b = std::sqrt(1.0 - x.cos_b * x.cos_b);
 }
 
 double FastSearch::silent_radius(const Face& fc, const UnitLight& x, const UnitAnchor& a, double A, double dc) const {
@@ -1042,15 +1029,6 @@ double FastSearch::contrast_change_bound_smooth(const UnitLight& u, const UnitAn
   }
   const double c_max = michelson(M.hi, m.lo, ctx_.black);
   const double c_min = M.lo > m.hi ? michelson(M.lo, m.hi, ctx_.black) : 0.0;
-  return std::max(c_max - u.c0, u.c0 - c_min);
-}
-
-double FastSearch::contrast_change_bound_flat(const UnitLight& u, const UnitAnchor& x, const Rotation& rf, const Rotation& rg) const {
-  const Interval a = cosine_interval(rf, x.cos_a, x.sin_a), b = cosine_interval(rg, x.cos_b, x.sin_b);
-  const double c_max = std::max(michelson(a.hi, b.lo, ctx_.black), michelson(b.hi, a.lo, ctx_.black));
-  double c_min = 0.0;
-  if (a.lo > b.hi) c_min = michelson(a.lo, b.hi, ctx_.black);
-  else if (b.lo > a.hi) c_min = michelson(b.lo, a.hi, ctx_.black);
   return std::max(c_max - u.c0, u.c0 - c_min);
 }
 
