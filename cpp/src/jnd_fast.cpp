@@ -119,6 +119,42 @@ double smallest_displacement(double Q, double rho, bool interpolated, double sin
   return sin_alpha / Q * (1.0 - 1e-12);
 }
 
+// setup_flat_lights' loop over one pair's lights: T_lb (the pattern's own bound where `own`), kappa T_lb and
+// the silence bound t_lb, as setup_flat computes them. Written with selects only, divisions and roots
+// outside them, on distinct arrays, so that it vectorizes, and dividing by the pair's constants as
+// multiplications: these are bounds, whose 1e-12 of margin covers the rounding.
+void flat_silence_bounds(std::size_t nL, const double* __restrict c0, const double* __restrict A,
+                         const double* __restrict cf, const double* __restrict cg, bool own, double k12, double S0,
+                         double kappa, double Q, double Qf, double Qg, double* __restrict T_lb, double* __restrict kT,
+                         double* __restrict t_lb) {
+  const double S0v = S0 > 0.0 ? S0 : 1.0, own_add = own ? 0.0 : -kInf;  // -inf: no own bound
+  const double m = 1.0 - 1e-12, S0m = m / S0v, Qm = m / (Q > 0 ? Q : 1.0);
+  const double Qfm = m / (Qf > 0 ? Qf : 1.0), Qgm = m / (Qg > 0 ? Qg : 1.0);
+  const double f_add = Qf > 0 ? 0.0 : kInf, g_add = Qg > 0 ? 0.0 : kInf;  // a face that does not turn
+  for (std::size_t j = 0; j < nL; ++j) {
+    double T = T_lb[j];
+    const double k = k12 * c0[j] * S0v, o = (1.0 < k ? k : 1.0) * S0m + own_add;
+    T = T < o ? o : T;
+    T_lb[j] = T;
+    const double kt = kappa * T;
+    kT[j] = kt;
+    const double critical = kt * A[j] / (2.0 * (1.0 + kt));
+    const double delta = kt > 1.0 ? kInf : critical;  // smooth_critical_change
+    const double q = 1.0 - 0.25 * delta * delta, root = std::sqrt(q < 0.0 ? 0.0 : q);
+    const double sin_phi = delta >= std::sqrt(2.0) ? 1.0 : delta * root;  // sin_of_chord
+    const double sd = sin_phi * Qm;
+    double tl = delta >= 2.0 ? kInf : sd;  // smallest_displacement
+    // Two dark faces stay dark until one of them turns past the terminator.
+    const double af = -(cf[j] < -1.0 ? -1.0 : cf[j]), ag = -(cg[j] < -1.0 ? -1.0 : cg[j]);
+    const double df = af * Qfm + f_add, dg = ag * Qgm + g_add;
+    const double dd = dg < df ? dg : df, dark_t = tl < dd ? dd : tl;
+    const double g_dark = cg[j] < 0.0 ? dark_t : tl;
+    t_lb[j] = cf[j] < 0.0 ? g_dark : tl;
+  }
+  if (!(Q > 0)) std::fill(t_lb, t_lb + nL, kInf);  // neither face turns: the pair never changes
+  if (!std::isfinite(Q)) std::fill(t_lb, t_lb + nL, 0.0);
+}
+
 // Cell shading: Y_q = ceil(K Y) / K changes only when Y crosses a band edge.
 double band_edge_distance(double y, int bands) {
   const double q = std::ceil(bands * y);
@@ -279,6 +315,10 @@ class FastSearch {
     std::int32_t opp_f, opp_g;
     double freq0;            // frequency of the initial pattern (light-independent)
     bool moves = false;      // v is opp_f or opp_g: the pattern, and its frequency, move with it
+    // The flat CSF at the pattern (light-independent): before the move, and at the current step where
+    // the pattern moves.
+    double S0 = kNaN, S_t = kNaN;
+    std::uint32_t S_step = 0;
   };
 
   // `reuse`: the same vertex as the last search, along another direction: what does not depend on the
@@ -286,6 +326,7 @@ class FastSearch {
   // cached contrasts) is kept, the rest (the rates of the normals, the silence bounds, the anchors) redone.
   void setup_smooth(std::int32_t v, const Eigen::Vector3d& u, bool reuse);
   void setup_flat(std::int32_t v, const Eigen::Vector3d& u);
+  void setup_flat_lights();  // its units under a light set of directional lights
   void start_vertex(std::int32_t v);   // the light set, local indices and cached faces of a new vertex
   VertexThreshold search(const ScanGrid& grid);  // the scan and bisections, once set up
   void set_step(double t);
@@ -374,6 +415,18 @@ class FastSearch {
   // ratio >= 1), every face shaded under all lights at once. Once one light reaches, the others may be
   // left undecided (upper_[j] >= 1: they need a regularity fit to tell).
   void scan_lights(std::vector<double>& reached);
+  // The same for flat shading (a light set of directional lights): each face shaded under all lights once.
+  void scan_flat(std::vector<double>& reached);
+  bool batched_flat() const { return !sh_.fixed_light && sh_.flat && sh_.bounded; }
+  std::vector<double> face_cos_;  // flat: per face and light, its shading at the current step
+  // Flat light sets: per pair and light, what the scan reads of each unit, as arrays (the scan's loop over
+  // the lights then vectorizes): c0, kappa T_lb, and t_lb (+inf where the unit is ignored as dark).
+  std::vector<double> scan_c0_, scan_kT_, scan_t_lb_;
+  std::vector<double> scan_dc_;  // one pair's contrast change under every light
+  std::vector<double> setup_A_, setup_T_lb_;  // one pair's, during setup
+  // Flat: T = min(T(c0, f0), T(c0, f(t))) of pair i past its bound (Eq. 14, MODEL_NOTES §8), the one after
+  // the move only where it matters (dc below kappa T0, or `always`); the CSF values kept per pair.
+  double threshold_flat_after(int i, UnitLight& x, double c, double dc, bool always);
   // Units whose threshold needs the regularity fit, and per light the upper bound of their ratio.
   struct Deferred {
     int i, j;
@@ -868,13 +921,19 @@ void FastSearch::setup_flat(std::int32_t v, const Eigen::Vector3d& u) {
       pairs_.push_back(p);
     }
   }
-  unit_light_.assign(pairs_.size() * nL, UnitLight{});
   light_bound_.assign(nL, kInf);
+  for (Pair& p : pairs_) p.S0 = csf_flat(p.freq0, ctx_.scene.flat_csf);
+  if (batched_flat()) return setup_flat_lights();
+  unit_light_.assign(pairs_.size() * nL, UnitLight{});
   const bool point = !sh_.bounded;
   for (std::size_t i = 0; i < pairs_.size(); ++i) {
     const Pair& p = pairs_[i];
     const Face &ff = faces_[static_cast<std::size_t>(p.f)], &fg = faces_[static_cast<std::size_t>(p.g)];
     const double Q = std::max(ff.Q, fg.Q);
+    // A pattern that does not move keeps its frequency, so its threshold is T(c0, f0) at every step:
+    // bounded by max(1, k1 (k2 c0 S0)^s) / S0 at its own CSF value S0 instead of the largest one.
+    const Pair& pm = pairs_[i];
+    const DalyMasking& dm = ctx_.scene.flat_masking;
     for (std::size_t j = 0; j < nL; ++j) {
       UnitLight& x = ul(static_cast<int>(i), static_cast<int>(j));
       const Eigen::Vector3d& l = light_dirs_[j];
@@ -885,6 +944,10 @@ void FastSearch::setup_flat(std::int32_t v, const Eigen::Vector3d& u) {
       x.A = y1 + y2 + 2.0 * ctx_.black;
       x.dark = y1 == 0.0 && y2 == 0.0;
       x.T_lb = sh_.bound(x.c0);
+      if (!p.moves && pm.S0 > 0.0) {
+        const double k = dm.s == 1.0 ? dm.k1 * dm.k2 * x.c0 * pm.S0 : dm.k1 * std::pow(dm.k2 * x.c0 * pm.S0, dm.s);
+        x.T_lb = std::max(x.T_lb, std::max(1.0, k) / pm.S0 * (1.0 - 1e-12));
+      }
       if (!sh_.bounded || !std::isfinite(Q)) {
         x.t_lb = 0.0;
       } else {
@@ -900,9 +963,125 @@ void FastSearch::setup_flat(std::int32_t v, const Eigen::Vector3d& u) {
   }
 }
 
+// setup_flat's unit loop for a light set of directional lights: the same values, each pair's lights in
+// loops that vectorize (the face cosines, the contrasts, the silence bounds), and the scan's arrays.
+void FastSearch::setup_flat_lights() {
+  const std::size_t nL = lights_.size(), n = pairs_.size() * nL;
+  const double two_b = 2.0 * ctx_.black;
+  const DalyMasking& dm = ctx_.scene.flat_masking;
+  const bool ignore_dark = ctx_.options.dark_faces == DarkFaces::Ignore;
+  unit_light_.resize(n);
+  scan_c0_.resize(n), scan_kT_.resize(n), scan_t_lb_.resize(n);
+  setup_A_.resize(nL), setup_T_lb_.resize(nL);
+  face_cos_.resize(faces_.size() * nL);
+  for (std::size_t f = 0; f < faces_.size(); ++f) {  // n · l as Eigen's dot sums it
+    const Eigen::Vector3d& fn = faces_[f].n;
+    double* y = &face_cos_[f * nL];
+    for (std::size_t j = 0; j < nL; ++j) y[j] = fn[0] * lx_[j] + fn[1] * ly_[j] + fn[2] * lz_[j];
+  }
+  double *A = setup_A_.data(), *T_lb = setup_T_lb_.data();
+  for (std::size_t i = 0; i < pairs_.size(); ++i) {
+    const Pair& p = pairs_[i];
+    const Face &ff = faces_[static_cast<std::size_t>(p.f)], &fg = faces_[static_cast<std::size_t>(p.g)];
+    const double Q = std::max(ff.Q, fg.Q), Qf = ff.Q, Qg = fg.Q;
+    const double* cf = &face_cos_[static_cast<std::size_t>(p.f) * nL];
+    const double* cg = &face_cos_[static_cast<std::size_t>(p.g) * nL];
+    double *c0 = &scan_c0_[i * nL], *kT = &scan_kT_[i * nL], *t_lb = &scan_t_lb_[i * nL];
+    for (std::size_t j = 0; j < nL; ++j) {  // flat_shade, michelson
+      const double y1 = cf[j] < 0.0 ? 0.0 : (1.0 < cf[j] ? 1.0 : cf[j]);
+      const double y2 = cg[j] < 0.0 ? 0.0 : (1.0 < cg[j] ? 1.0 : cg[j]);
+      const double M = y1 < y2 ? y2 : y1, m = y2 < y1 ? y2 : y1;
+      const double den = M + m + two_b;
+      c0[j] = den > 0.0 ? (M - m) / den : 0.0;
+      A[j] = y1 + y2 + two_b;
+    }
+    for (std::size_t j = 0; j < nL; ++j) T_lb[j] = sh_.bound(c0[j]);
+    // See setup_flat: the bound at the pattern's own CSF value where it does not move, then t_lb.
+    const bool own = !p.moves && p.S0 > 0.0 && dm.s == 1.0;
+    const double k12 = dm.k1 * dm.k2, S0 = p.S0;
+    if (!p.moves && p.S0 > 0.0 && dm.s != 1.0)
+      for (std::size_t j = 0; j < nL; ++j)
+        T_lb[j] = std::max(T_lb[j], std::max(1.0, dm.k1 * std::pow(dm.k2 * c0[j] * S0, dm.s)) / S0 * (1.0 - 1e-12));
+    flat_silence_bounds(nL, c0, A, cf, cg, own, k12, S0, sh_.kappa, Q, Qf, Qg, T_lb, kT, t_lb);
+    for (std::size_t j = 0; j < nL; ++j) {
+      // Field by field into place (a local copied whole stalls on store forwarding).
+      UnitLight& x = unit_light_[i * nL + j];
+      x.c0 = c0[j], x.A = A[j], x.T_lb = T_lb[j], x.t_lb = t_lb[j], x.T0 = kNaN;
+      x.dark = !(cf[j] > 0.0) && !(cg[j] > 0.0);  // y1 == 0 and y2 == 0
+      light_bound_[j] = std::min(light_bound_[j], x.t_lb);
+      if (ignore_dark && x.dark) t_lb[j] = kInf;
+    }
+  }
+}
+
+double FastSearch::threshold_flat_after(int i, UnitLight& x, double c, double dc, bool always) {
+  const Scene& sc = ctx_.scene;
+  Pair& p = pairs_[static_cast<std::size_t>(i)];
+  // threshold_flat(c0, f) = dis(c0 S) / S with S = csf_flat(f): S depends on the pattern only.
+  auto T_at = [&](double S) { return discrimination_flat(x.c0 * S, sc.flat_masking) / S; };
+  if (std::isnan(x.T0)) x.T0 = x.c0 > 0.0 ? T_at(p.S0) : kInf;
+  double T = x.T0;
+  // The frequency after the move differs from freq0 only where the pattern moves; otherwise
+  // T(c0, f(t)) is T0 itself, except where c0 = 0 leaves T0 undefined.
+  if ((dc < sh_.kappa * T || always) && c > 0.0 && (p.moves || !(x.c0 > 0.0))) {
+    if (p.S_step != step_) {
+      auto position = [&](std::int32_t w) -> Eigen::Vector3d {
+        return w == v_ ? moved_ : Eigen::Vector3d(mesh_.vertices().row(w).transpose());
+      };
+      p.S_t = csf_flat(spatial_frequency(position(p.opp_f), position(p.opp_g), ctx_.view), sc.flat_csf);
+      p.S_step = step_;
+    }
+    T = std::min(T, T_at(p.S_t));
+  }
+  return T;
+}
+
+void FastSearch::scan_flat(std::vector<double>& reached) {
+  const double kappa = sh_.kappa;
+  const std::size_t nL = lights_.size();
+  std::fill(reached.begin(), reached.end(), 0.0);
+  for (std::size_t j = 0; j < nL; ++j) evaluations_ += t_ >= light_bound_[j] ? 1 : 0;
+  face_cos_.resize(faces_.size() * nL);
+  for (std::size_t f = 0; f < faces_.size(); ++f) {
+    const Face& fc = face_at_step(static_cast<int>(f));
+    double* y = &face_cos_[f * nL];
+    // flat_shade: clamp(n · l, 0, 1), written out (as Eigen's dot sums it) so that the loop vectorizes.
+    const double nx = fc.n[0], ny = fc.n[1], nz = fc.n[2];
+    for (std::size_t j = 0; j < nL; ++j) {
+      const double d = nx * lx_[j] + ny * ly_[j] + nz * lz_[j];
+      y[j] = d < 0.0 ? 0.0 : (1.0 < d ? 1.0 : d);
+    }
+  }
+  scan_dc_.resize(nL);
+  const double t = t_, two_b = 2.0 * ctx_.black;
+  for (int i = 0; i < static_cast<int>(pairs_.size()); ++i) {
+    const Pair& p = pairs_[static_cast<std::size_t>(i)];
+    const double* yf = &face_cos_[static_cast<std::size_t>(p.f) * nL];
+    const double* yg = &face_cos_[static_cast<std::size_t>(p.g) * nL];
+    const std::size_t at = static_cast<std::size_t>(i) * nL;
+    const double *c0 = &scan_c0_[at], *kT = &scan_kT_[at], *t_lb = &scan_t_lb_[at];
+    double* dc = scan_dc_.data();
+    // The pair's contrast change under every light at once, in one loop that vectorizes (michelson,
+    // with values: std::max's reference would not), then the lights past their bounds.
+    for (std::size_t j = 0; j < nL; ++j) {
+      const double a = yf[j], b = yg[j];
+      const double M = a < b ? b : a, m = b < a ? b : a;
+      const double den = M + m + two_b;
+      dc[j] = std::fabs((den > 0.0 ? (M - m) / den : 0.0) - c0[j]);
+    }
+    for (std::size_t j = 0; j < nL; ++j) {
+      if (!(dc[j] >= kT[j]) || dc[j] == 0.0 || t < t_lb[j] || t < light_bound_[j] || reached[j] >= 1.0) continue;
+      UnitLight& x = ul(i, static_cast<int>(j));
+      const double c = michelson(std::max(yf[j], yg[j]), std::min(yf[j], yg[j]), ctx_.black);
+      const double dc = std::fabs(c - x.c0);
+      const double ratio = dc / (kappa * threshold_flat_after(i, x, c, dc, false));
+      if (ratio >= 1.0) reached[j] = ratio, hint_[j] = i;
+    }
+  }
+}
+
 double FastSearch::evaluate_flat(int j, bool margin, std::int32_t* face, bool* dark) {
   const double kappa = sh_.kappa;
-  const Scene& sc = ctx_.scene;
   const Light& light = lights_[static_cast<std::size_t>(j)];
   const bool point = !std::holds_alternative<DirectionalLight>(light);
   const Eigen::Vector3d& l = light_dirs_[static_cast<std::size_t>(j)];
@@ -912,9 +1091,6 @@ double FastSearch::evaluate_flat(int j, bool margin, std::int32_t* face, bool* d
     Eigen::Matrix3d P = fc.P0;
     if (fc.corner_v >= 0) P.col(fc.corner_v) = moved_;
     return fc.n.squaredNorm() > 0 ? flat_shade(light, fc.n, P.rowwise().mean()) : 0.0;
-  };
-  auto position = [&](std::int32_t w) -> Eigen::Vector3d {
-    return w == v_ ? moved_ : Eigen::Vector3d(mesh_.vertices().row(w).transpose());
   };
   // A pair's shading after the move is two dot products with its faces' normals, which each step updates
   // once for every light: an exact evaluation costs less than bounding it, so every unit past its
@@ -926,13 +1102,7 @@ double FastSearch::evaluate_flat(int j, bool margin, std::int32_t* face, bool* d
     const double c = michelson(std::max(y1, y2), std::min(y1, y2), ctx_.black);
     o.dc = std::fabs(c - x.c0);
     if (o.dc == 0.0 || o.dc < floor * kappa * x.T_lb) return o;
-    if (std::isnan(x.T0)) x.T0 = x.c0 > 0.0 ? threshold_flat(x.c0, p.freq0, sc.flat_csf, sc.flat_masking) : kInf;
-    o.T = x.T0;
-    // The frequency after the move differs from freq0 only where the pattern moves; otherwise
-    // T(c0, f(t)) is T0 itself, except where c0 = 0 leaves T0 undefined.
-    if ((o.dc < kappa * o.T || margin) && c > 0.0 && (p.moves || !(x.c0 > 0.0)))
-      o.T = std::min(o.T, threshold_flat(x.c0, spatial_frequency(position(p.opp_f), position(p.opp_g), ctx_.view),
-                                         sc.flat_csf, sc.flat_masking));
+    o.T = threshold_flat_after(i, x, c, o.dc, margin);
     o.evaluated = true;
     o.ratio = o.dc / (kappa * o.T);
     o.face = faces_[static_cast<std::size_t>(p.f)].id;
@@ -1209,8 +1379,9 @@ VertexThreshold FastSearch::search(const ScanGrid& grid) {
     for (;; ++k) {
       const double t = grid(k);
       set_step(t);
-      if (batched()) {
-        scan_lights(reached);
+      if (batched() || batched_flat()) {
+        if (batched()) scan_lights(reached);
+        else scan_flat(reached);
         for (int j = 0; j < nL; ++j)
           if (reached[static_cast<std::size_t>(j)] >= 1.0) candidates.emplace_back(-reached[static_cast<std::size_t>(j)], j);
       } else {
