@@ -330,7 +330,12 @@ class FastSearch {
   void start_vertex(std::int32_t v);   // the light set, local indices and cached faces of a new vertex
   VertexThreshold search(const ScanGrid& grid);  // the scan and bisections, once set up
   void set_step(double t);
-  Face& face_at_step(int i);              // its normals and positions at the current step
+  // Face i's normals and positions at the current step (updated on its first use there).
+  Face& face_at_step(int i) {
+    Face& fc = faces_[static_cast<std::size_t>(i)];
+    return fc.step == step_ ? fc : update_face(fc);
+  }
+  Face& update_face(Face& fc);
   const Face& prepared_at_step(int i);    // and its prepared normals (bounded searches)
   // Bound on the rotation of a face's (interpolated) normals between the anchor and the current step.
   Rotation rotation_from(const Face& fc, double anchor_t, double rho) const;
@@ -752,9 +757,7 @@ double FastSearch::threshold_after(int i, int j, double f_t, double c, double dc
   return T;
 }
 
-FastSearch::Face& FastSearch::face_at_step(int i) {
-  Face& fc = faces_[static_cast<std::size_t>(i)];
-  if (fc.step == step_) return fc;
+FastSearch::Face& FastSearch::update_face(Face& fc) {
   fc.step = step_;
   if (sh_.flat) {
     if (fc.corner_v >= 0) {  // incident to v: its normal moves
