@@ -119,6 +119,17 @@ double smallest_displacement(double Q, double rho, bool interpolated, double sin
   return sin_alpha / Q * (1.0 - 1e-12);
 }
 
+// The contrast change |michelson(y_max, y_min) - c0| of one face under every light, in one loop that
+// vectorizes (michelson written out, the same arithmetic).
+void scan_changes(std::size_t nL, const double* __restrict y_max, const double* __restrict y_min,
+                  const double* __restrict c0, double two_b, double* __restrict dc) {
+  for (std::size_t j = 0; j < nL; ++j) {
+    const double den = y_max[j] + y_min[j] + two_b;
+    const double c = (y_max[j] - y_min[j]) / (den > 0.0 ? den : 1.0);
+    dc[j] = std::fabs((den > 0.0 ? c : 0.0) - c0[j]);
+  }
+}
+
 // setup_flat_lights' loop over one pair's lights: T_lb (the pattern's own bound where `own`), kappa T_lb and
 // the silence bound t_lb, as setup_flat computes them. Written with selects only, divisions and roots
 // outside them, on distinct arrays, so that it vectorizes, and dividing by the pair's constants as
@@ -424,10 +435,11 @@ class FastSearch {
   void scan_flat(std::vector<double>& reached);
   bool batched_flat() const { return !sh_.fixed_light && sh_.flat && sh_.bounded; }
   std::vector<double> face_cos_;  // flat: per face and light, its shading at the current step
-  // Flat light sets: per pair and light, what the scan reads of each unit, as arrays (the scan's loop over
-  // the lights then vectorizes): c0, kappa T_lb, and t_lb (+inf where the unit is ignored as dark).
+  // Light sets (smooth and cell shading per face, flat per pair) and light: what the scan reads of each
+  // unit, as arrays (the scan's loops over the lights then vectorize): c0, kappa T_lb, and t_lb (+inf
+  // where the unit is ignored as dark).
   std::vector<double> scan_c0_, scan_kT_, scan_t_lb_;
-  std::vector<double> scan_dc_;  // one pair's contrast change under every light
+  std::vector<double> scan_dc_;  // one face's (pair's) contrast change under every light
   std::vector<double> setup_A_, setup_T_lb_;  // one pair's, during setup
   // Flat: T = min(T(c0, f0), T(c0, f(t))) of pair i past its bound (Eq. 14, MODEL_NOTES §8), the one after
   // the move only where it matters (dc below kappa T0, or `always`); the CSF values kept per pair.
@@ -596,6 +608,16 @@ void FastSearch::setup_smooth(std::int32_t v, const Eigen::Vector3d& u, bool reu
       light_bound_[j] = std::min(light_bound_[j], x.t_lb);
     }
   }
+  if (batched()) {  // the scan's arrays
+    const std::size_t n = faces_.size() * nL;
+    scan_c0_.resize(n), scan_kT_.resize(n), scan_t_lb_.resize(n);
+    const bool ignore_dark = ctx_.options.dark_faces == DarkFaces::Ignore;
+    for (std::size_t k = 0; k < n; ++k) {
+      const UnitLight& x = unit_light_[k];
+      scan_c0_[k] = x.c0, scan_kT_[k] = sh_.kappa * x.T_lb;
+      scan_t_lb_[k] = ignore_dark && x.dark ? kInf : x.t_lb;
+    }
+  }
 }
 
 std::int32_t FastSearch::slot_for(std::int32_t g) {
@@ -716,6 +738,7 @@ double FastSearch::initial_threshold_smooth(int i, int j) {
       x.T0 = face_threshold(ctx_, x.c0, r0, initial_frequency(i, j));
       // r0 known: the unit's bound over frequencies tightens to its masking slope (later steps skip more).
       x.T_lb = std::max(x.T_lb, std::min(x.T0, sh_.threshold_lower_bound_at(x.c0, r0)));
+      if (batched()) scan_kT_[static_cast<std::size_t>(i) * lights_.size() + static_cast<std::size_t>(j)] = sh_.kappa * x.T_lb;
     }
   }
   return x.T0;
@@ -1250,28 +1273,37 @@ void FastSearch::scan_lights(std::vector<double>& reached) {
   std::fill(upper_.begin(), upper_.end(), 0.0);
   deferred_.clear();
   for (std::size_t j = 0; j < nL; ++j) evaluations_ += t_ >= light_bound_[j] ? 1 : 0;
+  const bool smooth = ctx_.scene.shading == Shading::Smooth;
+  scan_dc_.resize(nL);
   for (int i = 0; i < static_cast<int>(faces_.size()); ++i) {
     // The lights in play for which this face is not provably silent.
+    const std::size_t at = static_cast<std::size_t>(i) * nL;
+    const double* t_lb = &scan_t_lb_[at];
     bool any = false;
-    for (std::size_t j = 0; j < nL && !any; ++j) any = t_ >= light_bound_[j] && t_ >= ul(i, static_cast<int>(j)).t_lb;
+    for (std::size_t j = 0; j < nL && !any; ++j) any = t_ >= light_bound_[j] && t_ >= t_lb[j];
     if (!any) continue;
     const Face& fc = prepared_at_step(i);
-    if (fc.prepared.hemisphere) extremes_exact_cosines(fc.prepared, lx_.data(), ly_.data(), lz_.data(), nL, y_max_.data(), y_min_.data());
-    for (std::size_t j = 0; j < nL; ++j) {
-      if (reached[j] >= 1.0 || t_ < light_bound_[j]) continue;
-      UnitLight& x = ul(i, static_cast<int>(j));
-      if (t_ < x.t_lb) continue;
-      if (ctx_.options.dark_faces == DarkFaces::Ignore && x.dark) continue;
-      double c;
-      if (fc.prepared.hemisphere) {
-        FaceExtremes e;
-        e.y_max = y_max_[j], e.y_min = y_min_[j];
-        c = contrast_of(ctx_, e);
+    double* dc = scan_dc_.data();
+    if (fc.prepared.hemisphere) {
+      extremes_exact_cosines(fc.prepared, lx_.data(), ly_.data(), lz_.data(), nL, y_max_.data(), y_min_.data());
+      if (smooth) {
+        scan_changes(nL, y_max_.data(), y_min_.data(), &scan_c0_[at], 2.0 * ctx_.black, dc);
       } else {
-        c = contrast_of(ctx_, extremes_exact(fc.prepared, light_dirs_[j]));
+        for (std::size_t j = 0; j < nL; ++j) {
+          FaceExtremes e;
+          e.y_max = y_max_[j], e.y_min = y_min_[j];
+          dc[j] = std::fabs(contrast_of(ctx_, e) - scan_c0_[at + j]);
+        }
       }
-      const double dc = std::fabs(c - x.c0);
-      if (dc == 0.0 || dc < kappa * x.T_lb) continue;
+    } else {
+      for (std::size_t j = 0; j < nL; ++j)
+        dc[j] = std::fabs(contrast_of(ctx_, extremes_exact(fc.prepared, light_dirs_[j])) - scan_c0_[at + j]);
+    }
+    const double* kT = &scan_kT_[at];
+    for (std::size_t j = 0; j < nL; ++j) {
+      // (t_lb is +inf where the unit is ignored as dark)
+      if (!(dc[j] >= kT[j]) || dc[j] == 0.0 || t_ < t_lb[j] || t_ < light_bound_[j] || reached[j] >= 1.0) continue;
+      UnitLight& x = ul(i, static_cast<int>(j));
       // Past the bound: the exact probability (frequency after the move, masking) for this light.
       const FaceExtremes e = extremes_exact(fc.prepared, light_dirs_[j]);
       const double ce = contrast_of(ctx_, e), dce = std::fabs(ce - x.c0);
