@@ -130,6 +130,32 @@ void scan_changes(std::size_t nL, const double* __restrict y_max, const double* 
   }
 }
 
+// setup_smooth's silence bounds of one face under every light of a set (smooth shading), given its
+// extremes' sum A, contrast c0 and brightest cosine y_max before the move, its largest vertex cosine
+// vc_max (where it is dark), its normals' rate Q and rho: as setup_smooth computes them, with selects
+// only, divisions and roots outside them, and multiplications for the divisions by the face's constants
+// (bounds: their 1e-12 of margin covers the rounding), so that the loop vectorizes.
+void smooth_silence_bounds(std::size_t nL, const double* __restrict A, const double* __restrict y_max,
+                           const double* __restrict vc_max, const double* __restrict T_lb, double kappa, double Q,
+                           double rho, double* __restrict t_lb) {
+  const double Qm = (1.0 - 1e-12) / (Q > 0 ? Q : 1.0), Q_add = Q > 0 ? 0.0 : kInf, half_rho = 0.5 * rho;
+  for (std::size_t j = 0; j < nL; ++j) {
+    const double kt = kappa * T_lb[j];
+    const double critical = kt * A[j] / (2.0 * (1.0 + kt));
+    const double delta = kt > 1.0 ? kInf : critical;  // smooth_critical_change
+    const double q = 1.0 - 0.25 * delta * delta, root = std::sqrt(q < 0.0 ? 0.0 : q);
+    const double sin_phi = delta >= std::sqrt(2.0) ? 1.0 : delta * root;  // sin_of_chord
+    // smallest_displacement(Q, rho, true, sin_phi), and for a dark face the terminator's (-cos_a)
+    const double z = half_rho * sin_phi, zr = std::sqrt(1.0 - (z < 1.0 ? z * z : 1.0));
+    const double tl = (delta >= 2.0 ? kInf : (z < std::sqrt(0.5) ? 2.0 * z * zr : 1.0) * Qm) + Q_add;
+    const double cos_a = vc_max[j] < -1.0 ? -1.0 : (1.0 < vc_max[j] ? 1.0 : vc_max[j]);
+    const double zd = -half_rho * cos_a, zdr = std::sqrt(1.0 - (zd < 1.0 ? zd * zd : 1.0));
+    const double td = (zd < std::sqrt(0.5) ? 2.0 * zd * zdr : 1.0) * Qm + Q_add;
+    const double dark_t = tl < td ? td : tl, unlit = cos_a < 0.0 ? dark_t : tl;
+    t_lb[j] = y_max[j] > 0.0 ? tl : unlit;
+  }
+}
+
 // setup_flat_lights' loop over one pair's lights: T_lb (the pattern's own bound where `own`), kappa T_lb and
 // the silence bound t_lb, as setup_flat computes them. Written with selects only, divisions and roots
 // outside them, on distinct arrays, so that it vectorizes, and dividing by the pair's constants as
@@ -440,7 +466,8 @@ class FastSearch {
   // where the unit is ignored as dark).
   std::vector<double> scan_c0_, scan_kT_, scan_t_lb_;
   std::vector<double> scan_dc_;  // one face's (pair's) contrast change under every light
-  std::vector<double> setup_A_, setup_T_lb_;  // one pair's, during setup
+  std::vector<double> setup_A_, setup_T_lb_, setup_c0_, setup_vc_, setup_t_lb_;  // one face's or pair's, in setup
+  void setup_lights_smooth(int i);
   // Flat: T = min(T(c0, f0), T(c0, f(t))) of pair i past its bound (Eq. 14, MODEL_NOTES §8), the one after
   // the move only where it matters (dc below kappa T0, or `always`); the CSF values kept per pair.
   double threshold_flat_after(int i, UnitLight& x, double c, double dc, bool always);
@@ -544,6 +571,10 @@ void FastSearch::setup_smooth(std::int32_t v, const Eigen::Vector3d& u, bool reu
                                   : &slot_prepared_[static_cast<std::size_t>(face_slot_[static_cast<std::size_t>(fc.id)])];
     const bool batch = !reuse && batched() && base && base->hemisphere;
     if (batch) extremes_exact_cosines(*base, lx_.data(), ly_.data(), lz_.data(), nL, y_max_.data(), y_min_.data());
+    if (batch && sc.shading == Shading::Smooth && fc.rho > 0.0 && std::isfinite(fc.Q)) {
+      setup_lights_smooth(static_cast<int>(i));
+      continue;
+    }
     for (std::size_t j = 0; j < nL; ++j) {
       UnitLight& x = ul(static_cast<int>(i), static_cast<int>(j));
       double y_max = 0.0, y_min = 0.0;  // unquantized extremes
@@ -617,6 +648,40 @@ void FastSearch::setup_smooth(std::int32_t v, const Eigen::Vector3d& u, bool reu
       scan_c0_[k] = x.c0, scan_kT_[k] = sh_.kappa * x.T_lb;
       scan_t_lb_[k] = ignore_dark && x.dark ? kInf : x.t_lb;
     }
+  }
+}
+
+// setup_smooth's unit loop for face i under a light set (smooth shading, its extremes in y_max_, y_min_):
+// the same values in loops that vectorize, into the units (field by field: they are freshly reset).
+void FastSearch::setup_lights_smooth(int i) {
+  const std::size_t nL = lights_.size();
+  const Face& fc = faces_[static_cast<std::size_t>(i)];
+  setup_A_.resize(nL), setup_T_lb_.resize(nL), setup_c0_.resize(nL), setup_vc_.resize(nL), setup_t_lb_.resize(nL);
+  double *A = setup_A_.data(), *T_lb = setup_T_lb_.data(), *c0 = setup_c0_.data(), *vc = setup_vc_.data();
+  const double two_b = 2.0 * ctx_.black;
+  const double* y_max = y_max_.data();
+  const double* y_min = y_min_.data();
+  for (std::size_t j = 0; j < nL; ++j) {  // contrast_of (smooth: michelson), A
+    const double den = y_max[j] + y_min[j] + two_b;
+    const double c = (y_max[j] - y_min[j]) / (den > 0.0 ? den : 1.0);
+    c0[j] = den > 0.0 ? c : 0.0;
+    A[j] = y_max[j] + y_min[j] + two_b;
+  }
+  for (std::size_t j = 0; j < nL; ++j) T_lb[j] = sh_.bound(c0[j]);
+  const double n00 = fc.N0(0, 0), n10 = fc.N0(1, 0), n20 = fc.N0(2, 0), n01 = fc.N0(0, 1), n11 = fc.N0(1, 1),
+               n21 = fc.N0(2, 1), n02 = fc.N0(0, 2), n12 = fc.N0(1, 2), n22 = fc.N0(2, 2);
+  for (std::size_t j = 0; j < nL; ++j) {  // the largest vertex cosine (a dark face's brightest is below it)
+    const double a = n00 * lx_[j] + n10 * ly_[j] + n20 * lz_[j], b = n01 * lx_[j] + n11 * ly_[j] + n21 * lz_[j];
+    const double c = n02 * lx_[j] + n12 * ly_[j] + n22 * lz_[j], ab = a < b ? b : a;
+    vc[j] = ab < c ? c : ab;
+  }
+  smooth_silence_bounds(nL, A, y_max, vc, T_lb, sh_.kappa, fc.Q, fc.rho, setup_t_lb_.data());
+  for (std::size_t j = 0; j < nL; ++j) {
+    UnitLight& x = ul(i, static_cast<int>(j));
+    x.c0 = c0[j], x.A = A[j], x.T_lb = T_lb[j], x.t_lb = setup_t_lb_[j];
+    x.dark = y_max[j] == 0.0;
+    x.y_max0 = y_max[j], x.y_min0 = y_min[j];
+    light_bound_[j] = std::min(light_bound_[j], x.t_lb);
   }
 }
 
