@@ -1,5 +1,6 @@
 #include "jndmesh/contrast.hpp"
 
+#include "avx2_clone.hpp"
 #include "golden_section.hpp"
 
 #include <Eigen/Dense>
@@ -255,20 +256,7 @@ FaceExtremes extremes_exact(const PreparedNormals& p, const Eigen::Vector3d& l) 
 
 FaceExtremes extremes_exact(const Eigen::Matrix3d& N, const Eigen::Vector3d& l) { return extremes_exact(prepare_normals(N), l); }
 
-// The light-set loop below also gets an AVX2 version, picked at load time where the CPU has it (GNU
-// ifunc, glibc on Linux x86-64): the same IEEE operations in the same order and no FMA, so the same values as the
-// portable loop, on twice the lanes. Left out under AddressSanitizer (ifunc resolvers run before it).
-#if defined(__has_feature)
-#if __has_feature(address_sanitizer)
-#define JNDMESH_NO_CLONES 1
-#endif
-#endif
-#if defined(__x86_64__) && defined(__linux__) && defined(__GLIBC__) && defined(__GNUC__) && !defined(__SANITIZE_ADDRESS__) && \
-    !defined(JNDMESH_NO_CLONES)
-#define JNDMESH_AVX2_CLONE __attribute__((target_clones("avx2", "default")))
-#else
-#define JNDMESH_AVX2_CLONE
-#endif
+// The light-set loop below also gets an AVX2 version (avx2_clone.hpp).
 
 namespace {
 

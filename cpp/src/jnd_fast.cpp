@@ -50,6 +50,7 @@
 #include "jndmesh/masking.hpp"
 #include "jndmesh/regularity.hpp"
 
+#include "avx2_clone.hpp"
 #include "golden_section.hpp"
 
 namespace jndmesh::detail {
@@ -121,6 +122,35 @@ double smallest_displacement(double Q, double rho, bool interpolated, double sin
 
 // The contrast change |michelson(y_max, y_min) - c0| of one face under every light, in one loop that
 // vectorizes (michelson written out, the same arithmetic).
+// One face's cosines n · l with every light (summed as Eigen's dot sums them), clamped to [0, 1] as
+// flat_shade does where `clamp`.
+JNDMESH_AVX2_CLONE
+void face_cosines(std::size_t nL, double nx, double ny, double nz, const double* __restrict lx,
+                  const double* __restrict ly, const double* __restrict lz, bool clamp, double* __restrict y) {
+  if (clamp) {
+    for (std::size_t j = 0; j < nL; ++j) {
+      const double d = nx * lx[j] + ny * ly[j] + nz * lz[j];
+      y[j] = d < 0.0 ? 0.0 : (1.0 < d ? 1.0 : d);
+    }
+  } else {
+    for (std::size_t j = 0; j < nL; ++j) y[j] = nx * lx[j] + ny * ly[j] + nz * lz[j];
+  }
+}
+
+// A flat pair's contrast change |michelson(max, min) - c0| under every light, from its faces' shadings.
+JNDMESH_AVX2_CLONE
+void pair_changes(std::size_t nL, const double* __restrict yf, const double* __restrict yg,
+                  const double* __restrict c0, double two_b, double* __restrict dc) {
+  for (std::size_t j = 0; j < nL; ++j) {
+    const double a = yf[j], b = yg[j];
+    const double M = a < b ? b : a, m = b < a ? b : a;  // std::max by value (its reference would not vectorize)
+    const double den = M + m + two_b;
+    const double c = (M - m) / (den > 0.0 ? den : 1.0);
+    dc[j] = std::fabs((den > 0.0 ? c : 0.0) - c0[j]);
+  }
+}
+
+JNDMESH_AVX2_CLONE
 void scan_changes(std::size_t nL, const double* __restrict y_max, const double* __restrict y_min,
                   const double* __restrict c0, double two_b, double* __restrict dc) {
   for (std::size_t j = 0; j < nL; ++j) {
@@ -135,6 +165,7 @@ void scan_changes(std::size_t nL, const double* __restrict y_max, const double* 
 // vc_max (where it is dark), its normals' rate Q and rho: as setup_smooth computes them, with selects
 // only, divisions and roots outside them, and multiplications for the divisions by the face's constants
 // (bounds: their 1e-12 of margin covers the rounding), so that the loop vectorizes.
+JNDMESH_AVX2_CLONE
 void smooth_silence_bounds(std::size_t nL, const double* __restrict A, const double* __restrict y_max,
                            const double* __restrict vc_max, const double* __restrict T_lb, double kappa, double Q,
                            double rho, double* __restrict t_lb) {
@@ -160,6 +191,7 @@ void smooth_silence_bounds(std::size_t nL, const double* __restrict A, const dou
 // the silence bound t_lb, as setup_flat computes them. Written with selects only, divisions and roots
 // outside them, on distinct arrays, so that it vectorizes, and dividing by the pair's constants as
 // multiplications: these are bounds, whose 1e-12 of margin covers the rounding.
+JNDMESH_AVX2_CLONE
 void flat_silence_bounds(std::size_t nL, const double* __restrict c0, const double* __restrict A,
                          const double* __restrict cf, const double* __restrict cg, bool own, double k12, double S0,
                          double kappa, double Q, double Qf, double Qg, double* __restrict T_lb, double* __restrict kT,
@@ -1067,8 +1099,7 @@ void FastSearch::setup_flat_lights() {
   face_cos_.resize(faces_.size() * nL);
   for (std::size_t f = 0; f < faces_.size(); ++f) {  // n · l as Eigen's dot sums it
     const Eigen::Vector3d& fn = faces_[f].n;
-    double* y = &face_cos_[f * nL];
-    for (std::size_t j = 0; j < nL; ++j) y[j] = fn[0] * lx_[j] + fn[1] * ly_[j] + fn[2] * lz_[j];
+    face_cosines(nL, fn[0], fn[1], fn[2], lx_.data(), ly_.data(), lz_.data(), false, &face_cos_[f * nL]);
   }
   double *A = setup_A_.data(), *T_lb = setup_T_lb_.data();
   for (std::size_t i = 0; i < pairs_.size(); ++i) {
@@ -1137,11 +1168,7 @@ void FastSearch::scan_flat(std::vector<double>& reached) {
     const Face& fc = face_at_step(static_cast<int>(f));
     double* y = &face_cos_[f * nL];
     // flat_shade: clamp(n · l, 0, 1), written out (as Eigen's dot sums it) so that the loop vectorizes.
-    const double nx = fc.n[0], ny = fc.n[1], nz = fc.n[2];
-    for (std::size_t j = 0; j < nL; ++j) {
-      const double d = nx * lx_[j] + ny * ly_[j] + nz * lz_[j];
-      y[j] = d < 0.0 ? 0.0 : (1.0 < d ? 1.0 : d);
-    }
+    face_cosines(nL, fc.n[0], fc.n[1], fc.n[2], lx_.data(), ly_.data(), lz_.data(), true, y);
   }
   scan_dc_.resize(nL);
   const double t = t_, two_b = 2.0 * ctx_.black;
@@ -1150,16 +1177,10 @@ void FastSearch::scan_flat(std::vector<double>& reached) {
     const double* yf = &face_cos_[static_cast<std::size_t>(p.f) * nL];
     const double* yg = &face_cos_[static_cast<std::size_t>(p.g) * nL];
     const std::size_t at = static_cast<std::size_t>(i) * nL;
-    const double *c0 = &scan_c0_[at], *kT = &scan_kT_[at], *t_lb = &scan_t_lb_[at];
+    const double *kT = &scan_kT_[at], *t_lb = &scan_t_lb_[at];
     double* dc = scan_dc_.data();
-    // The pair's contrast change under every light at once, in one loop that vectorizes (michelson,
-    // with values: std::max's reference would not), then the lights past their bounds.
-    for (std::size_t j = 0; j < nL; ++j) {
-      const double a = yf[j], b = yg[j];
-      const double M = a < b ? b : a, m = b < a ? b : a;
-      const double den = M + m + two_b;
-      dc[j] = std::fabs((den > 0.0 ? (M - m) / den : 0.0) - c0[j]);
-    }
+    // The pair's contrast change under every light at once, then the lights past their bounds.
+    pair_changes(nL, yf, yg, &scan_c0_[at], two_b, dc);
     for (std::size_t j = 0; j < nL; ++j) {
       if (!(dc[j] >= kT[j]) || dc[j] == 0.0 || t < t_lb[j] || t < light_bound_[j] || reached[j] >= 1.0) continue;
       UnitLight& x = ul(i, static_cast<int>(j));
