@@ -294,15 +294,18 @@ struct FastShared {
         bound(4096, [&](double c0) { return lower_bound(c0); }) {}
 
  private:
-  // The CSF's largest value: Barten's peak (smooth, cell), or the flat CSF's largest value on the
-  // frequencies a pattern can have, [f_min, f_nyquist] (sampled, then refined; 1e-6 of margin).
+  // The CSF's largest value on the frequencies a pattern can have, [min(f_min, f_nyquist), f_nyquist]
+  // (spatial_frequency clamps to them), Barten's (smooth, cell) or the flat model's: sampled, then
+  // refined, with 1e-6 of margin. (Barten's peak from csf_peak is searched on [0.1, 30] cpd only, and a far
+  // viewer's Nyquist frequency passes 30 cpd: with the exact bounds at S_max, a peak outside made them
+  // overshoot, found by the review's random CSF parameters.)
   static double largest_sensitivity(const Context& ctx) {
     const Scene& s = ctx.scene;
-    if (s.shading != Shading::Flat) return csf_peak(ctx.global_luminance, s.csf).sensitivity * (1.0 + 1e-9);
+    auto S_at = [&](double x) { return s.shading == Shading::Flat ? csf_flat(x, s.flat_csf) : ctx.sensitivity(x); };
     double f = 0.0, S = 0.0;
-    const double lo = ctx.view.f_min, hi = ctx.view.f_nyquist;
-    for (int i = 0; i <= 256; ++i) S = std::max(S, csf_flat(lo + (hi - lo) * i / 256.0, s.flat_csf));
-    S = std::max(S, detail::golden_max([&](double x) { return csf_flat(x, s.flat_csf); }, lo, hi, 1e-9 * hi, f));
+    const double hi = ctx.view.f_nyquist, lo = std::min(ctx.view.f_min, hi);
+    for (int i = 0; i <= 256; ++i) S = std::max(S, S_at(lo + (hi - lo) * i / 256.0));
+    if (hi > lo) S = std::max(S, detail::golden_max(S_at, lo, hi, 1e-9 * hi, f));
     return S * (1.0 + 1e-6);
   }
   double lower_bound(double c0) const {
@@ -946,8 +949,9 @@ double FastSearch::evaluate_smooth(int j, bool margin, std::int32_t* face, bool*
       else if (floor >= 1.0 && std::fabs(t_ - xa.anchor_t) < xa.silent) return o;
       const Rotation r = rotation_from(f0, xa.anchor_t, xa.rho_anchor);
       if (!r.unbounded && contrast_change_bound_smooth(x, xa, r, f0) < floor * kappa * x.T_lb) {
-        // The box grows with the distance from the anchor: silent at every step at most as far.
-        xa.silent = std::max(xa.silent, std::fabs(t_ - xa.anchor_t));
+        // The box grows with the distance from the anchor: silent at every step at most as far (the margin
+        // pass's floor may pass 1, when the box shows less than kappa T_lb).
+        if (floor <= 1.0) xa.silent = std::max(xa.silent, std::fabs(t_ - xa.anchor_t));
         return o;
       }
     }
@@ -974,7 +978,7 @@ double FastSearch::evaluate_smooth(int j, bool margin, std::int32_t* face, bool*
         }
       }
     }
-    const Face& fc = prepared_at_step(i);
+    const Face& fc = sh_.bounded ? prepared_at_step(i) : face_at_step(i);  // unbounded: no prepared normals
     if (sh_.bounded && fc.prepared.hemisphere) {
       // The two cosines first (where they lie is needed only for the frequency, past the bound).
       FaceExtremes ec;

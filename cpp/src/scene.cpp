@@ -50,6 +50,9 @@ void validate(const Scene& s) {
   const Masking& m = s.masking;
   require(all_finite({m.k1, m.k2, m.b, m.gamma, m.delta, m.beta, m.epsilon}) && m.k1 > 0 && m.k2 > 0 && m.b > 0,
           "masking parameters must be finite, with k1, k2, b > 0");
+  // s(r) runs between gamma and 1 - delta (Eq. 13): a slope <= 0 would mask a zero contrast infinitely
+  // (dis(0) = 0^s), and the searches' bounds rely on dis(0) = 1.
+  require(m.gamma > 0 && m.delta < 1, "masking slope range [gamma, 1 - delta] must be positive: gamma > 0, delta < 1");
   require(std::isfinite(s.psychometric.exponent) && s.psychometric.exponent > 0, "psychometric exponent must be positive");
   const SakrisonCSF& fc = s.flat_csf;
   require(all_finite({fc.a, fc.f0, fc.p}) && fc.f0 > 0 && fc.p > 0, "flat_csf parameters must be finite, with f0, p > 0");

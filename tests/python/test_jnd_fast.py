@@ -92,6 +92,18 @@ def test_tiny_rotations_are_bounded_near_the_terminator(real_mesh):
     np.testing.assert_array_equal(fast.light_index, ref.light_index)
 
 
+@pytest.mark.parametrize("lights", [None, jndmesh.GrazingBandLights(n=4)], ids=["front light", "4 band lights"])
+def test_threshold_bound_holds_when_the_csf_peaks_off_the_usual_range(real_mesh, lights):
+    """The threshold bound is taken at the CSF's largest value over the frequencies a pattern can have.
+    That used to be Barten's peak searched on [0.1, 30] cpd only: with a small b0 (peak far above 30 cpd)
+    and a far viewer (Nyquist above 30 cpd) it was too small, and the bound, exact at that value, overshot
+    T: 20 of bimba_2502's vertices came out above the reference, by up to 0.8 % (found by review)."""
+    mesh = real_mesh("bimba_2502.ply")
+    scene = jndmesh.Scene(csf=jndmesh.BartenCSF(b0=0.025, c=0.0), viewer=jndmesh.Viewer(distance_cm=400.0))
+    fast, ref, rel = compare(mesh, scene, lights=lights)
+    assert_agree(fast, ref, rel)
+
+
 def test_fast_is_the_default_and_bad_search_is_rejected(sample_mesh):
     assert jndmesh.jnd(sample_mesh).search == "fast"
     with pytest.raises(jndmesh.InputError, match="search"):

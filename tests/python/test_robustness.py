@@ -87,6 +87,8 @@ def test_extremes_normalizes_its_normals():
     ({"cell_bands": 2.5}, "cell_bands"),
     ({"csf": {"a0": float("nan")}}, "csf parameters"),
     ({"masking": {"gamma": float("inf")}}, "masking parameters"),
+    ({"masking": {"gamma": 0.0}}, "masking slope range"),
+    ({"masking": {"delta": 1.0}}, "masking slope range"),
     ({"flat_csf": {"f0": 0.0}}, "flat_csf parameters"),
     ({"psychometric": {"exponent": float("inf")}}, "psychometric exponent"),
 ])
