@@ -267,12 +267,13 @@ def test_flat_csf_and_threshold():
 
 
 def test_discrimination_edge_cases_of_the_power():
-    # Zero contrast: (k2 ĉ)^s = 0 for s > 0, so dis = 1; a zero slope (gamma = 0 at r = 0) has x^0 = 1
-    # even at x = 0, so dis = (1 + k1^b)^(1/b), not NaN; a huge contrast stays finite and grows as x^s.
+    # Zero contrast: (k2 ĉ)^s = 0 for s > 0, so dis = 1; a huge contrast stays finite and grows as x^s.
+    # A slope range reaching 0 (gamma = 0 at r = 0) is not a valid scene: dis(0) would not be 1, which
+    # the JND searches' bounds rely on.
     assert float(jndmesh.discrimination(0.0, 0.01)) == 1.0
-    flat_slope = jndmesh.Scene(masking=jndmesh.Masking(gamma=0.0))
-    k1, b = jndmesh.Masking().k1, jndmesh.Masking().b
-    assert float(jndmesh.discrimination(0.0, 0.0, flat_slope)) == pytest.approx((1 + k1**b) ** (1 / b), rel=1e-15)
+    with pytest.raises(jndmesh.InputError, match="masking slope range"):
+        jndmesh.discrimination(0.0, 0.0, jndmesh.Scene(masking=jndmesh.Masking(gamma=0.0)))
     big = float(jndmesh.discrimination(1e6, 0.0))
     m = jndmesh.Masking()
+    k1 = m.k1
     assert math.isfinite(big) and big == pytest.approx(k1 * (m.k2 * 1e6) ** m.gamma, rel=1e-9)
