@@ -61,7 +61,7 @@ struct BartenCSF {
 /// Contrast masking with visual regularity (Eq. 13, MODEL_NOTES §6).
 struct Masking {
   double k1 = 0.015, k2 = 392.5, b = 4.0;
-  double gamma = 0.63, delta = -0.23, beta = -0.12, epsilon = -3.5;  ///< regularity slope s(r)
+  double gamma = 0.63, delta = -0.23, beta = -0.12, epsilon = -3.5;  ///< regularity slope s(r), in [gamma, 1 - delta] (> 0)
   LogBase log_base = LogBase::Natural;
 };
 
