@@ -95,16 +95,30 @@ struct BoundTable {
   }
 };
 
+// These helpers compute every branch and select (divisions and roots outside the selects, the same
+// values) so that the setup's loops over lights, which call them, vectorize.
+
 // The largest displacement change delta of both extremes of a face for which its contrast, (M - m) / A,
 // A = M + m + 2b, provably moves by less than kappa T_lb (smooth shading): 2 delta / (A - 2 delta) = kappa T_lb.
-double smooth_critical_change(double A, double kappa_T) {
-  if (kappa_T > 1.0) return kInf;  // a contrast change is at most 1
-  return kappa_T * A / (2.0 * (1.0 + kappa_T));
+inline double smooth_critical_change(double A, double kappa_T) {
+  const double delta = kappa_T * A / (2.0 * (1.0 + kappa_T));
+  return kappa_T > 1.0 ? kInf : delta;  // a contrast change is at most 1
 }
 
 // sin(phi) for the rotation phi whose chord 2 sin(phi / 2) is delta: delta sqrt(1 - delta^2 / 4) (1 beyond
 // pi / 2).
-double sin_of_chord(double delta) { return delta >= std::sqrt(2.0) ? 1.0 : delta * std::sqrt(1.0 - 0.25 * delta * delta); }
+inline double sin_of_chord(double delta) {
+  const double q = 1.0 - 0.25 * delta * delta, root = std::sqrt(q < 0.0 ? 0.0 : q);
+  return delta >= std::sqrt(2.0) ? 1.0 : delta * root;
+}
+
+// sin(alpha) for the vertex rotation alpha after which an interpolated normal (|N b| >= rho) may have turned
+// by phi, given sin(phi): sin(alpha / 2) = z = rho sin(phi) / 2, sin(alpha) = 2 z sqrt(1 - z^2) while
+// alpha <= pi / 2 (z <= 1 / sqrt 2), 1 beyond.
+inline double vertex_sin_for(double rho, double sin_phi) {
+  const double z = 0.5 * rho * sin_phi, root = std::sqrt(1.0 - (z < 1.0 ? z * z : 1.0));
+  return z < std::sqrt(0.5) ? 2.0 * z * root : 1.0;
+}
 
 // The smallest displacement at which a rotation bound from t = 0 with rate Q reaches an angle phi <= pi / 2,
 // given sin(phi). Flat (an interpolated normal is not involved, rho = 1 and `interpolated` false):
@@ -112,16 +126,9 @@ double sin_of_chord(double delta) { return delta >= std::sqrt(2.0) ? 1.0 : delta
 // alpha = asin(t Q): t Q >= sin(alpha) = 2 z sqrt(1 - z^2) while alpha <= pi / 2 (z <= 1 / sqrt 2).
 double smallest_displacement(double Q, double rho, bool interpolated, double sin_phi) {
   if (!(Q > 0)) return kInf;
-  double sin_alpha = sin_phi;
-  if (interpolated) {
-    const double z = 0.5 * rho * sin_phi;
-    sin_alpha = z < std::sqrt(0.5) ? 2.0 * z * std::sqrt(1.0 - z * z) : 1.0;
-  }
-  return sin_alpha / Q * (1.0 - 1e-12);
+  return (interpolated ? vertex_sin_for(rho, sin_phi) : sin_phi) / Q * (1.0 - 1e-12);
 }
 
-// The contrast change |michelson(y_max, y_min) - c0| of one face under every light, in one loop that
-// vectorizes (michelson written out, the same arithmetic).
 // One face's cosines n · l with every light (summed as Eigen's dot sums them), clamped to [0, 1] as
 // flat_shade does where `clamp`.
 JNDMESH_AVX2_CLONE
@@ -140,57 +147,44 @@ void face_cosines(std::size_t nL, double nx, double ny, double nz, const double*
 // A flat pair's contrast change |michelson(max, min) - c0| under every light, from its faces' shadings.
 JNDMESH_AVX2_CLONE
 void pair_changes(std::size_t nL, const double* __restrict yf, const double* __restrict yg,
-                  const double* __restrict c0, double two_b, double* __restrict dc) {
+                  const double* __restrict c0, double black, double* __restrict dc) {
   for (std::size_t j = 0; j < nL; ++j) {
     const double a = yf[j], b = yg[j];
-    const double M = a < b ? b : a, m = b < a ? b : a;  // std::max by value (its reference would not vectorize)
-    const double den = M + m + two_b;
-    const double c = (M - m) / (den > 0.0 ? den : 1.0);
-    dc[j] = std::fabs((den > 0.0 ? c : 0.0) - c0[j]);
+    // std::max by value (its reference would not vectorize)
+    dc[j] = std::fabs(michelson(a < b ? b : a, b < a ? b : a, black) - c0[j]);
   }
 }
 
+// One face's contrast change |michelson(y_max, y_min) - c0| under every light.
 JNDMESH_AVX2_CLONE
 void scan_changes(std::size_t nL, const double* __restrict y_max, const double* __restrict y_min,
-                  const double* __restrict c0, double two_b, double* __restrict dc) {
-  for (std::size_t j = 0; j < nL; ++j) {
-    const double den = y_max[j] + y_min[j] + two_b;
-    const double c = (y_max[j] - y_min[j]) / (den > 0.0 ? den : 1.0);
-    dc[j] = std::fabs((den > 0.0 ? c : 0.0) - c0[j]);
-  }
+                  const double* __restrict c0, double black, double* __restrict dc) {
+  for (std::size_t j = 0; j < nL; ++j) dc[j] = std::fabs(michelson(y_max[j], y_min[j], black) - c0[j]);
 }
 
 // setup_smooth's silence bounds of one face under every light of a set (smooth shading), given its
-// extremes' sum A, contrast c0 and brightest cosine y_max before the move, its largest vertex cosine
-// vc_max (where it is dark), its normals' rate Q and rho: as setup_smooth computes them, with selects
-// only, divisions and roots outside them, and multiplications for the divisions by the face's constants
-// (bounds: their 1e-12 of margin covers the rounding), so that the loop vectorizes.
+// extremes' sum A and brightest cosine y_max before the move, its largest vertex cosine vc_max (where it
+// is dark), its normals' rate Q and rho: smallest_displacement as setup_smooth calls it, with a
+// multiplication for the division by Q (bounds: their 1e-12 of margin covers the rounding).
 JNDMESH_AVX2_CLONE
 void smooth_silence_bounds(std::size_t nL, const double* __restrict A, const double* __restrict y_max,
                            const double* __restrict vc_max, const double* __restrict T_lb, double kappa, double Q,
                            double rho, double* __restrict t_lb) {
-  const double Qm = (1.0 - 1e-12) / (Q > 0 ? Q : 1.0), Q_add = Q > 0 ? 0.0 : kInf, half_rho = 0.5 * rho;
+  const double Qm = (1.0 - 1e-12) / (Q > 0 ? Q : 1.0), Q_add = Q > 0 ? 0.0 : kInf;
   for (std::size_t j = 0; j < nL; ++j) {
-    const double kt = kappa * T_lb[j];
-    const double critical = kt * A[j] / (2.0 * (1.0 + kt));
-    const double delta = kt > 1.0 ? kInf : critical;  // smooth_critical_change
-    const double q = 1.0 - 0.25 * delta * delta, root = std::sqrt(q < 0.0 ? 0.0 : q);
-    const double sin_phi = delta >= std::sqrt(2.0) ? 1.0 : delta * root;  // sin_of_chord
-    // smallest_displacement(Q, rho, true, sin_phi), and for a dark face the terminator's (-cos_a)
-    const double z = half_rho * sin_phi, zr = std::sqrt(1.0 - (z < 1.0 ? z * z : 1.0));
-    const double tl = (delta >= 2.0 ? kInf : (z < std::sqrt(0.5) ? 2.0 * z * zr : 1.0) * Qm) + Q_add;
+    const double delta = smooth_critical_change(A[j], kappa * T_lb[j]);
+    const double tl = (delta >= 2.0 ? kInf : vertex_sin_for(rho, sin_of_chord(delta)) * Qm) + Q_add;
+    // A dark face: until its brightest normal turns past the terminator (-cos_a).
     const double cos_a = vc_max[j] < -1.0 ? -1.0 : (1.0 < vc_max[j] ? 1.0 : vc_max[j]);
-    const double zd = -half_rho * cos_a, zdr = std::sqrt(1.0 - (zd < 1.0 ? zd * zd : 1.0));
-    const double td = (zd < std::sqrt(0.5) ? 2.0 * zd * zdr : 1.0) * Qm + Q_add;
+    const double td = vertex_sin_for(rho, -cos_a) * Qm + Q_add;
     const double dark_t = tl < td ? td : tl, unlit = cos_a < 0.0 ? dark_t : tl;
     t_lb[j] = y_max[j] > 0.0 ? tl : unlit;
   }
 }
 
 // setup_flat_lights' loop over one pair's lights: T_lb (the pattern's own bound where `own`), kappa T_lb and
-// the silence bound t_lb, as setup_flat computes them. Written with selects only, divisions and roots
-// outside them, on distinct arrays, so that it vectorizes, and dividing by the pair's constants as
-// multiplications: these are bounds, whose 1e-12 of margin covers the rounding.
+// the silence bound t_lb, as setup_flat computes them, dividing by the pair's constants as
+// multiplications (bounds: their 1e-12 of margin covers the rounding).
 JNDMESH_AVX2_CLONE
 void flat_silence_bounds(std::size_t nL, const double* __restrict c0, const double* __restrict A,
                          const double* __restrict cf, const double* __restrict cg, bool own, double k12, double S0,
@@ -207,11 +201,7 @@ void flat_silence_bounds(std::size_t nL, const double* __restrict c0, const doub
     T_lb[j] = T;
     const double kt = kappa * T;
     kT[j] = kt;
-    const double critical = kt * A[j] / (2.0 * (1.0 + kt));
-    const double delta = kt > 1.0 ? kInf : critical;  // smooth_critical_change
-    const double q = 1.0 - 0.25 * delta * delta, root = std::sqrt(q < 0.0 ? 0.0 : q);
-    const double sin_phi = delta >= std::sqrt(2.0) ? 1.0 : delta * root;  // sin_of_chord
-    const double sd = sin_phi * Qm;
+    const double delta = smooth_critical_change(A[j], kt), sd = sin_of_chord(delta) * Qm;
     double tl = delta >= 2.0 ? kInf : sd;  // smallest_displacement
     // Two dark faces stay dark until one of them turns past the terminator.
     const double af = -(cf[j] < -1.0 ? -1.0 : cf[j]), ag = -(cg[j] < -1.0 ? -1.0 : cg[j]);
@@ -369,8 +359,9 @@ class FastSearch {
   struct UnitAnchor {
     double r0 = kNaN;    // regularity, lazily (light sets)
     double f0 = kNaN;    // initial frequency, lazily (light sets)
-    // Cosines (and sines) of the angles from the light: smooth, the brightest point's (an upper bound
-    // where the face is dark) and the darkest vertex's; flat, the two faces' normals.
+    // Cosines (and sines) of the angles from the light: the brightest point's (an upper bound where the
+    // face is dark, or where the anchor had only a bound) and the darkest vertex's (smooth and cell
+    // shading: flat pairs are evaluated exactly).
     // They are known at the anchor: the last displacement at which the unit was evaluated exactly
     // (first 0), with rho_anchor the lower bound of |N b| there; the bounds start from it.
     double cos_a = 1.0, sin_a = 0.0, cos_b = 1.0, sin_b = 0.0;
@@ -693,14 +684,12 @@ void FastSearch::setup_lights_smooth(int i) {
   const Face& fc = faces_[static_cast<std::size_t>(i)];
   setup_A_.resize(nL), setup_T_lb_.resize(nL), setup_c0_.resize(nL), setup_vc_.resize(nL), setup_t_lb_.resize(nL);
   double *A = setup_A_.data(), *T_lb = setup_T_lb_.data(), *c0 = setup_c0_.data(), *vc = setup_vc_.data();
-  const double two_b = 2.0 * ctx_.black;
+  const double black = ctx_.black;
   const double* y_max = y_max_.data();
   const double* y_min = y_min_.data();
   for (std::size_t j = 0; j < nL; ++j) {  // contrast_of (smooth: michelson), A
-    const double den = y_max[j] + y_min[j] + two_b;
-    const double c = (y_max[j] - y_min[j]) / (den > 0.0 ? den : 1.0);
-    c0[j] = den > 0.0 ? c : 0.0;
-    A[j] = y_max[j] + y_min[j] + two_b;
+    c0[j] = michelson(y_max[j], y_min[j], black);
+    A[j] = y_max[j] + y_min[j] + 2.0 * black;
   }
   for (std::size_t j = 0; j < nL; ++j) T_lb[j] = sh_.bound(c0[j]);
   const double n00 = fc.N0(0, 0), n10 = fc.N0(1, 0), n20 = fc.N0(2, 0), n01 = fc.N0(0, 1), n11 = fc.N0(1, 1),
@@ -1094,7 +1083,7 @@ void FastSearch::setup_flat(std::int32_t v, const Eigen::Vector3d& u) {
 // loops that vectorize (the face cosines, the contrasts, the silence bounds), and the scan's arrays.
 void FastSearch::setup_flat_lights() {
   const std::size_t nL = lights_.size(), n = pairs_.size() * nL;
-  const double two_b = 2.0 * ctx_.black;
+  const double black = ctx_.black;  // in a local: a member read in the loops below would keep them scalar
   const DalyMasking& dm = ctx_.scene.flat_masking;
   const bool ignore_dark = ctx_.options.dark_faces == DarkFaces::Ignore;
   unit_light_.resize(n);
@@ -1116,10 +1105,8 @@ void FastSearch::setup_flat_lights() {
     for (std::size_t j = 0; j < nL; ++j) {  // flat_shade, michelson
       const double y1 = cf[j] < 0.0 ? 0.0 : (1.0 < cf[j] ? 1.0 : cf[j]);
       const double y2 = cg[j] < 0.0 ? 0.0 : (1.0 < cg[j] ? 1.0 : cg[j]);
-      const double M = y1 < y2 ? y2 : y1, m = y2 < y1 ? y2 : y1;
-      const double den = M + m + two_b;
-      c0[j] = den > 0.0 ? (M - m) / den : 0.0;
-      A[j] = y1 + y2 + two_b;
+      c0[j] = michelson(y1 < y2 ? y2 : y1, y2 < y1 ? y2 : y1, black);
+      A[j] = y1 + y2 + 2.0 * black;
     }
     for (std::size_t j = 0; j < nL; ++j) T_lb[j] = sh_.bound(c0[j]);
     // See setup_flat: the bound at the pattern's own CSF value where it does not move, then t_lb.
@@ -1175,7 +1162,7 @@ void FastSearch::scan_flat(std::vector<double>& reached) {
     face_cosines(nL, fc.n[0], fc.n[1], fc.n[2], lx_.data(), ly_.data(), lz_.data(), true, y);
   }
   scan_dc_.resize(nL);
-  const double t = t_, two_b = 2.0 * ctx_.black;
+  const double t = t_;
   for (int i = 0; i < static_cast<int>(pairs_.size()); ++i) {
     const Pair& p = pairs_[static_cast<std::size_t>(i)];
     const double* yf = &face_cos_[static_cast<std::size_t>(p.f) * nL];
@@ -1184,7 +1171,7 @@ void FastSearch::scan_flat(std::vector<double>& reached) {
     const double *kT = &scan_kT_[at], *t_lb = &scan_t_lb_[at];
     double* dc = scan_dc_.data();
     // The pair's contrast change under every light at once, then the lights past their bounds.
-    pair_changes(nL, yf, yg, &scan_c0_[at], two_b, dc);
+    pair_changes(nL, yf, yg, &scan_c0_[at], ctx_.black, dc);
     for (std::size_t j = 0; j < nL; ++j) {
       if (!(dc[j] >= kT[j]) || dc[j] == 0.0 || t < t_lb[j] || t < light_bound_[j] || reached[j] >= 1.0) continue;
       UnitLight& x = ul(i, static_cast<int>(j));
@@ -1377,7 +1364,7 @@ void FastSearch::scan_lights(std::vector<double>& reached) {
     if (fc.prepared.hemisphere) {
       extremes_exact_cosines(fc.prepared, lx_.data(), ly_.data(), lz_.data(), nL, y_max_.data(), y_min_.data());
       if (smooth) {
-        scan_changes(nL, y_max_.data(), y_min_.data(), &scan_c0_[at], 2.0 * ctx_.black, dc);
+        scan_changes(nL, y_max_.data(), y_min_.data(), &scan_c0_[at], ctx_.black, dc);
       } else {
         for (std::size_t j = 0; j < nL; ++j) {
           FaceExtremes e;

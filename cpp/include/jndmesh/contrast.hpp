@@ -91,8 +91,10 @@ double flat_shade(const Light& light, const Eigen::Vector3d& n, const Eigen::Vec
 /// Michelson contrast on displayed luminance (MODEL_NOTES §1): (Ymax - Ymin) / (Ymax + Ymin + 2 b),
 /// b = L_black / (L_peak E); 0 for a face that is dark everywhere.
 inline double michelson(double y_max, double y_min, double b_black) {
+  // The division outside the select (the same value): loops over many lights then vectorize.
   const double den = y_max + y_min + 2.0 * b_black;
-  return den > 0.0 ? (y_max - y_min) / den : 0.0;
+  const double c = (y_max - y_min) / (den > 0.0 ? den : 1.0);
+  return den > 0.0 ? c : 0.0;
 }
 
 /// Cell (toon) shading with K bands: ceil(K Y) / K (MODEL_NOTES §1).
