@@ -434,6 +434,10 @@ class FastSearch {
   double evaluate_flat(int j, bool margin, std::int32_t* face, bool* dark);
   // The crossing of light j in (lo, hi] by bisection to the tolerance; false when it cannot beat `best`.
   bool solve(int j, double lo, double hi, double best, double* threshold);
+  // The same bisection for the lights group_[b, e) at once, keeping the lowest crossing in best /
+  // best_light: every light visits its own midpoints, but lights on the same path share each step.
+  void solve_group(std::size_t b, std::size_t e, double lo, double hi, double& best, int& best_light);
+  std::vector<int> group_;
   double initial_threshold_smooth(int i, int j);
   double initial_frequency(int i, int j);  // f0 of face i under light j (light sets), lazily
   double regularity_under(int i, int j);
@@ -1343,6 +1347,33 @@ bool FastSearch::solve(int j, double lo, double hi, double best, double* thresho
   return true;
 }
 
+// Lights whose bisections have taken the same decisions so far sit in one bracket: each step (the moved
+// normals, the faces updated or prepared there, the patterns' CSF values) is then computed once for all
+// of them, and the group splits by the light's own decision at the midpoint. The lower part is solved first
+// (depth first), so that the upper part, whose crossings lie above the midpoint, is ruled out as soon as a
+// light of the lower part has a crossing (the prune of solve: lo >= best). Each light's decisions, hence
+// its crossing, are those of solve; the best (lowest, then the lowest light index) is the same.
+void FastSearch::solve_group(std::size_t b, std::size_t e, double lo, double hi, double& best, int& best_light) {
+  std::int32_t face = -1;
+  bool dark = false;
+  while (b < e) {
+    if (!(hi - lo > sh_.tolerance * hi)) {
+      for (std::size_t k = b; k < e; ++k)
+        if (hi < best || (hi == best && group_[k] < best_light)) best = hi, best_light = group_[k];
+      return;
+    }
+    if (lo >= best) return;
+    const double mid = 0.5 * (lo + hi);
+    set_step(mid);
+    // Reaching lights first (their bracket is (lo, mid]), the others after (mid, hi].
+    std::size_t m = b;
+    for (std::size_t k = b; k < e; ++k)
+      if (evaluate(group_[k], false, &face, &dark) >= 1.0) std::swap(group_[k], group_[m++]);
+    solve_group(b, m, lo, mid, best, best_light);
+    b = m, lo = mid;
+  }
+}
+
 void FastSearch::scan_lights(std::vector<double>& reached) {
   const double kappa = sh_.kappa;
   const std::size_t nL = lights_.size();
@@ -1513,10 +1544,12 @@ VertexThreshold FastSearch::search(const ScanGrid& grid) {
   if (!candidates.empty()) {
     std::sort(candidates.begin(), candidates.end());
     const double hi0 = grid(k), lo0 = k > 0 ? grid(k - 1) : 0.0;
-    for (const auto& [neg_ratio, j] : candidates) {
-      double t = hi0;  // t_0 already reaching tau: the threshold is t_0
-      if (lo0 > 0.0 && !solve(j, lo0, hi0, best, &t)) continue;
-      if (t < best || (t == best && j < best_light)) best = t, best_light = j;
+    group_.clear();
+    for (const auto& [neg_ratio, j] : candidates) group_.push_back(j);
+    if (lo0 > 0.0) {
+      solve_group(0, group_.size(), lo0, hi0, best, best_light);
+    } else {  // t_0 already reaching tau: the threshold is t_0
+      best = hi0, best_light = *std::min_element(group_.begin(), group_.end());
     }
     // Lights left undecided at the scan point: bisected against the best (most are ruled out at the
     // first midpoints, at smaller displacements than the scan point's), and counted only if they also
