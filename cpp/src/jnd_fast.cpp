@@ -182,6 +182,23 @@ void smooth_silence_bounds(std::size_t nL, const double* __restrict A, const dou
   }
 }
 
+// setup_flat_lights' first loop over one pair's lights: its faces' shadings from their cosines (flat_shade),
+// its contrast c0 (michelson), A = y1 + y2 + 2b and the bound T_lb from `table` (BoundTable's lookup).
+JNDMESH_AVX2_CLONE
+void flat_pair_state(std::size_t nL, const double* __restrict cf, const double* __restrict cg, double black,
+                     const double* __restrict table, double table_n, double* __restrict c0, double* __restrict A,
+                     double* __restrict T_lb) {
+  for (std::size_t j = 0; j < nL; ++j) {
+    const double y1 = cf[j] < 0.0 ? 0.0 : (1.0 < cf[j] ? 1.0 : cf[j]);
+    const double y2 = cg[j] < 0.0 ? 0.0 : (1.0 < cg[j] ? 1.0 : cg[j]);
+    const double c = michelson(y1 < y2 ? y2 : y1, y2 < y1 ? y2 : y1, black);
+    c0[j] = c;
+    A[j] = y1 + y2 + 2.0 * black;
+    const double x = (c < 0.0 ? 0.0 : (1.0 < c ? 1.0 : c)) * table_n;
+    T_lb[j] = table[static_cast<int>(x)];
+  }
+}
+
 // setup_flat_lights' loop over one pair's lights: T_lb (the pattern's own bound where `own`), kappa T_lb and
 // the silence bound t_lb, as setup_flat computes them, dividing by the pair's constants as
 // multiplications (bounds: their 1e-12 of margin covers the rounding).
@@ -432,6 +449,10 @@ class FastSearch {
   template <class Unit>
   double select(int j, bool margin, int n, std::int32_t* face, bool* dark, Unit&& unit);
   double evaluate_flat(int j, bool margin, std::int32_t* face, bool* dark);
+  // evaluate_flat's reach test under a light set of directional lights: every pair's contrast change
+  // first, without branches, then the units past their bounds in select's order.
+  double reach_flat(int j);
+  std::vector<double> reach_y_, reach_dc_;
   // The crossing of light j in (lo, hi] by bisection to the tolerance; false when it cannot beat `best`.
   bool solve(int j, double lo, double hi, double best, double* threshold);
   // The same bisection for the lights group_[b, e) at once, keeping the lowest crossing in best /
@@ -909,7 +930,7 @@ double FastSearch::select(int j, bool margin, int n, std::int32_t* face, bool* d
   double best = 0.0, best_p = -1.0;
   const int first = margin ? 0 : hint_[static_cast<std::size_t>(j)];
   for (int step = 0; step < n; ++step) {
-    const int i = (first + step) % n;
+    const int i = first + step < n ? first + step : first + step - n;
     UnitLight& x = ul(i, j);
     if (t_ < x.t_lb) continue;
     if (ctx_.options.dark_faces == DarkFaces::Ignore && x.dark) continue;
@@ -1106,13 +1127,7 @@ void FastSearch::setup_flat_lights() {
     const double* cf = &face_cos_[static_cast<std::size_t>(p.f) * nL];
     const double* cg = &face_cos_[static_cast<std::size_t>(p.g) * nL];
     double *c0 = &scan_c0_[i * nL], *kT = &scan_kT_[i * nL], *t_lb = &scan_t_lb_[i * nL];
-    for (std::size_t j = 0; j < nL; ++j) {  // flat_shade, michelson
-      const double y1 = cf[j] < 0.0 ? 0.0 : (1.0 < cf[j] ? 1.0 : cf[j]);
-      const double y2 = cg[j] < 0.0 ? 0.0 : (1.0 < cg[j] ? 1.0 : cg[j]);
-      c0[j] = michelson(y1 < y2 ? y2 : y1, y2 < y1 ? y2 : y1, black);
-      A[j] = y1 + y2 + 2.0 * black;
-    }
-    for (std::size_t j = 0; j < nL; ++j) T_lb[j] = sh_.bound(c0[j]);
+    flat_pair_state(nL, cf, cg, black, sh_.bound.value.data(), sh_.bound.n, c0, A, T_lb);
     // See setup_flat: the bound at the pattern's own CSF value where it does not move, then t_lb.
     const bool own = !p.moves && p.S0 > 0.0 && dm.s == 1.0;
     const double k12 = dm.k1 * dm.k2, S0 = p.S0;
@@ -1187,7 +1202,42 @@ void FastSearch::scan_flat(std::vector<double>& reached) {
   }
 }
 
+double FastSearch::reach_flat(int j) {
+  const std::size_t nL = lights_.size(), nP = pairs_.size(), jj = static_cast<std::size_t>(j);
+  const double lx = lx_[jj], ly = ly_[jj], lz = lz_[jj], black = ctx_.black;
+  reach_y_.resize(faces_.size()), reach_dc_.resize(nP);
+  for (std::size_t f = 0; f < faces_.size(); ++f) {  // flat_shade, n · l as Eigen's dot sums it
+    const Eigen::Vector3d& n = face_at_step(static_cast<int>(f)).n;
+    const double d = n[0] * lx + n[1] * ly + n[2] * lz;
+    reach_y_[f] = d < 0.0 ? 0.0 : (1.0 < d ? 1.0 : d);
+  }
+  for (std::size_t i = 0; i < nP; ++i) {
+    const double a = reach_y_[static_cast<std::size_t>(pairs_[i].f)], b = reach_y_[static_cast<std::size_t>(pairs_[i].g)];
+    reach_dc_[i] = std::fabs(michelson(a < b ? b : a, b < a ? b : a, black) - scan_c0_[i * nL + jj]);
+  }
+  // select's reach test (the first unit from the hint that reaches; the best ratio and its unit otherwise),
+  // with kappa T_lb from the scan's array and t_lb (+inf for units ignored as dark).
+  const int n = static_cast<int>(nP), first = hint_[jj];
+  double best = 0.0;
+  for (int step = 0; step < n; ++step) {
+    const int i = first + step < n ? first + step : first + step - n;
+    const std::size_t at = static_cast<std::size_t>(i) * nL + jj;
+    const double dc = reach_dc_[static_cast<std::size_t>(i)];
+    if (t_ < scan_t_lb_[at] || dc == 0.0 || dc < scan_kT_[at]) continue;
+    const Pair& p = pairs_[static_cast<std::size_t>(i)];
+    const double a = reach_y_[static_cast<std::size_t>(p.f)], b = reach_y_[static_cast<std::size_t>(p.g)];
+    const double c = michelson(std::max(a, b), std::min(a, b), black);
+    const double ratio = dc / (sh_.kappa * threshold_flat_after(i, ul(i, j), c, dc, false));
+    if (ratio > best) {
+      best = ratio, hint_[jj] = i;
+      if (ratio >= 1.0) return ratio;
+    }
+  }
+  return best;
+}
+
 double FastSearch::evaluate_flat(int j, bool margin, std::int32_t* face, bool* dark) {
+  if (!margin && batched_flat()) return reach_flat(j);
   const double kappa = sh_.kappa;
   const Light& light = lights_[static_cast<std::size_t>(j)];
   const bool point = !std::holds_alternative<DirectionalLight>(light);
