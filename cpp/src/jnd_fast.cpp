@@ -155,6 +155,22 @@ void pair_changes(std::size_t nL, const double* __restrict yf, const double* __r
   }
 }
 
+// The scan's test of one unit under every light: past kappa T_lb (dc >= kT, dc != 0), past its silence bound
+// (t >= t_lb, which is at least the light's bound) and its light not yet reaching (reached < 1).
+// Returns whether any light passes.
+JNDMESH_AVX2_CLONE
+bool scan_candidates(std::size_t nL, const double* __restrict dc, const double* __restrict kT,
+                     const double* __restrict t_lb, double t, const double* __restrict reached,
+                     unsigned char* __restrict pass) {
+  unsigned char any = 0;
+  for (std::size_t j = 0; j < nL; ++j) {
+    const unsigned char p = (dc[j] >= kT[j]) & (dc[j] != 0.0) & (t >= t_lb[j]) & (reached[j] < 1.0);
+    pass[j] = p;
+    any |= p;
+  }
+  return any != 0;
+}
+
 // One face's contrast change |michelson(y_max, y_min) - c0| under every light.
 JNDMESH_AVX2_CLONE
 void scan_changes(std::size_t nL, const double* __restrict y_max, const double* __restrict y_min,
@@ -517,6 +533,7 @@ class FastSearch {
   // where the unit is ignored as dark).
   std::vector<double> scan_c0_, scan_kT_, scan_t_lb_;
   std::vector<double> scan_dc_;  // one face's (pair's) contrast change under every light
+  std::vector<unsigned char> scan_pass_;  // and which of them pass the scan's bounds
   std::vector<double> setup_A_, setup_T_lb_, setup_c0_, setup_vc_, setup_t_lb_;  // one face's or pair's, in setup
   void setup_lights_smooth(int i);
   // Flat: T = min(T(c0, f0), T(c0, f(t))) of pair i past its bound (Eq. 14, MODEL_NOTES §8), the one after
@@ -1180,7 +1197,7 @@ void FastSearch::scan_flat(std::vector<double>& reached) {
     // flat_shade: clamp(n · l, 0, 1), written out (as Eigen's dot sums it) so that the loop vectorizes.
     face_cosines(nL, fc.n[0], fc.n[1], fc.n[2], lx_.data(), ly_.data(), lz_.data(), true, y);
   }
-  scan_dc_.resize(nL);
+  scan_dc_.resize(nL), scan_pass_.resize(nL);
   const double t = t_;
   for (int i = 0; i < static_cast<int>(pairs_.size()); ++i) {
     const Pair& p = pairs_[static_cast<std::size_t>(i)];
@@ -1191,8 +1208,9 @@ void FastSearch::scan_flat(std::vector<double>& reached) {
     double* dc = scan_dc_.data();
     // The pair's contrast change under every light at once, then the lights past their bounds.
     pair_changes(nL, yf, yg, &scan_c0_[at], ctx_.black, dc);
+    if (!scan_candidates(nL, dc, kT, t_lb, t, reached.data(), scan_pass_.data())) continue;
     for (std::size_t j = 0; j < nL; ++j) {
-      if (!(dc[j] >= kT[j]) || dc[j] == 0.0 || t < t_lb[j] || t < light_bound_[j] || reached[j] >= 1.0) continue;
+      if (!scan_pass_[j]) continue;
       UnitLight& x = ul(i, static_cast<int>(j));
       const double c = michelson(std::max(yf[j], yg[j]), std::min(yf[j], yg[j]), ctx_.black);
       const double dc = std::fabs(c - x.c0);
