@@ -1041,16 +1041,20 @@ void FastSearch::setup_flat(std::int32_t v, const Eigen::Vector3d& u) {
   const auto& F = mesh_.faces();
   const auto& adj = mesh_.face_adjacency();
   const std::size_t nL = lights_.size();
-  faces_.clear();
   pairs_.clear();
+  // The faces are written over the previous vertex's (a Face is large, and flat shading sets few of its
+  // fields), then the vector cut to the count.
+  std::size_t count = 0;
   auto add_face = [&](std::int32_t g) {
-    for (std::size_t i = 0; i < faces_.size(); ++i)
+    for (std::size_t i = 0; i < count; ++i)
       if (faces_[i].id == g) return static_cast<int>(i);
-    Face fc;
+    if (count == faces_.size()) faces_.emplace_back();
+    Face& fc = faces_[count++];
     fc.id = g;
     fc.step = 0;
     fc.local[0] = fc.local[1] = fc.local[2] = -1;
     fc.corner_v = -1;
+    fc.A.setZero(), fc.B.setZero(), fc.Q = 0.0;
     fc.n = FN.row(g).transpose();
     for (int k = 0; k < 3; ++k) fc.P0.col(k) = V.row(F(g, k)).transpose();
     for (int k = 0; k < 3; ++k)
@@ -1061,8 +1065,7 @@ void FastSearch::setup_flat(std::int32_t v, const Eigen::Vector3d& u) {
         const double an = fc.A.norm();
         fc.Q = an > 0 ? fc.B.norm() / an : kInf;
       }
-    faces_.push_back(fc);
-    return static_cast<int>(faces_.size() - 1);
+    return static_cast<int>(count - 1);
   };
   // The pairs in the reference's order: each interior edge of each face incident to v, once.
   for (const std::int32_t f : mesh_.vertex_faces()[static_cast<std::size_t>(v)]) {
@@ -1079,6 +1082,7 @@ void FastSearch::setup_flat(std::int32_t v, const Eigen::Vector3d& u) {
       pairs_.push_back(p);
     }
   }
+  faces_.resize(count);
   light_bound_.assign(nL, kInf);
   for (Pair& p : pairs_) p.S0 = csf_flat(p.freq0, ctx_.scene.flat_csf);
   if (batched_flat()) return setup_flat_lights();
