@@ -263,29 +263,53 @@ detail::VertexThreshold reference_threshold(const Context& ctx, const FaceAnalys
 
 }  // namespace
 
-std::vector<Eigen::Vector3d> light_directions(const LightSet& lights, const Eigen::Vector3d& n, double mean_angle) {
-  std::vector<Eigen::Vector3d> out;
-  if (std::holds_alternative<std::monostate>(lights)) return out;
+namespace detail {
+
+LightSetSampler::LightSetSampler(const LightSet& lights) {
+  if (std::holds_alternative<std::monostate>(lights)) return;
+  const double golden = M_PI * (3.0 - std::sqrt(5.0));  // golden angle
+  const auto* band = std::get_if<GrazingBandLights>(&lights);
+  const int count = band ? band->n : std::get<HemisphereLights>(lights).n;
+  for (int i = 0; i < count; ++i) {
+    cos_azimuth_.push_back(std::cos(golden * i));
+    sin_azimuth_.push_back(std::sin(golden * i));
+    if (band) {
+      band_fraction_.push_back(band->lo + (band->hi - band->lo) * (i + 0.5) / band->n);
+    } else {  // spherical Fibonacci: the polar angles do not depend on the vertex
+      const double polar = std::acos(1.0 - (i + 0.5) / count);
+      cos_polar_.push_back(std::cos(polar));
+      sin_polar_.push_back(std::sin(polar));
+    }
+  }
+}
+
+void LightSetSampler::directions(const Eigen::Vector3d& n, double mean_angle, std::vector<Eigen::Vector3d>& out) const {
+  out.clear();
+  if (cos_azimuth_.empty()) return;
   // A tangent frame from the axis least aligned with n (deterministic).
   int k = 0;
   for (int i = 1; i < 3; ++i)
     if (std::fabs(n[i]) < std::fabs(n[k])) k = i;
   const Eigen::Vector3d t1 = n.cross(Eigen::Vector3d::Unit(k)).normalized();
   const Eigen::Vector3d t2 = n.cross(t1);
-  const double golden = M_PI * (3.0 - std::sqrt(5.0));  // golden angle
-  auto direction = [&](double polar, double azimuth) {
-    return Eigen::Vector3d(std::cos(polar) * n + std::sin(polar) * (std::cos(azimuth) * t1 + std::sin(azimuth) * t2));
-  };
-  if (const auto* band = std::get_if<GrazingBandLights>(&lights)) {
-    const double phi_max = M_PI / 2 - mean_angle;
-    for (int i = 0; i < band->n; ++i) {
-      const double polar = phi_max * (band->lo + (band->hi - band->lo) * (i + 0.5) / band->n);
-      out.push_back(direction(polar, golden * i));
+  const double phi_max = M_PI / 2 - mean_angle;
+  for (std::size_t i = 0; i < cos_azimuth_.size(); ++i) {
+    double cp, sp;
+    if (band_fraction_.empty()) {
+      cp = cos_polar_[i], sp = sin_polar_[i];
+    } else {
+      const double polar = phi_max * band_fraction_[i];
+      cp = std::cos(polar), sp = std::sin(polar);
     }
-  } else {
-    const int count = std::get<HemisphereLights>(lights).n;
-    for (int i = 0; i < count; ++i) out.push_back(direction(std::acos(1.0 - (i + 0.5) / count), golden * i));
+    out.emplace_back(cp * n + sp * (cos_azimuth_[i] * t1 + sin_azimuth_[i] * t2));
   }
+}
+
+}  // namespace detail
+
+std::vector<Eigen::Vector3d> light_directions(const LightSet& lights, const Eigen::Vector3d& n, double mean_angle) {
+  std::vector<Eigen::Vector3d> out;
+  detail::LightSetSampler(lights).directions(n, mean_angle, out);
   return out;
 }
 

@@ -24,6 +24,18 @@
 namespace jndmesh::detail {
 
 // What every probability evaluation needs of the scene, computed once.
+// light_directions (MODEL_NOTES §7) with what does not depend on the vertex computed once: the
+// azimuths' cosines and sines (golden angle), the band's polar fractions or the hemisphere's polar angles.
+class LightSetSampler {
+ public:
+  explicit LightSetSampler(const LightSet& lights);
+  // The set's directions around unit normal n (none for the scene's own light), into `out`.
+  void directions(const Eigen::Vector3d& n, double mean_angle, std::vector<Eigen::Vector3d>& out) const;
+
+ private:
+  std::vector<double> cos_azimuth_, sin_azimuth_, band_fraction_, cos_polar_, sin_polar_;
+};
+
 struct Context {
   const Mesh& mesh;
   const Scene& scene;
@@ -32,10 +44,11 @@ struct Context {
   double global_luminance;
   BartenAtLuminance sensitivity;
   double black;  // L_black / l
+  LightSetSampler light_set;  // options.lights
   Context(const Mesh& m, const Scene& s, const JndOptions& o)
       : mesh(m), scene(s), options(o), view(view_geometry(s, m)),
         global_luminance(s.display.peak_luminance * effective_energy(s, m)), sensitivity(global_luminance, s.csf),
-        black(s.display.black_luminance / global_luminance) {}
+        black(s.display.black_luminance / global_luminance), light_set(o.lights) {}
 };
 
 // The state of an affected face before the move, under the light being searched.
@@ -81,16 +94,23 @@ inline double mean_face_angle(const Mesh& mesh, std::int32_t v) {
 }
 
 // The lights a vertex's threshold is minimized over: the scene's light, or the light set around its
-// normal, carrying the scene light's effective energy.
-inline std::vector<Light> vertex_lights(const Context& ctx, std::int32_t v, double energy) {
-  std::vector<Light> lights;
+// normal, carrying the scene light's effective energy; `dirs` is scratch space.
+inline void vertex_lights(const Context& ctx, std::int32_t v, double energy, std::vector<Light>& lights,
+                          std::vector<Eigen::Vector3d>& dirs) {
+  lights.clear();
   if (std::holds_alternative<std::monostate>(ctx.options.lights)) {
     lights.push_back(ctx.scene.light);
-    return lights;
+    return;
   }
   const Eigen::Vector3d n = ctx.mesh.vertex_normals().row(v).transpose();
-  for (const Eigen::Vector3d& l : light_directions(ctx.options.lights, n, mean_face_angle(ctx.mesh, v)))
-    lights.push_back(DirectionalLight{l, energy});
+  ctx.light_set.directions(n, mean_face_angle(ctx.mesh, v), dirs);
+  for (const Eigen::Vector3d& l : dirs) lights.push_back(DirectionalLight{l, energy});
+}
+
+inline std::vector<Light> vertex_lights(const Context& ctx, std::int32_t v, double energy) {
+  std::vector<Light> lights;
+  std::vector<Eigen::Vector3d> dirs;
+  vertex_lights(ctx, v, energy, lights, dirs);
   return lights;
 }
 

@@ -1545,7 +1545,7 @@ VertexThreshold FastSearch::run(std::int32_t v, const Eigen::Vector3d& u, const 
 }
 
 void FastSearch::start_vertex(std::int32_t v) {
-  lights_ = vertex_lights(ctx_, v, sh_.energy);
+  vertex_lights(ctx_, v, sh_.energy, lights_, light_dirs_);
   light_dirs_.resize(lights_.size());
   for (std::size_t j = 0; j < lights_.size(); ++j)
     if (const auto* dl = std::get_if<DirectionalLight>(&lights_[j])) light_dirs_[j] = dl->direction.normalized();
