@@ -171,6 +171,31 @@ bool scan_candidates(std::size_t nL, const double* __restrict dc, const double* 
   return any != 0;
 }
 
+// reach_flat's test of one light over every pair: its faces' shadings (clamp(n · l, 0, 1), summed as Eigen's
+// dot sums it), each pair's contrast change and whether it passes the pair's bounds (t >= t_lb, dc != 0,
+// dc >= kappa T_lb), with the pairs' values under this light contiguous. Returns whether any passes.
+JNDMESH_AVX2_CLONE
+bool flat_light_changes(std::size_t nF, std::size_t nP, const double* __restrict nx, const double* __restrict ny,
+                        const double* __restrict nz, double lx, double ly, double lz, const int* __restrict pf,
+                        const int* __restrict pg, const double* __restrict c0, const double* __restrict kT,
+                        const double* __restrict t_lb, double t, double black, double* __restrict y,
+                        double* __restrict dc, unsigned char* __restrict pass) {
+  for (std::size_t f = 0; f < nF; ++f) {
+    const double d = nx[f] * lx + ny[f] * ly + nz[f] * lz;
+    y[f] = d < 0.0 ? 0.0 : (1.0 < d ? 1.0 : d);
+  }
+  unsigned char any = 0;
+  for (std::size_t i = 0; i < nP; ++i) {
+    const double a = y[pf[i]], b = y[pg[i]];
+    const double d = std::fabs(michelson(a < b ? b : a, b < a ? b : a, black) - c0[i]);
+    dc[i] = d;
+    const unsigned char p = (t >= t_lb[i]) & (d != 0.0) & (d >= kT[i]);
+    pass[i] = p;
+    any |= p;
+  }
+  return any != 0;
+}
+
 // One face's contrast change |michelson(y_max, y_min) - c0| under every light.
 JNDMESH_AVX2_CLONE
 void scan_changes(std::size_t nL, const double* __restrict y_max, const double* __restrict y_min,
@@ -469,6 +494,11 @@ class FastSearch {
   // first, without branches, then the units past their bounds in select's order.
   double reach_flat(int j);
   std::vector<double> reach_y_, reach_dc_;
+  std::vector<unsigned char> reach_pass_;
+  // Flat light sets: the faces' normals at the current step as arrays (set_step updates the moving ones),
+  // the pairs' faces, and the scan's c0, kappa T_lb and t_lb light-major (a light's pairs contiguous).
+  std::vector<double> flat_nx_, flat_ny_, flat_nz_, lm_c0_, lm_kT_, lm_t_lb_;
+  std::vector<int> pair_f_, pair_g_;
   // The crossing of light j in (lo, hi] by bisection to the tolerance; false when it cannot beat `best`.
   bool solve(int j, double lo, double hi, double best, double* threshold);
   // The same bisection for the lights group_[b, e) at once, keeping the lowest crossing in best /
@@ -1141,6 +1171,13 @@ void FastSearch::setup_flat_lights() {
     face_cosines(nL, fn[0], fn[1], fn[2], lx_.data(), ly_.data(), lz_.data(), false, &face_cos_[f * nL]);
   }
   double *A = setup_A_.data(), *T_lb = setup_T_lb_.data();
+  const std::size_t nP = pairs_.size();
+  flat_nx_.resize(faces_.size()), flat_ny_.resize(faces_.size()), flat_nz_.resize(faces_.size());
+  for (std::size_t f = 0; f < faces_.size(); ++f)
+    flat_nx_[f] = faces_[f].n[0], flat_ny_[f] = faces_[f].n[1], flat_nz_[f] = faces_[f].n[2];
+  pair_f_.resize(nP), pair_g_.resize(nP);
+  for (std::size_t i = 0; i < nP; ++i) pair_f_[i] = pairs_[i].f, pair_g_[i] = pairs_[i].g;
+  lm_c0_.resize(n), lm_kT_.resize(n), lm_t_lb_.resize(n);
   for (std::size_t i = 0; i < pairs_.size(); ++i) {
     const Pair& p = pairs_[i];
     const Face &ff = faces_[static_cast<std::size_t>(p.f)], &fg = faces_[static_cast<std::size_t>(p.g)];
@@ -1163,6 +1200,7 @@ void FastSearch::setup_flat_lights() {
       x.dark = !(cf[j] > 0.0) && !(cg[j] > 0.0);  // y1 == 0 and y2 == 0
       light_bound_[j] = std::min(light_bound_[j], x.t_lb);
       if (ignore_dark && x.dark) t_lb[j] = kInf;
+      lm_c0_[j * nP + i] = c0[j], lm_kT_[j * nP + i] = kT[j], lm_t_lb_[j * nP + i] = t_lb[j];
     }
   }
 }
@@ -1225,30 +1263,22 @@ void FastSearch::scan_flat(std::vector<double>& reached) {
 }
 
 double FastSearch::reach_flat(int j) {
-  const std::size_t nL = lights_.size(), nP = pairs_.size(), jj = static_cast<std::size_t>(j);
-  const double lx = lx_[jj], ly = ly_[jj], lz = lz_[jj], black = ctx_.black;
-  reach_y_.resize(faces_.size()), reach_dc_.resize(nP);
-  for (std::size_t f = 0; f < faces_.size(); ++f) {  // flat_shade, n · l as Eigen's dot sums it
-    const Eigen::Vector3d& n = face_at_step(static_cast<int>(f)).n;
-    const double d = n[0] * lx + n[1] * ly + n[2] * lz;
-    reach_y_[f] = d < 0.0 ? 0.0 : (1.0 < d ? 1.0 : d);
-  }
-  for (std::size_t i = 0; i < nP; ++i) {
-    const double a = reach_y_[static_cast<std::size_t>(pairs_[i].f)], b = reach_y_[static_cast<std::size_t>(pairs_[i].g)];
-    reach_dc_[i] = std::fabs(michelson(a < b ? b : a, b < a ? b : a, black) - scan_c0_[i * nL + jj]);
-  }
-  // select's reach test (the first unit from the hint that reaches; the best ratio and its unit otherwise),
-  // with kappa T_lb from the scan's array and t_lb (+inf for units ignored as dark).
+  const std::size_t nF = faces_.size(), nP = pairs_.size(), jj = static_cast<std::size_t>(j), at = jj * nP;
+  reach_y_.resize(nF), reach_dc_.resize(nP), reach_pass_.resize(nP);
+  if (!flat_light_changes(nF, nP, flat_nx_.data(), flat_ny_.data(), flat_nz_.data(), lx_[jj], ly_[jj], lz_[jj],
+                          pair_f_.data(), pair_g_.data(), &lm_c0_[at], &lm_kT_[at], &lm_t_lb_[at], t_, ctx_.black,
+                          reach_y_.data(), reach_dc_.data(), reach_pass_.data()))
+    return 0.0;
+  // select's reach test (the first unit from the hint that reaches; the best ratio and its unit otherwise).
   const int n = static_cast<int>(nP), first = hint_[jj];
   double best = 0.0;
   for (int step = 0; step < n; ++step) {
     const int i = first + step < n ? first + step : first + step - n;
-    const std::size_t at = static_cast<std::size_t>(i) * nL + jj;
+    if (!reach_pass_[static_cast<std::size_t>(i)]) continue;
     const double dc = reach_dc_[static_cast<std::size_t>(i)];
-    if (t_ < scan_t_lb_[at] || dc == 0.0 || dc < scan_kT_[at]) continue;
-    const Pair& p = pairs_[static_cast<std::size_t>(i)];
-    const double a = reach_y_[static_cast<std::size_t>(p.f)], b = reach_y_[static_cast<std::size_t>(p.g)];
-    const double c = michelson(std::max(a, b), std::min(a, b), black);
+    const double a = reach_y_[static_cast<std::size_t>(pair_f_[static_cast<std::size_t>(i)])];
+    const double b = reach_y_[static_cast<std::size_t>(pair_g_[static_cast<std::size_t>(i)])];
+    const double c = michelson(std::max(a, b), std::min(a, b), ctx_.black);
     const double ratio = dc / (sh_.kappa * threshold_flat_after(i, ul(i, j), c, dc, false));
     if (ratio > best) {
       best = ratio, hint_[jj] = i;
@@ -1388,6 +1418,13 @@ void FastSearch::set_step(double t) {
   t_ = t;
   ++step_;
   moved_ = mesh_.vertices().row(v_).transpose() + t * u_;
+  if (batched_flat()) {  // every step reads every face (reach_flat, scan_flat): the moving ones now
+    for (std::size_t f = 0; f < faces_.size(); ++f) {
+      if (faces_[f].corner_v < 0) continue;
+      const Eigen::Vector3d& n = update_face(faces_[f]).n;
+      flat_nx_[f] = n[0], flat_ny_[f] = n[1], flat_nz_[f] = n[2];
+    }
+  }
   if (!sh_.flat) {
     for (std::size_t i = 0; i < W_.size(); ++i) {
       const Eigen::Vector3d c = s_[i] + t * a_[i];
