@@ -568,7 +568,12 @@ class FastSearch {
   void setup_lights_smooth(int i);
   // Flat: T = min(T(c0, f0), T(c0, f(t))) of pair i past its bound (Eq. 14, MODEL_NOTES §8), the one after
   // the move only where it matters (dc below kappa T0, or `always`); the CSF values kept per pair.
-  double threshold_flat_after(int i, UnitLight& x, double c, double dc, bool always);
+  // c0 and T0 are the unit's (T0 NaN until computed here).
+  double threshold_flat_after(int i, double c0, double& T0, double c, double dc, bool always);
+  // Flat light sets keep their units' state in arrays (pair-major, as the scan's): T_lb, T0 (lazily) and
+  // whether both faces were unlit; the final evaluation copies one light's into unit_light_ for select.
+  std::vector<double> flat_T_lb_, flat_T0_;
+  std::vector<unsigned char> flat_dark_;
   // Units whose threshold needs the regularity fit, and per light the upper bound of their ratio.
   struct Deferred {
     int i, j;
@@ -1162,15 +1167,16 @@ void FastSearch::setup_flat_lights() {
   const double black = ctx_.black;  // in a local: a member read in the loops below would keep them scalar
   const DalyMasking& dm = ctx_.scene.flat_masking;
   const bool ignore_dark = ctx_.options.dark_faces == DarkFaces::Ignore;
-  unit_light_.resize(n);
   scan_c0_.resize(n), scan_kT_.resize(n), scan_t_lb_.resize(n);
-  setup_A_.resize(nL), setup_T_lb_.resize(nL);
+  flat_T_lb_.resize(n), flat_dark_.resize(n);
+  flat_T0_.assign(n, kNaN);
+  setup_A_.resize(nL);
   face_cos_.resize(faces_.size() * nL);
   for (std::size_t f = 0; f < faces_.size(); ++f) {  // n · l as Eigen's dot sums it
     const Eigen::Vector3d& fn = faces_[f].n;
     face_cosines(nL, fn[0], fn[1], fn[2], lx_.data(), ly_.data(), lz_.data(), false, &face_cos_[f * nL]);
   }
-  double *A = setup_A_.data(), *T_lb = setup_T_lb_.data();
+  double* A = setup_A_.data();
   const std::size_t nP = pairs_.size();
   flat_nx_.resize(faces_.size()), flat_ny_.resize(faces_.size()), flat_nz_.resize(faces_.size());
   for (std::size_t f = 0; f < faces_.size(); ++f)
@@ -1184,7 +1190,8 @@ void FastSearch::setup_flat_lights() {
     const double Q = std::max(ff.Q, fg.Q), Qf = ff.Q, Qg = fg.Q;
     const double* cf = &face_cos_[static_cast<std::size_t>(p.f) * nL];
     const double* cg = &face_cos_[static_cast<std::size_t>(p.g) * nL];
-    double *c0 = &scan_c0_[i * nL], *kT = &scan_kT_[i * nL], *t_lb = &scan_t_lb_[i * nL];
+    double *c0 = &scan_c0_[i * nL], *kT = &scan_kT_[i * nL], *t_lb = &scan_t_lb_[i * nL], *T_lb = &flat_T_lb_[i * nL];
+    unsigned char* dark = &flat_dark_[i * nL];
     flat_pair_state(nL, cf, cg, black, sh_.bound.value.data(), sh_.bound.n, c0, A, T_lb);
     // See setup_flat: the bound at the pattern's own CSF value where it does not move, then t_lb.
     const bool own = !p.moves && p.S0 > 0.0 && dm.s == 1.0;
@@ -1193,28 +1200,28 @@ void FastSearch::setup_flat_lights() {
       for (std::size_t j = 0; j < nL; ++j)
         T_lb[j] = std::max(T_lb[j], std::max(1.0, dm.k1 * std::pow(dm.k2 * c0[j] * S0, dm.s)) / S0 * (1.0 - 1e-12));
     flat_silence_bounds(nL, c0, A, cf, cg, own, k12, S0, sh_.kappa, Q, Qf, Qg, T_lb, kT, t_lb);
+    double* bound = light_bound_.data();
     for (std::size_t j = 0; j < nL; ++j) {
-      // Field by field into place (a local copied whole stalls on store forwarding).
-      UnitLight& x = unit_light_[i * nL + j];
-      x.c0 = c0[j], x.A = A[j], x.T_lb = T_lb[j], x.t_lb = t_lb[j], x.T0 = kNaN;
-      x.dark = !(cf[j] > 0.0) && !(cg[j] > 0.0);  // y1 == 0 and y2 == 0
-      light_bound_[j] = std::min(light_bound_[j], x.t_lb);
-      if (ignore_dark && x.dark) t_lb[j] = kInf;
-      lm_c0_[j * nP + i] = c0[j], lm_kT_[j * nP + i] = kT[j], lm_t_lb_[j * nP + i] = t_lb[j];
+      dark[j] = !(cf[j] > 0.0) & !(cg[j] > 0.0);  // y1 == 0 and y2 == 0
+      bound[j] = t_lb[j] < bound[j] ? t_lb[j] : bound[j];
     }
+    if (ignore_dark)
+      for (std::size_t j = 0; j < nL; ++j) t_lb[j] = dark[j] ? kInf : t_lb[j];
+    for (std::size_t j = 0; j < nL; ++j)
+      lm_c0_[j * nP + i] = c0[j], lm_kT_[j * nP + i] = kT[j], lm_t_lb_[j * nP + i] = t_lb[j];
   }
 }
 
-double FastSearch::threshold_flat_after(int i, UnitLight& x, double c, double dc, bool always) {
+double FastSearch::threshold_flat_after(int i, double c0, double& T0, double c, double dc, bool always) {
   const Scene& sc = ctx_.scene;
   Pair& p = pairs_[static_cast<std::size_t>(i)];
   // threshold_flat(c0, f) = dis(c0 S) / S with S = csf_flat(f): S depends on the pattern only.
-  auto T_at = [&](double S) { return discrimination_flat(x.c0 * S, sc.flat_masking) / S; };
-  if (std::isnan(x.T0)) x.T0 = x.c0 > 0.0 ? T_at(p.S0) : kInf;
-  double T = x.T0;
+  auto T_at = [&](double S) { return discrimination_flat(c0 * S, sc.flat_masking) / S; };
+  if (std::isnan(T0)) T0 = c0 > 0.0 ? T_at(p.S0) : kInf;
+  double T = T0;
   // The frequency after the move differs from freq0 only where the pattern moves; otherwise
   // T(c0, f(t)) is T0 itself, except where c0 = 0 leaves T0 undefined.
-  if ((dc < sh_.kappa * T || always) && c > 0.0 && (p.moves || !(x.c0 > 0.0))) {
+  if ((dc < sh_.kappa * T || always) && c > 0.0 && (p.moves || !(c0 > 0.0))) {
     if (p.S_step != step_) {
       auto position = [&](std::int32_t w) -> Eigen::Vector3d {
         return w == v_ ? moved_ : Eigen::Vector3d(mesh_.vertices().row(w).transpose());
@@ -1253,10 +1260,9 @@ void FastSearch::scan_flat(std::vector<double>& reached) {
     if (!scan_candidates(nL, dc, kT, t_lb, t, reached.data(), scan_pass_.data())) continue;
     for (std::size_t j = 0; j < nL; ++j) {
       if (!scan_pass_[j]) continue;
-      UnitLight& x = ul(i, static_cast<int>(j));
       const double c = michelson(std::max(yf[j], yg[j]), std::min(yf[j], yg[j]), ctx_.black);
-      const double dc = std::fabs(c - x.c0);
-      const double ratio = dc / (kappa * threshold_flat_after(i, x, c, dc, false));
+      const double dc = std::fabs(c - scan_c0_[at + j]);
+      const double ratio = dc / (kappa * threshold_flat_after(i, scan_c0_[at + j], flat_T0_[at + j], c, dc, false));
       if (ratio >= 1.0) reached[j] = ratio, hint_[j] = i;
     }
   }
@@ -1279,7 +1285,8 @@ double FastSearch::reach_flat(int j) {
     const double a = reach_y_[static_cast<std::size_t>(pair_f_[static_cast<std::size_t>(i)])];
     const double b = reach_y_[static_cast<std::size_t>(pair_g_[static_cast<std::size_t>(i)])];
     const double c = michelson(std::max(a, b), std::min(a, b), ctx_.black);
-    const double ratio = dc / (sh_.kappa * threshold_flat_after(i, ul(i, j), c, dc, false));
+    const std::size_t u = static_cast<std::size_t>(i) * lights_.size() + jj;
+    const double ratio = dc / (sh_.kappa * threshold_flat_after(i, scan_c0_[u], flat_T0_[u], c, dc, false));
     if (ratio > best) {
       best = ratio, hint_[jj] = i;
       if (ratio >= 1.0) return ratio;
@@ -1289,7 +1296,18 @@ double FastSearch::reach_flat(int j) {
 }
 
 double FastSearch::evaluate_flat(int j, bool margin, std::int32_t* face, bool* dark) {
-  if (!margin && batched_flat()) return reach_flat(j);
+  if (batched_flat()) {
+    if (!margin) return reach_flat(j);
+    // The final evaluation (once per vertex): light j's units from the arrays, for select.
+    const std::size_t nL = lights_.size(), jj = static_cast<std::size_t>(j);
+    unit_light_.resize(pairs_.size() * nL);
+    for (std::size_t i = 0; i < pairs_.size(); ++i) {
+      UnitLight& x = unit_light_[i * nL + jj];
+      const std::size_t u = i * nL + jj;
+      x.c0 = scan_c0_[u], x.T_lb = flat_T_lb_[u], x.T0 = flat_T0_[u], x.dark = flat_dark_[u] != 0;
+      x.t_lb = scan_t_lb_[u];  // +inf where ignored as dark: select skips those either way
+    }
+  }
   const double kappa = sh_.kappa;
   const Light& light = lights_[static_cast<std::size_t>(j)];
   const bool point = !std::holds_alternative<DirectionalLight>(light);
@@ -1311,7 +1329,7 @@ double FastSearch::evaluate_flat(int j, bool margin, std::int32_t* face, bool* d
     const double c = michelson(std::max(y1, y2), std::min(y1, y2), ctx_.black);
     o.dc = std::fabs(c - x.c0);
     if (o.dc == 0.0 || o.dc < floor * kappa * x.T_lb) return o;
-    o.T = threshold_flat_after(i, x, c, o.dc, margin);
+    o.T = threshold_flat_after(i, x.c0, x.T0, c, o.dc, margin);
     o.evaluated = true;
     o.ratio = o.dc / (kappa * o.T);
     o.face = faces_[static_cast<std::size_t>(p.f)].id;
