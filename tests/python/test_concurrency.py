@@ -64,16 +64,21 @@ def test_result_views_outlive_their_mesh(real_mesh):
 @pytest.mark.skipif(sys.platform == "win32", reason="POSIX signals")
 def test_ctrl_c_stops_a_long_jnd_promptly_and_leaves_no_file(real_path, tmp_path):
     out = tmp_path / "jnd.npz"
-    # A JND profile of a 35k-vertex mesh under 64 hemisphere lights takes tens of seconds.
+    # A JND profile of a 35k-vertex mesh under 512 hemisphere lights takes tens of seconds (64 lights,
+    # once enough, now take about 2 s).
     p = subprocess.Popen([sys.executable, "-m", "jndmesh", "jnd", str(real_path("bunny_35947.ply")), "--lights",
-                          "hemisphere", "--npz", str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                         cwd=tmp_path)
+                          "hemisphere", "--n-lights", "512", "--npz", str(out)], stdout=subprocess.PIPE,
+                         stderr=subprocess.PIPE, text=True, cwd=tmp_path,
+                         # a suite started in the background (`pytest &`) has SIGINT ignored, and a child
+                         # would inherit that: the child gets the default, so that Python handles it.
+                         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     time.sleep(3.0)  # past start-up, inside the C++ search
     assert p.poll() is None, p.communicate()
     t0 = time.perf_counter()
     p.send_signal(signal.SIGINT)
     _, err = p.communicate(timeout=30)
     stopped = time.perf_counter() - t0
-    assert p.returncode == 130 and "interrupted" in err and "Traceback" not in err
+    assert p.returncode == 130 and "interrupted" in err and "Traceback" not in err, (
+        p.returncode, err, out.exists(), signal.getsignal(signal.SIGINT), stopped)
     assert stopped < 2.0
     assert not out.exists() and not list(tmp_path.iterdir())
