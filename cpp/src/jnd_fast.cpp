@@ -499,11 +499,12 @@ class FastSearch {
   // the pairs' faces, and the scan's c0, kappa T_lb and t_lb light-major (a light's pairs contiguous).
   std::vector<double> flat_nx_, flat_ny_, flat_nz_, lm_c0_, lm_kT_, lm_t_lb_;
   std::vector<int> pair_f_, pair_g_;
-  // The crossing of light j in (lo, hi] by bisection to the tolerance; false when it cannot beat `best`.
-  bool solve(int j, double lo, double hi, double best, double* threshold);
-  // The same bisection for the lights group_[b, e) at once, keeping the lowest crossing in best /
-  // best_light: every light visits its own midpoints, but lights on the same path share each step.
-  void solve_group(std::size_t b, std::size_t e, double lo, double hi, double& best, int& best_light);
+  // The crossings of the lights group_[b, e) in (lo, hi] by bisection to the tolerance, keeping the lowest
+  // in best / best_light (then the lowest light index); each light visits its own midpoints, but lights on
+  // the same path share each step. `confirm_at` > 0: a crossing counts only if its light also reaches tau
+  // there (the scan point, for the lights left undecided at it).
+  void solve_group(std::size_t b, std::size_t e, double lo, double hi, double& best, int& best_light,
+                   double confirm_at = 0.0);
   std::vector<int> group_;
   double initial_threshold_smooth(int i, int j);
   double initial_frequency(int i, int j);  // f0 of face i under light j (light sets), lazily
@@ -1457,36 +1458,30 @@ double FastSearch::evaluate(int j, bool margin, std::int32_t* face, bool* dark) 
   return sh_.flat ? evaluate_flat(j, margin, face, dark) : evaluate_smooth(j, margin, face, dark);
 }
 
-// The reference's bisection of (lo, hi], visiting the same midpoints (so that a p that is not monotone
-// in the bracket gives the same crossing), each decided by the bounded reach test; it stops once the
-// lower end passes `best`, where this light can no longer be the minimum.
-bool FastSearch::solve(int j, double lo, double hi, double best, double* threshold) {
-  std::int32_t face = -1;
-  bool dark = false;
-  while (hi - lo > sh_.tolerance * hi) {
-    if (lo >= best) return false;
-    const double mid = 0.5 * (lo + hi);
-    set_step(mid);
-    if (evaluate(j, false, &face, &dark) >= 1.0) hi = mid;
-    else lo = mid;
-  }
-  *threshold = hi;
-  return true;
-}
-
 // Lights whose bisections have taken the same decisions so far sit in one bracket: each step (the moved
 // normals, the faces updated or prepared there, the patterns' CSF values) is then computed once for all
 // of them, and the group splits by the light's own decision at the midpoint. The lower part is solved first
 // (depth first), so that the upper part, whose crossings lie above the midpoint, is ruled out as soon as a
-// light of the lower part has a crossing (the prune of solve: lo >= best). Each light's decisions, hence
-// its crossing, are those of solve; the best (lowest, then the lowest light index) is the same.
-void FastSearch::solve_group(std::size_t b, std::size_t e, double lo, double hi, double& best, int& best_light) {
+// light of the lower part has a crossing (the prune: lo >= best). Each light's decisions, hence
+// its crossing, are those of the reference's bisection of (lo, hi] (the same midpoints, so that a p that is
+// not monotone in the bracket gives the same crossing), each decided by the bounded reach test; a light
+// stops once its lower end passes the best, where it can no longer be the minimum. The best (lowest, then
+// the lowest light index) does not depend on the order in which the lights are solved.
+void FastSearch::solve_group(std::size_t b, std::size_t e, double lo, double hi, double& best, int& best_light,
+                             double confirm_at) {
   std::int32_t face = -1;
   bool dark = false;
   while (b < e) {
     if (!(hi - lo > sh_.tolerance * hi)) {
-      for (std::size_t k = b; k < e; ++k)
-        if (hi < best || (hi == best && group_[k] < best_light)) best = hi, best_light = group_[k];
+      for (std::size_t k = b; k < e; ++k) {
+        const int j = group_[k];
+        if (!(hi < best || (hi == best && j < best_light))) continue;
+        if (confirm_at > 0.0) {
+          set_step(confirm_at);
+          if (evaluate(j, false, &face, &dark) < 1.0) continue;
+        }
+        best = hi, best_light = j;
+      }
       return;
     }
     if (lo >= best) return;
@@ -1496,7 +1491,7 @@ void FastSearch::solve_group(std::size_t b, std::size_t e, double lo, double hi,
     std::size_t m = b;
     for (std::size_t k = b; k < e; ++k)
       if (evaluate(group_[k], false, &face, &dark) >= 1.0) std::swap(group_[k], group_[m++]);
-    solve_group(b, m, lo, mid, best, best_light);
+    solve_group(b, m, lo, mid, best, best_light, confirm_at);
     b = m, lo = mid;
   }
 }
@@ -1686,15 +1681,18 @@ VertexThreshold FastSearch::search(const ScanGrid& grid) {
       if (upper_[static_cast<std::size_t>(j)] >= 1.0 && reached[static_cast<std::size_t>(j)] < 1.0)
         undecided_.emplace_back(-upper_[static_cast<std::size_t>(j)], j);
     std::sort(undecided_.begin(), undecided_.end());
-    for (const auto& [neg_upper, j] : undecided_) {
-      double t = hi0;
-      if (lo0 > 0.0 && !solve(j, lo0, hi0, best, &t)) continue;
-      if (!(t < best || (t == best && j < best_light))) continue;
-      set_step(hi0);
-      std::int32_t face = -1;
-      bool dark = false;
-      if (evaluate(j, false, &face, &dark) < 1.0) continue;
-      best = t, best_light = j;
+    group_.clear();
+    for (const auto& [neg_upper, j] : undecided_) group_.push_back(j);
+    if (lo0 > 0.0) {
+      solve_group(0, group_.size(), lo0, hi0, best, best_light, hi0);
+    } else {
+      for (const int j : group_) {
+        if (!(hi0 < best || (hi0 == best && j < best_light))) continue;
+        set_step(hi0);
+        std::int32_t face = -1;
+        bool dark = false;
+        if (evaluate(j, false, &face, &dark) >= 1.0) best = hi0, best_light = j;
+      }
     }
   }
   if (best_light >= 0) {
