@@ -351,8 +351,10 @@ std::vector<JndResult> jnd_many(const Mesh& mesh, const Scene& scene, const std:
   if (!(options.tau > 0.0 && options.tau < 1.0)) throw InvalidInput("jnd: tau must be in (0, 1)");
   if (!(options.scan_start > 0 && options.scan_start < options.scan_end))
     throw InvalidInput("jnd: need 0 < scan_start < scan_end");
-  if (!(options.bisection_tolerance > 0 && options.bisection_tolerance < 1))
-    throw InvalidInput("jnd: bisection_tolerance must be in (0, 1)");
+  // Below ~1e-15 the bracket stops shrinking before it is that narrow (its midpoint rounds to an end) and
+  // the bisection would never end.
+  if (!(options.bisection_tolerance >= 1e-12 && options.bisection_tolerance < 1))
+    throw InvalidInput("jnd: bisection_tolerance must be in [1e-12, 1)");
   if (const auto* b = std::get_if<GrazingBandLights>(&options.lights)) {
     if (b->n < 1 || !(0 < b->lo && b->lo <= b->hi && b->hi < 1)) throw InvalidInput("jnd: GrazingBandLights needs n >= 1, 0 < lo <= hi < 1");
   } else if (const auto* h = std::get_if<HemisphereLights>(&options.lights)) {

@@ -23,7 +23,6 @@
 
 namespace jndmesh::detail {
 
-// What every probability evaluation needs of the scene, computed once.
 // light_directions (MODEL_NOTES §7) with what does not depend on the vertex computed once: the
 // azimuths' cosines and sines (golden angle), the band's polar fractions or the hemisphere's polar angles.
 class LightSetSampler {
@@ -36,6 +35,7 @@ class LightSetSampler {
   std::vector<double> cos_azimuth_, sin_azimuth_, band_fraction_, cos_polar_, sin_polar_;
 };
 
+// What every probability evaluation needs of the scene, computed once.
 struct Context {
   const Mesh& mesh;
   const Scene& scene;

@@ -23,7 +23,8 @@
 //  3. Only candidates bisect. A light that does not reach tau at that grid point cannot beat one that
 //     does. Each candidate bisects the same bracket as the reference to the same tolerance, visiting
 //     the same midpoints (so a p that is not monotone in the bracket gives the same crossing), and
-//     stops as soon as its lower end passes the best threshold so far. Under a light set the scan
+//     stops as soon as its lower end passes the best threshold so far; the candidates bisect together,
+//     depth first, lights on the same path sharing each step (solve_group). Under a light set the scan
 //     point's lights are decided only until one reaches tau: a light whose reach would need a
 //     regularity fit is left undecided, bisected against the best (which rules most out at the first
 //     midpoints, smaller moves than the scan point), and counted only if it reaches tau at the scan
@@ -172,14 +173,14 @@ bool scan_candidates(std::size_t nL, const double* __restrict dc, const double* 
 }
 
 // reach_flat's test of one light over every pair: its faces' shadings (clamp(n · l, 0, 1), summed as Eigen's
-// dot sums it), each pair's contrast change and whether it passes the pair's bounds (t >= t_lb, dc != 0,
+// dot sums it), each pair's contrast and its change, and whether it passes the pair's bounds (t >= t_lb, dc != 0,
 // dc >= kappa T_lb), with the pairs' values under this light contiguous. Returns whether any passes.
 JNDMESH_AVX2_CLONE
 bool flat_light_changes(std::size_t nF, std::size_t nP, const double* __restrict nx, const double* __restrict ny,
                         const double* __restrict nz, double lx, double ly, double lz, const int* __restrict pf,
                         const int* __restrict pg, const double* __restrict c0, const double* __restrict kT,
                         const double* __restrict t_lb, double t, double black, double* __restrict y,
-                        double* __restrict dc, unsigned char* __restrict pass) {
+                        double* __restrict c, double* __restrict dc, unsigned char* __restrict pass) {
   for (std::size_t f = 0; f < nF; ++f) {
     const double d = nx[f] * lx + ny[f] * ly + nz[f] * lz;
     y[f] = d < 0.0 ? 0.0 : (1.0 < d ? 1.0 : d);
@@ -187,8 +188,8 @@ bool flat_light_changes(std::size_t nF, std::size_t nP, const double* __restrict
   unsigned char any = 0;
   for (std::size_t i = 0; i < nP; ++i) {
     const double a = y[pf[i]], b = y[pg[i]];
-    const double d = std::fabs(michelson(a < b ? b : a, b < a ? b : a, black) - c0[i]);
-    dc[i] = d;
+    const double ci = michelson(a < b ? b : a, b < a ? b : a, black), d = std::fabs(ci - c0[i]);
+    c[i] = ci, dc[i] = d;
     const unsigned char p = (t >= t_lb[i]) & (d != 0.0) & (d >= kT[i]);
     pass[i] = p;
     any |= p;
@@ -493,7 +494,7 @@ class FastSearch {
   // evaluate_flat's reach test under a light set of directional lights: every pair's contrast change
   // first, without branches, then the units past their bounds in select's order.
   double reach_flat(int j);
-  std::vector<double> reach_y_, reach_dc_;
+  std::vector<double> reach_y_, reach_c_, reach_dc_;
   std::vector<unsigned char> reach_pass_;
   // Flat light sets: the faces' normals at the current step as arrays (set_step updates the moving ones),
   // the pairs' faces, and the scan's c0, kappa T_lb and t_lb light-major (a light's pairs contiguous).
@@ -546,7 +547,6 @@ class FastSearch {
   std::vector<UnitAnchor> unit_anchor_;  // read only where UnitLight's flags say it is set
   std::vector<double> light_bound_;
   std::vector<int> hint_;  // per light: the unit that had the largest ratio last time (evaluated first)
-  std::vector<std::pair<double, int>> candidates_;  // (-ratio, light) reaching tau first: the most advanced first
   std::vector<double> reached_;                     // per light: its ratio at the scan point (light sets)
   // Light sets: the directions as arrays, and one face's extremes under all of them (batched shading).
   std::vector<double> lx_, ly_, lz_, y_max_, y_min_;
@@ -582,7 +582,7 @@ class FastSearch {
   };
   std::vector<Deferred> deferred_;
   std::vector<double> upper_;
-  std::vector<std::pair<double, int>> order_, undecided_;
+  std::vector<std::pair<double, int>> order_;
   // light sets: contrasts of any face under each light before the move
   std::vector<std::int32_t> face_slot_;
   std::vector<std::int32_t> slot_faces_;
@@ -1271,21 +1271,19 @@ void FastSearch::scan_flat(std::vector<double>& reached) {
 
 double FastSearch::reach_flat(int j) {
   const std::size_t nF = faces_.size(), nP = pairs_.size(), jj = static_cast<std::size_t>(j), at = jj * nP;
-  reach_y_.resize(nF), reach_dc_.resize(nP), reach_pass_.resize(nP);
+  reach_y_.resize(nF), reach_c_.resize(nP), reach_dc_.resize(nP), reach_pass_.resize(nP);
   if (!flat_light_changes(nF, nP, flat_nx_.data(), flat_ny_.data(), flat_nz_.data(), lx_[jj], ly_[jj], lz_[jj],
                           pair_f_.data(), pair_g_.data(), &lm_c0_[at], &lm_kT_[at], &lm_t_lb_[at], t_, ctx_.black,
-                          reach_y_.data(), reach_dc_.data(), reach_pass_.data()))
+                          reach_y_.data(), reach_c_.data(), reach_dc_.data(), reach_pass_.data()))
     return 0.0;
-  // select's reach test (the first unit from the hint that reaches; the best ratio and its unit otherwise).
+  // select's reach test, kept in step with it (the first unit from the hint that reaches; the best ratio
+  // and its unit otherwise), over the arrays.
   const int n = static_cast<int>(nP), first = hint_[jj];
   double best = 0.0;
   for (int step = 0; step < n; ++step) {
     const int i = first + step < n ? first + step : first + step - n;
     if (!reach_pass_[static_cast<std::size_t>(i)]) continue;
-    const double dc = reach_dc_[static_cast<std::size_t>(i)];
-    const double a = reach_y_[static_cast<std::size_t>(pair_f_[static_cast<std::size_t>(i)])];
-    const double b = reach_y_[static_cast<std::size_t>(pair_g_[static_cast<std::size_t>(i)])];
-    const double c = michelson(std::max(a, b), std::min(a, b), ctx_.black);
+    const double dc = reach_dc_[static_cast<std::size_t>(i)], c = reach_c_[static_cast<std::size_t>(i)];
     const std::size_t u = static_cast<std::size_t>(i) * lights_.size() + jj;
     const double ratio = dc / (sh_.kappa * threshold_flat_after(i, scan_c0_[u], flat_T0_[u], c, dc, false));
     if (ratio > best) {
@@ -1299,7 +1297,8 @@ double FastSearch::reach_flat(int j) {
 double FastSearch::evaluate_flat(int j, bool margin, std::int32_t* face, bool* dark) {
   if (batched_flat()) {
     if (!margin) return reach_flat(j);
-    // The final evaluation (once per vertex): light j's units from the arrays, for select.
+    // The final evaluation (once per vertex): light j's units from the arrays, for select (unit_light_'s
+    // other entries are stale under flat light sets: nothing else reads them).
     const std::size_t nL = lights_.size(), jj = static_cast<std::size_t>(j);
     unit_light_.resize(pairs_.size() * nL);
     for (std::size_t i = 0; i < pairs_.size(); ++i) {
@@ -1595,7 +1594,7 @@ VertexThreshold FastSearch::run(std::int32_t v, const Eigen::Vector3d& u, const 
 }
 
 void FastSearch::start_vertex(std::int32_t v) {
-  vertex_lights(ctx_, v, sh_.energy, lights_, light_dirs_);
+  vertex_lights(ctx_, v, sh_.energy, lights_, light_dirs_);  // light_dirs_ as its scratch, then normalized:
   light_dirs_.resize(lights_.size());
   for (std::size_t j = 0; j < lights_.size(); ++j)
     if (const auto* dl = std::get_if<DirectionalLight>(&lights_[j])) light_dirs_[j] = dl->direction.normalized();
@@ -1635,7 +1634,7 @@ VertexThreshold FastSearch::search(const ScanGrid& grid) {
   for (const double b : light_bound_) lowest = std::min(lowest, b);
   int k = 0;
   while (grid(k) < lowest && grid(k) < grid.last) ++k;
-  std::vector<std::pair<double, int>>& candidates = candidates_;
+  std::vector<int>& candidates = group_;  // the lights reaching tau at the scan point (solve_group's order is free)
   candidates.clear();
   std::vector<double>& reached = reached_;
   reached.assign(static_cast<std::size_t>(nL), 0.0);
@@ -1648,14 +1647,14 @@ VertexThreshold FastSearch::search(const ScanGrid& grid) {
         if (batched()) scan_lights(reached);
         else scan_flat(reached);
         for (int j = 0; j < nL; ++j)
-          if (reached[static_cast<std::size_t>(j)] >= 1.0) candidates.emplace_back(-reached[static_cast<std::size_t>(j)], j);
+          if (reached[static_cast<std::size_t>(j)] >= 1.0) candidates.push_back(j);
       } else {
         for (int j = 0; j < nL; ++j) {
           if (t < light_bound_[static_cast<std::size_t>(j)]) continue;
           std::int32_t face = -1;
           bool dark = false;
           const double r = evaluate(j, false, &face, &dark);
-          if (r >= 1.0) candidates.emplace_back(-r, j);
+          if (r >= 1.0) candidates.push_back(j);
         }
       }
       if (!candidates.empty() || t >= grid.last) break;
@@ -1664,10 +1663,7 @@ VertexThreshold FastSearch::search(const ScanGrid& grid) {
   double best = kInf;
   int best_light = -1;
   if (!candidates.empty()) {
-    std::sort(candidates.begin(), candidates.end());
     const double hi0 = grid(k), lo0 = k > 0 ? grid(k - 1) : 0.0;
-    group_.clear();
-    for (const auto& [neg_ratio, j] : candidates) group_.push_back(j);
     if (lo0 > 0.0) {
       solve_group(0, group_.size(), lo0, hi0, best, best_light);
     } else {  // t_0 already reaching tau: the threshold is t_0
@@ -1676,13 +1672,9 @@ VertexThreshold FastSearch::search(const ScanGrid& grid) {
     // Lights left undecided at the scan point: bisected against the best (most are ruled out at the
     // first midpoints, at smaller displacements than the scan point's), and counted only if they also
     // reach tau at the scan point, as the reference requires of a light's crossing.
-    undecided_.clear();
-    for (int j = 0; j < nL; ++j)
-      if (upper_[static_cast<std::size_t>(j)] >= 1.0 && reached[static_cast<std::size_t>(j)] < 1.0)
-        undecided_.emplace_back(-upper_[static_cast<std::size_t>(j)], j);
-    std::sort(undecided_.begin(), undecided_.end());
     group_.clear();
-    for (const auto& [neg_upper, j] : undecided_) group_.push_back(j);
+    for (int j = 0; j < nL; ++j)
+      if (upper_[static_cast<std::size_t>(j)] >= 1.0 && reached[static_cast<std::size_t>(j)] < 1.0) group_.push_back(j);
     if (lo0 > 0.0) {
       solve_group(0, group_.size(), lo0, hi0, best, best_light, hi0);
     } else {

@@ -47,6 +47,10 @@ TEST_CASE("jnd is deterministic across thread counts and can be cancelled", "[jn
   JndOptions bad;
   bad.tau = 1.0;
   CHECK_THROWS_AS(jnd(m, Scene{}, nullptr, bad), InvalidInput);
+  // A tolerance below what doubles can bisect to would never end: refused.
+  JndOptions tiny;
+  tiny.bisection_tolerance = 1e-16;
+  CHECK_THROWS_WITH(jnd(m, Scene{}, nullptr, tiny), Catch::Matchers::Contains("bisection_tolerance"));
 }
 
 TEST_CASE("the fast search finds the reference's thresholds", "[jnd]") {

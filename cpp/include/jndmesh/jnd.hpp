@@ -77,7 +77,7 @@ struct JndOptions {
   DarkFaces dark_faces = DarkFaces::Count;
   double scan_start = 1e-6;             ///< first scanned displacement, relative to the diagonal D
   double scan_end = 0.1;                ///< largest displacement, relative to D (saturation)
-  double bisection_tolerance = 1e-4;    ///< bracket width relative to its upper end
+  double bisection_tolerance = 1e-4;    ///< bracket width relative to its upper end, in [1e-12, 1)
   /// Only these vertices (unset: every vertex, in order); the result then holds one entry per listed
   /// vertex, in this order (`directions` keeps one row per mesh vertex). Each vertex's threshold is
   /// the one the whole profile gives it: vertices are searched independently.
