@@ -1130,7 +1130,6 @@ void FastSearch::setup_flat(std::int32_t v, const Eigen::Vector3d& u) {
     const double Q = std::max(ff.Q, fg.Q);
     // A pattern that does not move keeps its frequency, so its threshold is T(c0, f0) at every step:
     // bounded by max(1, k1 (k2 c0 S0)^s) / S0 at its own CSF value S0 instead of the largest one.
-    const Pair& pm = pairs_[i];
     const DalyMasking& dm = ctx_.scene.flat_masking;
     for (std::size_t j = 0; j < nL; ++j) {
       UnitLight& x = ul(static_cast<int>(i), static_cast<int>(j));
@@ -1142,9 +1141,9 @@ void FastSearch::setup_flat(std::int32_t v, const Eigen::Vector3d& u) {
       x.A = y1 + y2 + 2.0 * ctx_.black;
       x.dark = y1 == 0.0 && y2 == 0.0;
       x.T_lb = sh_.bound(x.c0);
-      if (!p.moves && pm.S0 > 0.0) {
-        const double k = dm.s == 1.0 ? dm.k1 * dm.k2 * x.c0 * pm.S0 : dm.k1 * std::pow(dm.k2 * x.c0 * pm.S0, dm.s);
-        x.T_lb = std::max(x.T_lb, std::max(1.0, k) / pm.S0 * (1.0 - 1e-12));
+      if (!p.moves && p.S0 > 0.0) {
+        const double k = dm.s == 1.0 ? dm.k1 * dm.k2 * x.c0 * p.S0 : dm.k1 * std::pow(dm.k2 * x.c0 * p.S0, dm.s);
+        x.T_lb = std::max(x.T_lb, std::max(1.0, k) / p.S0 * (1.0 - 1e-12));
       }
       if (!sh_.bounded || !std::isfinite(Q)) {
         x.t_lb = 0.0;
@@ -1471,7 +1470,8 @@ void FastSearch::solve_group(std::size_t b, std::size_t e, double lo, double hi,
   std::int32_t face = -1;
   bool dark = false;
   while (b < e) {
-    if (!(hi - lo > sh_.tolerance * hi)) {
+    // lo = 0: t_0 itself reaches tau (no bracket), the crossing is t_0.
+    if (!(lo > 0.0) || !(hi - lo > sh_.tolerance * hi)) {
       for (std::size_t k = b; k < e; ++k) {
         const int j = group_[k];
         if (!(hi < best || (hi == best && j < best_light))) continue;
@@ -1503,7 +1503,7 @@ void FastSearch::scan_lights(std::vector<double>& reached) {
   deferred_.clear();
   for (std::size_t j = 0; j < nL; ++j) evaluations_ += t_ >= light_bound_[j] ? 1 : 0;
   const bool smooth = ctx_.scene.shading == Shading::Smooth;
-  scan_dc_.resize(nL);
+  scan_dc_.resize(nL), scan_pass_.resize(nL);
   for (int i = 0; i < static_cast<int>(faces_.size()); ++i) {
     // The lights in play for which this face is not provably silent.
     const std::size_t at = static_cast<std::size_t>(i) * nL;
@@ -1528,10 +1528,10 @@ void FastSearch::scan_lights(std::vector<double>& reached) {
       for (std::size_t j = 0; j < nL; ++j)
         dc[j] = std::fabs(contrast_of(ctx_, extremes_exact(fc.prepared, light_dirs_[j])) - scan_c0_[at + j]);
     }
-    const double* kT = &scan_kT_[at];
+    // (t_lb is +inf where the unit is ignored as dark)
+    if (!scan_candidates(nL, dc, &scan_kT_[at], t_lb, t_, reached.data(), scan_pass_.data())) continue;
     for (std::size_t j = 0; j < nL; ++j) {
-      // (t_lb is +inf where the unit is ignored as dark)
-      if (!(dc[j] >= kT[j]) || dc[j] == 0.0 || t_ < t_lb[j] || t_ < light_bound_[j] || reached[j] >= 1.0) continue;
+      if (!scan_pass_[j]) continue;
       UnitLight& x = ul(i, static_cast<int>(j));
       // Past the bound: the exact probability (frequency after the move, masking) for this light.
       const FaceExtremes e = extremes_exact(fc.prepared, light_dirs_[j]);
@@ -1664,28 +1664,14 @@ VertexThreshold FastSearch::search(const ScanGrid& grid) {
   int best_light = -1;
   if (!candidates.empty()) {
     const double hi0 = grid(k), lo0 = k > 0 ? grid(k - 1) : 0.0;
-    if (lo0 > 0.0) {
-      solve_group(0, group_.size(), lo0, hi0, best, best_light);
-    } else {  // t_0 already reaching tau: the threshold is t_0
-      best = hi0, best_light = *std::min_element(group_.begin(), group_.end());
-    }
+    solve_group(0, group_.size(), lo0, hi0, best, best_light);
     // Lights left undecided at the scan point: bisected against the best (most are ruled out at the
     // first midpoints, at smaller displacements than the scan point's), and counted only if they also
     // reach tau at the scan point, as the reference requires of a light's crossing.
     group_.clear();
     for (int j = 0; j < nL; ++j)
       if (upper_[static_cast<std::size_t>(j)] >= 1.0 && reached[static_cast<std::size_t>(j)] < 1.0) group_.push_back(j);
-    if (lo0 > 0.0) {
-      solve_group(0, group_.size(), lo0, hi0, best, best_light, hi0);
-    } else {
-      for (const int j : group_) {
-        if (!(hi0 < best || (hi0 == best && j < best_light))) continue;
-        set_step(hi0);
-        std::int32_t face = -1;
-        bool dark = false;
-        if (evaluate(j, false, &face, &dark) >= 1.0) best = hi0, best_light = j;
-      }
-    }
+    solve_group(0, group_.size(), lo0, hi0, best, best_light, hi0);
   }
   if (best_light >= 0) {
     // The deciding face: the largest probability at the threshold.
