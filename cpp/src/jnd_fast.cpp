@@ -81,6 +81,13 @@ double threshold_lower_bound(double c0, double S_max, double s_lo, double s_hi, 
   return b * (1.0 - 1e-12);
 }
 
+// std::clamp(x, 0, 1) and the flat model's contrast of two faces' shadings, michelson(max, min) (MODEL_NOTES
+// §8), as selects: loops over lights or pairs that call them vectorize (the same values).
+inline double clamp01(double x) { return x < 0.0 ? 0.0 : (1.0 < x ? 1.0 : x); }
+inline double pair_contrast(double y1, double y2, double black) {
+  return michelson(y1 < y2 ? y2 : y1, y2 < y1 ? y2 : y1, black);
+}
+
 // The bound above as a monotone table over c0 in [0, 1] (both models' bounds grow with c0): entry i
 // holds the bound at i / n, the lower end of its bin.
 struct BoundTable {
@@ -90,10 +97,9 @@ struct BoundTable {
   BoundTable(std::size_t size, F bound) : value(size + 1), n(static_cast<double>(size)) {
     for (std::size_t i = 0; i <= size; ++i) value[i] = bound(static_cast<double>(i) / n);
   }
-  double operator()(double c0) const {
-    const double x = std::clamp(c0, 0.0, 1.0) * n;
-    return value[static_cast<std::size_t>(x)];
-  }
+  double operator()(double c0) const { return lookup(value.data(), n, c0); }
+  // The same from the table's entries (for loops that vectorize).
+  static double lookup(const double* value, double n, double c0) { return value[static_cast<int>(clamp01(c0) * n)]; }
 };
 
 // These helpers compute every branch and select (divisions and roots outside the selects, the same
@@ -138,21 +144,20 @@ void face_cosines(std::size_t nL, double nx, double ny, double nz, const double*
   if (clamp) {
     for (std::size_t j = 0; j < nL; ++j) {
       const double d = nx * lx[j] + ny * ly[j] + nz * lz[j];
-      y[j] = d < 0.0 ? 0.0 : (1.0 < d ? 1.0 : d);
+      y[j] = clamp01(d);
     }
   } else {
     for (std::size_t j = 0; j < nL; ++j) y[j] = nx * lx[j] + ny * ly[j] + nz * lz[j];
   }
 }
 
-// A flat pair's contrast change |michelson(max, min) - c0| under every light, from its faces' shadings.
+// A flat pair's contrast c and its change |c - c0| under every light, from its faces' shadings.
 JNDMESH_AVX2_CLONE
 void pair_changes(std::size_t nL, const double* __restrict yf, const double* __restrict yg,
-                  const double* __restrict c0, double black, double* __restrict dc) {
+                  const double* __restrict c0, double black, double* __restrict c, double* __restrict dc) {
   for (std::size_t j = 0; j < nL; ++j) {
-    const double a = yf[j], b = yg[j];
-    // std::max by value (its reference would not vectorize)
-    dc[j] = std::fabs(michelson(a < b ? b : a, b < a ? b : a, black) - c0[j]);
+    c[j] = pair_contrast(yf[j], yg[j], black);
+    dc[j] = std::fabs(c[j] - c0[j]);
   }
 }
 
@@ -182,13 +187,11 @@ bool flat_light_changes(std::size_t nF, std::size_t nP, const double* __restrict
                         const double* __restrict t_lb, double t, double black, double* __restrict y,
                         double* __restrict c, double* __restrict dc, unsigned char* __restrict pass) {
   for (std::size_t f = 0; f < nF; ++f) {
-    const double d = nx[f] * lx + ny[f] * ly + nz[f] * lz;
-    y[f] = d < 0.0 ? 0.0 : (1.0 < d ? 1.0 : d);
+    y[f] = clamp01(nx[f] * lx + ny[f] * ly + nz[f] * lz);
   }
   unsigned char any = 0;
   for (std::size_t i = 0; i < nP; ++i) {
-    const double a = y[pf[i]], b = y[pg[i]];
-    const double ci = michelson(a < b ? b : a, b < a ? b : a, black), d = std::fabs(ci - c0[i]);
+    const double ci = pair_contrast(y[pf[i]], y[pg[i]], black), d = std::fabs(ci - c0[i]);
     c[i] = ci, dc[i] = d;
     const unsigned char p = (t >= t_lb[i]) & (d != 0.0) & (d >= kT[i]);
     pass[i] = p;
@@ -231,13 +234,10 @@ void flat_pair_state(std::size_t nL, const double* __restrict cf, const double* 
                      const double* __restrict table, double table_n, double* __restrict c0, double* __restrict A,
                      double* __restrict T_lb) {
   for (std::size_t j = 0; j < nL; ++j) {
-    const double y1 = cf[j] < 0.0 ? 0.0 : (1.0 < cf[j] ? 1.0 : cf[j]);
-    const double y2 = cg[j] < 0.0 ? 0.0 : (1.0 < cg[j] ? 1.0 : cg[j]);
-    const double c = michelson(y1 < y2 ? y2 : y1, y2 < y1 ? y2 : y1, black);
+    const double y1 = clamp01(cf[j]), y2 = clamp01(cg[j]), c = pair_contrast(y1, y2, black);
     c0[j] = c;
     A[j] = y1 + y2 + 2.0 * black;
-    const double x = (c < 0.0 ? 0.0 : (1.0 < c ? 1.0 : c)) * table_n;
-    T_lb[j] = table[static_cast<int>(x)];
+    T_lb[j] = BoundTable::lookup(table, table_n, c);
   }
 }
 
@@ -564,6 +564,7 @@ class FastSearch {
   // where the unit is ignored as dark).
   std::vector<double> scan_c0_, scan_kT_, scan_t_lb_;
   std::vector<double> scan_dc_;  // one face's (pair's) contrast change under every light
+  std::vector<double> scan_c_;   // flat: one pair's contrast under every light
   std::vector<unsigned char> scan_pass_;  // and which of them pass the scan's bounds
   std::vector<double> setup_A_, setup_T_lb_, setup_c0_, setup_vc_, setup_t_lb_;  // one face's or pair's, in setup
   void setup_lights_smooth(int i);
@@ -1137,7 +1138,7 @@ void FastSearch::setup_flat(std::int32_t v, const Eigen::Vector3d& u) {
       const double cos_f = point ? 0.0 : ff.n.dot(l), cos_g = point ? 0.0 : fg.n.dot(l);
       const double y1 = point ? flat_shade(lights_[j], ff.n, ff.P0.rowwise().mean()) : std::clamp(cos_f, 0.0, 1.0);
       const double y2 = point ? flat_shade(lights_[j], fg.n, fg.P0.rowwise().mean()) : std::clamp(cos_g, 0.0, 1.0);
-      x.c0 = michelson(std::max(y1, y2), std::min(y1, y2), ctx_.black);
+      x.c0 = pair_contrast(y1, y2, ctx_.black);
       x.A = y1 + y2 + 2.0 * ctx_.black;
       x.dark = y1 == 0.0 && y2 == 0.0;
       x.T_lb = sh_.bound(x.c0);
@@ -1246,7 +1247,7 @@ void FastSearch::scan_flat(std::vector<double>& reached) {
     // flat_shade: clamp(n · l, 0, 1), written out (as Eigen's dot sums it) so that the loop vectorizes.
     face_cosines(nL, fc.n[0], fc.n[1], fc.n[2], lx_.data(), ly_.data(), lz_.data(), true, y);
   }
-  scan_dc_.resize(nL), scan_pass_.resize(nL);
+  scan_c_.resize(nL), scan_dc_.resize(nL), scan_pass_.resize(nL);
   const double t = t_;
   for (int i = 0; i < static_cast<int>(pairs_.size()); ++i) {
     const Pair& p = pairs_[static_cast<std::size_t>(i)];
@@ -1254,15 +1255,13 @@ void FastSearch::scan_flat(std::vector<double>& reached) {
     const double* yg = &face_cos_[static_cast<std::size_t>(p.g) * nL];
     const std::size_t at = static_cast<std::size_t>(i) * nL;
     const double *kT = &scan_kT_[at], *t_lb = &scan_t_lb_[at];
-    double* dc = scan_dc_.data();
+    double *c = scan_c_.data(), *dc = scan_dc_.data();
     // The pair's contrast change under every light at once, then the lights past their bounds.
-    pair_changes(nL, yf, yg, &scan_c0_[at], ctx_.black, dc);
+    pair_changes(nL, yf, yg, &scan_c0_[at], ctx_.black, c, dc);
     if (!scan_candidates(nL, dc, kT, t_lb, t, reached.data(), scan_pass_.data())) continue;
     for (std::size_t j = 0; j < nL; ++j) {
       if (!scan_pass_[j]) continue;
-      const double c = michelson(std::max(yf[j], yg[j]), std::min(yf[j], yg[j]), ctx_.black);
-      const double dc = std::fabs(c - scan_c0_[at + j]);
-      const double ratio = dc / (kappa * threshold_flat_after(i, scan_c0_[at + j], flat_T0_[at + j], c, dc, false));
+      const double ratio = dc[j] / (kappa * threshold_flat_after(i, scan_c0_[at + j], flat_T0_[at + j], c[j], dc[j], false));
       if (ratio >= 1.0) reached[j] = ratio, hint_[j] = i;
     }
   }
@@ -1325,7 +1324,7 @@ double FastSearch::evaluate_flat(int j, bool margin, std::int32_t* face, bool* d
     Outcome o;
     const Pair& p = pairs_[static_cast<std::size_t>(i)];
     const double y1 = shade_after(p.f), y2 = shade_after(p.g);
-    const double c = michelson(std::max(y1, y2), std::min(y1, y2), ctx_.black);
+    const double c = pair_contrast(y1, y2, ctx_.black);
     o.dc = std::fabs(c - x.c0);
     if (o.dc == 0.0 || o.dc < floor * kappa * x.T_lb) return o;
     o.T = threshold_flat_after(i, x.c0, x.T0, c, o.dc, margin);
