@@ -7,7 +7,12 @@ Table 1, the fast search (the default) on every mesh up to --max-vertices: verti
 front light, 64 grazing-band lights, 64 hemisphere lights (smooth shading), the front light and 32
 band lights (flat shading, the predecessor's setting); thread scaling (1-thread time / 2-thread time).
 Table 2 (--fields): two direction fields under 64 band lights, jnd_many against one jnd call per field.
-Table 3, the reference search on the smallest mesh (--reference-mesh), with the fast search's speed-up
+Table 3 (--floor): where the time goes, 2 threads: the mesh's analysis (the fixed light's c0, f0, r0), the
+search with its scan cut off at the first grid point (scan_end = 1.5 scan_start: the analysis where the
+search uses it, the fixed lights, and the per-vertex setup, every affected face's initial state under
+every light and its silence bound, with almost no evaluation), and the whole profile, beside the
+issue's target.
+Table 4, the reference search on the smallest mesh (--reference-mesh), with the fast search's speed-up
 and the largest relative difference of their thresholds.
 The issue's targets (2 cores, feline_49864): front light < 0.1 s, 64 band < 1.0 s, flat 32 band < 0.4 s.
 """
@@ -33,12 +38,15 @@ SETTINGS = [
 ]
 
 
-def timed(mesh, scene, lights, search, threads, repeat):
+TARGETS = {"front": 0.1, "64 band": 1.0, "flat 32 band": 0.4}  # seconds, 2 threads, feline_49864
+
+
+def timed(mesh, scene, lights, search, threads, repeat, **grid):
     jndmesh.set_num_threads(threads)
     best, result = float("inf"), None
     for _ in range(repeat):
         t0 = time.perf_counter()
-        result = jndmesh.jnd(mesh, scene, lights=lights() if lights else None, search=search)
+        result = jndmesh.jnd(mesh, scene, lights=lights() if lights else None, search=search, **grid)
         best = min(best, time.perf_counter() - t0)
     return best, result
 
@@ -60,6 +68,7 @@ def main() -> None:
     ap.add_argument("--reference-mesh", default="bimba_2502", help="mesh of the reference comparison")
     ap.add_argument("--setting", action="append", help="only these settings (e.g. '64 band'); repeatable")
     ap.add_argument("--fields", action="store_true", help="also time jnd_many (two direction fields) against two jnd calls")
+    ap.add_argument("--floor", action="store_true", help="also time the analysis and the search's setup alone")
     args = ap.parse_args()
     paths = mesh_paths(args.meshes)
     settings = [s for s in SETTINGS if not args.setting or s[0] in args.setting]
@@ -94,6 +103,28 @@ def main() -> None:
             jndmesh.jnd_many(mesh, directions=fields, lights=band)
             t_many = time.perf_counter() - t0
             print(f"{path.name:<22}{mesh.n_vertices:>10,}{t_sep:>12.2f}{t_many:>12.2f}{1 - t_many / t_sep:>9.0%}", flush=True)
+
+    if args.floor:
+        # The parts every profile pays before its first probability evaluation (2 threads).
+        print()
+        print("where the time goes, 2 threads: analysis, setup alone (scan_end = 1.5 scan_start), whole profile")
+        print_header(f"{'mesh':<22}{'setting':<14}{'analysis s':>12}{'setup s':>10}{'saturated':>11}{'profile s':>11}"
+                     f"{'target s':>10}")
+        jndmesh.set_num_threads(2)
+        start = jndmesh.jnd_defaults["scan_start"]
+        for path, mesh in selected_meshes(paths, args):
+            for label, scene_kw, lights in settings:
+                scene = jndmesh.Scene(**scene_kw)
+                ta = float("inf")
+                for _ in range(args.repeat):
+                    t0 = time.perf_counter()
+                    jndmesh.analyze(mesh, scene)
+                    ta = min(ta, time.perf_counter() - t0)
+                ts, cut = timed(mesh, scene, lights, "fast", 2, args.repeat, scan_end=1.5 * start)
+                tp, _ = timed(mesh, scene, lights, "fast", 2, args.repeat)
+                target = f"{TARGETS[label]:.1f}" if label in TARGETS and path.stem == "feline_49864" else ""
+                print(f"{path.name:<22}{label:<14}{ta:>12.3f}{ts:>10.3f}{cut.saturated.mean():>10.1%}{tp:>11.3f}"
+                      f"{target:>10}", flush=True)
 
     ref_path = next((p for p in paths if p.stem == args.reference_mesh), None)
     if ref_path is None:

@@ -91,10 +91,22 @@ void bind_jnd(py::module_& m) {
   // cancellation handled (the GIL released meanwhile).
   auto run_jnd = [](const Mesh& mesh, const py::object& scene, const std::vector<py::object>& direction_sets, double tau,
                     const std::string& dark_faces, const py::object& progress, const py::object& lights,
-                    const std::string& search, const py::object& vertices) {
+                    const std::string& search, const py::object& vertices, const py::object& grid) {
     const Scene s = scene_or_default(scene);
     JndOptions opt;
     opt.tau = tau;
+    // The search grid (MODEL_NOTES §7): {"scan_start", "scan_end", "bisection_tolerance"}, each optional;
+    // jnd() validates the values.
+    if (!grid.is_none()) {
+      const py::dict g = grid.cast<py::dict>();
+      try {
+        if (g.contains("scan_start")) opt.scan_start = g["scan_start"].cast<double>();
+        if (g.contains("scan_end")) opt.scan_end = g["scan_end"].cast<double>();
+        if (g.contains("bisection_tolerance")) opt.bisection_tolerance = g["bisection_tolerance"].cast<double>();
+      } catch (const py::cast_error&) {
+        throw InvalidInput("scan_start, scan_end and bisection_tolerance must be numbers");
+      }
+    }
     if (search == "fast") opt.search = JndSearch::Fast;
     else if (search == "reference") opt.search = JndSearch::Reference;
     else throw InvalidInput("search must be 'fast' or 'reference', got '" + search + "'");
@@ -146,32 +158,38 @@ void bind_jnd(py::module_& m) {
       throw py::error_already_set();
     }
   };
+  // The search's defaults (JndOptions), the one source of them for the Python layer.
+  const JndOptions jd;
+  m.attr("jnd_defaults") = py::dict(py::arg("tau") = jd.tau, py::arg("scan_start") = jd.scan_start,
+                                    py::arg("scan_end") = jd.scan_end,
+                                    py::arg("bisection_tolerance") = jd.bisection_tolerance);
   m.def(
       "jnd",
       [run_jnd](const Mesh& mesh, const py::object& scene, const py::object& directions, double tau, const std::string& dark_faces,
-                const py::object& progress, const py::object& lights, const std::string& search, const py::object& vertices) {
-        std::vector<JndResult> r = run_jnd(mesh, scene, {directions}, tau, dark_faces, progress, lights, search, vertices);
+                const py::object& progress, const py::object& lights, const std::string& search, const py::object& vertices,
+                const py::object& grid) {
+        std::vector<JndResult> r = run_jnd(mesh, scene, {directions}, tau, dark_faces, progress, lights, search, vertices, grid);
         return std::make_unique<JndResult>(std::move(r.front()));
       },
       py::arg("mesh"), py::arg("scene") = py::none(), py::arg("directions") = py::none(), py::arg("tau") = 0.95,
       py::arg("dark_faces") = "count", py::arg("progress") = py::none(), py::arg("lights") = py::none(),
-      py::arg("search") = "fast", py::arg("vertices") = py::none(),
+      py::arg("search") = "fast", py::arg("vertices") = py::none(), py::arg("grid") = py::none(),
       "JND profile (MODEL_NOTES §7) by the fast or the reference search (the scene's light, or the minimum over a light set),\n"
       "of every vertex or of the listed ``vertices`` only.");
   m.def(
       "jnd_many",
       [run_jnd](const Mesh& mesh, const py::object& scene, const std::vector<py::object>& directions, double tau,
                 const std::string& dark_faces, const py::object& progress, const py::object& lights, const std::string& search,
-                const py::object& vertices) {
+                const py::object& vertices, const py::object& grid) {
         if (directions.empty()) throw InvalidInput("jnd_many: give at least one direction field");
-        std::vector<JndResult> r = run_jnd(mesh, scene, directions, tau, dark_faces, progress, lights, search, vertices);
+        std::vector<JndResult> r = run_jnd(mesh, scene, directions, tau, dark_faces, progress, lights, search, vertices, grid);
         py::list out;
         for (JndResult& x : r) out.append(py::cast(std::make_unique<JndResult>(std::move(x))));
         return out;
       },
       py::arg("mesh"), py::arg("scene") = py::none(), py::arg("directions") = std::vector<py::object>{}, py::arg("tau") = 0.95,
       py::arg("dark_faces") = "count", py::arg("progress") = py::none(), py::arg("lights") = py::none(),
-      py::arg("search") = "fast", py::arg("vertices") = py::none(),
+      py::arg("search") = "fast", py::arg("vertices") = py::none(), py::arg("grid") = py::none(),
       "JND profiles along several direction fields at once (None: the vertex normals), one result per field; the\n"
       "fast search shares each vertex's direction-independent state between them.");
   m.def(

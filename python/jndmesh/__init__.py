@@ -25,7 +25,7 @@ from ._core import (
     supported_extensions,
 )
 from . import data
-from .jnd import GrazingBandLights, HemisphereLights, jnd, jnd_many
+from .jnd import GrazingBandLights, HemisphereLights, jnd, jnd_defaults, jnd_many
 from .visibility import Visibility, minkowski_score, visibility
 from .distance import SurfaceDistance, hausdorff, mrms, sample_surface, surface_distance
 from .noise import Noise, NoiseCalibration, angle_deficit, calibrate_noise, inject_noise, noise_pattern, roughness
@@ -64,6 +64,7 @@ __all__ = [
     "Cancelled",
     "JndResult",
     "jnd",
+    "jnd_defaults",
     "jnd_many",
     "GrazingBandLights",
     "HemisphereLights",

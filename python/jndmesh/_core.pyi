@@ -13,7 +13,7 @@ import numpy
 import numpy.typing
 import os
 import typing
-__all__: list[str] = ['Adjacency', 'Cancelled', 'EdgeAnalysis', 'Error', 'FaceAnalysis', 'InputError', 'InputIndexError', 'JndResult', 'Mesh', 'MeshIOError', 'OutOfMemoryError', 'adaptive_subdivide', 'analyze_edges', 'analyze_faces', 'angle_deficit', 'available_memory', 'csf', 'csf_flat', 'csf_peak', 'detection_probability', 'discrimination', 'displacement_probabilities', 'displacement_probability', 'extremes', 'face_extremes', 'has_openmp', 'jnd', 'jnd_many', 'light_directions', 'masking_slope', 'normalized_contrast', 'num_threads', 'point_light_defaults', 'quadric_decimate', 'render', 'require_memory', 'roughness', 'roughness_defaults', 'scene_defaults', 'set_num_threads', 'simplify', 'simplify_defaults', 'subdivision_defaults', 'supported_extensions', 'threshold', 'threshold_flat', 'validate_scene', 'view_geometry']
+__all__: list[str] = ['Adjacency', 'Cancelled', 'EdgeAnalysis', 'Error', 'FaceAnalysis', 'InputError', 'InputIndexError', 'JndResult', 'Mesh', 'MeshIOError', 'OutOfMemoryError', 'adaptive_subdivide', 'analyze_edges', 'analyze_faces', 'angle_deficit', 'available_memory', 'csf', 'csf_flat', 'csf_peak', 'detection_probability', 'discrimination', 'displacement_probabilities', 'displacement_probability', 'extremes', 'face_extremes', 'has_openmp', 'jnd', 'jnd_defaults', 'jnd_many', 'light_directions', 'masking_slope', 'normalized_contrast', 'num_threads', 'point_light_defaults', 'quadric_decimate', 'render', 'require_memory', 'roughness', 'roughness_defaults', 'scene_defaults', 'set_num_threads', 'simplify', 'simplify_defaults', 'subdivision_defaults', 'supported_extensions', 'threshold', 'threshold_flat', 'validate_scene', 'view_geometry']
 class Adjacency:
     """
     Neighbourhood table in compressed sparse rows: row ``i`` is ``indices[offsets[i]:offsets[i + 1]]``,
@@ -370,12 +370,12 @@ def has_openmp() -> bool:
     """
     True when the core was built with OpenMP.
     """
-def jnd(mesh: Mesh, scene: typing.Any = None, directions: typing.Any = None, tau: typing.SupportsFloat | typing.SupportsIndex = 0.95, dark_faces: str = 'count', progress: typing.Any = None, lights: typing.Any = None, search: str = 'fast', vertices: typing.Any = None) -> JndResult:
+def jnd(mesh: Mesh, scene: typing.Any = None, directions: typing.Any = None, tau: typing.SupportsFloat | typing.SupportsIndex = 0.95, dark_faces: str = 'count', progress: typing.Any = None, lights: typing.Any = None, search: str = 'fast', vertices: typing.Any = None, grid: typing.Any = None) -> JndResult:
     """
     JND profile (MODEL_NOTES §7) by the fast or the reference search (the scene's light, or the minimum over a light set),
     of every vertex or of the listed ``vertices`` only.
     """
-def jnd_many(mesh: Mesh, scene: typing.Any = None, directions: collections.abc.Sequence[typing.Any] = [], tau: typing.SupportsFloat | typing.SupportsIndex = 0.95, dark_faces: str = 'count', progress: typing.Any = None, lights: typing.Any = None, search: str = 'fast', vertices: typing.Any = None) -> list:
+def jnd_many(mesh: Mesh, scene: typing.Any = None, directions: collections.abc.Sequence[typing.Any] = [], tau: typing.SupportsFloat | typing.SupportsIndex = 0.95, dark_faces: str = 'count', progress: typing.Any = None, lights: typing.Any = None, search: str = 'fast', vertices: typing.Any = None, grid: typing.Any = None) -> list:
     """
     JND profiles along several direction fields at once (None: the vertex normals), one result per field; the
     fast search shares each vertex's direction-independent state between them.
@@ -443,6 +443,7 @@ def view_geometry(mesh: Mesh, scene: typing.Any = None) -> dict:
     Derived viewing geometry (MODEL_NOTES §3).
     """
 __version__: str = '0.1.0'
+jnd_defaults: dict = {'tau': 0.95, 'scan_start': 1e-06, 'scan_end': 0.1, 'bisection_tolerance': 0.0001}
 roughness_defaults: dict = {'min_half_weight': 0.001, 'max_half_weight': 1000.0}
 simplify_defaults: dict = {'margin': 1.0, 'max_normal_deviation_deg': 90.0}
 subdivision_defaults: dict = {'max_rounds': 10, 'alpha': 0.75, 'contour_pixels': 1.0, 'min_pixels': 1.0}

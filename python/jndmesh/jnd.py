@@ -1,12 +1,13 @@
 """The JND profile (paper §5.1, MODEL_NOTES §7): per-vertex visibility thresholds of displacements.
 
-This version is the reference search, with the scene's own light or light-independent (the minimum
-over a deterministic set of lights around each vertex normal); the fast mode comes next.
+Two searches (the fast default and the reference), with the scene's own light or light-independent (the
+minimum over a deterministic set of lights around each vertex normal).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from types import MappingProxyType
 from typing import Callable, List, Optional, Sequence, Union
 
 import numpy as np
@@ -14,6 +15,10 @@ import numpy as np
 from . import _core
 from .model import SceneLike
 from .scene import as_scene_dict
+
+#: The search's defaults, from C++ (JndOptions): tau, and the grid of MODEL_NOTES §7 (scan_start and
+#: scan_end relative to the bounding-box diagonal, bisection_tolerance relative to the bracket's end).
+jnd_defaults = MappingProxyType(dict(_core.jnd_defaults))
 
 
 @dataclass(frozen=True)
@@ -50,6 +55,9 @@ def jnd(
     lights: Optional[Union[GrazingBandLights, HemisphereLights]] = None,
     search: str = "fast",
     vertices: Optional[np.ndarray] = None,
+    scan_start: Optional[float] = None,
+    scan_end: Optional[float] = None,
+    bisection_tolerance: Optional[float] = None,
 ) -> _core.JndResult:
     """Per-vertex threshold: the smallest displacement along ``direction`` (each vertex's normal, or
     an (N, 3) array of directions) detected with probability ``tau``, in scene units.
@@ -66,10 +74,15 @@ def jnd(
     ``vertices``: only these vertex indices (1-D integers; default every vertex): the result then holds one
     entry per listed vertex, in that order, each the threshold the whole profile gives that vertex
     (``direction`` still has one row per mesh vertex).
+    ``scan_start``, ``scan_end`` (relative to the bounding-box diagonal D) and ``bisection_tolerance``
+    (relative bracket width) are the search grid of MODEL_NOTES §7; None keeps its default
+    (``jndmesh.jnd_defaults``: 1e-6, 0.1 and 1e-4). The threshold is defined on that grid, so other
+    values give other thresholds (a coarser tolerance: thresholds up to that much above the default's).
     ``progress(done, total)`` is called now and then; returning False raises jndmesh.Cancelled.
     Ctrl-C stops the computation promptly (KeyboardInterrupt). The GIL is released meanwhile.
     """
-    return jnd_many(mesh, scene, [direction], tau, dark_faces, progress, lights, search, vertices)[0]
+    return jnd_many(mesh, scene, [direction], tau, dark_faces, progress, lights, search, vertices,
+                    scan_start, scan_end, bisection_tolerance)[0]
 
 
 def jnd_many(
@@ -82,6 +95,9 @@ def jnd_many(
     lights: Optional[Union[GrazingBandLights, HemisphereLights]] = None,
     search: str = "fast",
     vertices: Optional[np.ndarray] = None,
+    scan_start: Optional[float] = None,
+    scan_end: Optional[float] = None,
+    bisection_tolerance: Optional[float] = None,
 ) -> List[_core.JndResult]:
     """The JND profile along each of several direction fields (each "normal" or an (N, 3) array), one
     result per field, each equal to its own ``jnd`` call (``evaluations`` aside, which can be lower). Under a light set the fast search computes
@@ -96,7 +112,21 @@ def jnd_many(
     if vertices is not None:
         vertices = _vertex_indices(vertices, mesh.n_vertices)
     light_set = None if lights is None else lights.to_dict()
-    return _core.jnd_many(mesh, as_scene_dict(scene), fields, float(tau), dark_faces, progress, light_set, search, vertices)
+    grid = _search_grid(scan_start=scan_start, scan_end=scan_end, bisection_tolerance=bisection_tolerance)
+    return _core.jnd_many(mesh, as_scene_dict(scene), fields, float(tau), dark_faces, progress, light_set, search, vertices,
+                          grid)
+
+
+def _search_grid(**given) -> dict:
+    """The search grid's settings that were given (not None), as floats; the C++ search checks them."""
+    grid = {}
+    for name, value in given.items():
+        if value is None:
+            continue
+        if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+            raise _core.InputError(f"{name} must be a number, got {value!r}")
+        grid[name] = float(value)
+    return grid
 
 
 def _direction_field(direction, n: int) -> Optional[np.ndarray]:

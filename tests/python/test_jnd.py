@@ -396,3 +396,67 @@ def test_several_direction_fields_at_once_equal_one_call_each(real_mesh, lights)
         jndmesh.jnd_many(mesh, directions=[])
     with pytest.raises(jndmesh.InputError, match="shape"):
         jndmesh.jnd_many(mesh, directions=["normal", np.zeros((3, 3))])
+
+
+def test_search_grid_defaults_come_from_cpp_and_are_the_model_notes(sample_mesh):
+    # MODEL_NOTES §7: scan from 1e-6 D, saturate at 0.1 D, bisect to 1e-4 of the bracket's upper end.
+    d = jndmesh.jnd_defaults
+    assert dict(d) == dict(jndmesh._core.jnd_defaults)
+    assert (d["tau"], d["scan_start"], d["scan_end"], d["bisection_tolerance"]) == (0.95, 1e-6, 0.1, 1e-4)
+    default = jndmesh.jnd(sample_mesh)
+    given = jndmesh.jnd(sample_mesh, scan_start=1e-6, scan_end=0.1, bisection_tolerance=1e-4)
+    np.testing.assert_array_equal(given.threshold, default.threshold)
+
+
+@pytest.mark.parametrize("search", ["fast", "reference"])
+@pytest.mark.parametrize("lights", [None, jndmesh.GrazingBandLights(n=8)])
+def test_coarser_bisection_stops_on_the_same_path(sample_mesh, search, lights):
+    # The bisection visits the same midpoints whatever its tolerance, and only the upper end is
+    # returned: a coarser one stops earlier on the same path, so its thresholds are at least the
+    # default's and less than 1 / (1 - tol) above them (exactly, both searches).
+    tol = 1e-2
+    fine = jndmesh.jnd(sample_mesh, lights=lights, search=search)
+    coarse = jndmesh.jnd(sample_mesh, lights=lights, search=search, bisection_tolerance=tol)
+    lit = ~fine.saturated
+    assert lit.sum() > sample_mesh.n_vertices // 2
+    np.testing.assert_array_equal(coarse.saturated, fine.saturated)
+    assert np.all(coarse.threshold[lit] >= fine.threshold[lit])
+    assert np.all(coarse.threshold[lit] * (1 - tol) < fine.threshold[lit])
+    assert np.median(coarse.threshold[lit] / fine.threshold[lit]) > 1 + tol / 10  # it did stop earlier
+    if search == "fast":
+        # The two searches agree to rounding, except where a midpoint's p is within rounding of tau: the
+        # two then go on in adjacent halves, both ending near that midpoint, within the tolerance.
+        reference = jndmesh.jnd(sample_mesh, lights=lights, search="reference", bisection_tolerance=tol)
+        rel = np.abs(coarse.threshold / reference.threshold - 1)
+        assert np.mean(rel < 1e-9) > 0.99
+        assert rel.max() < tol
+
+
+def test_scan_end_is_the_saturation_cap(sample_mesh):
+    D = sample_mesh.diagonal
+    full = jndmesh.jnd(sample_mesh)
+    cap = float(np.quantile(full.threshold[~full.saturated], 0.5)) / D
+    capped = jndmesh.jnd(sample_mesh, scan_end=cap)
+    # Below the cap nothing changes; above it every vertex saturates at the cap itself (the scan's
+    # last point is the cap, so a threshold between the last doubling and the cap is found again).
+    below = full.threshold < 0.5 * cap * D
+    assert below.sum() > 0.2 * sample_mesh.n_vertices
+    np.testing.assert_array_equal(capped.threshold[below], full.threshold[below])
+    assert np.all(capped.threshold <= cap * D * (1 + 1e-12))
+    np.testing.assert_allclose(capped.threshold[capped.saturated], cap * D, rtol=1e-12)
+    assert np.all(capped.saturated[full.threshold > cap * D])
+
+
+@pytest.mark.parametrize("kw, match", [
+    ({"scan_start": 0.0}, "scan_start"),
+    ({"scan_start": 0.2}, "scan_start"),
+    ({"scan_end": 1e-7}, "scan_start < scan_end"),
+    ({"bisection_tolerance": 1e-13}, "bisection_tolerance"),
+    ({"bisection_tolerance": 1.0}, "bisection_tolerance"),
+    ({"bisection_tolerance": float("nan")}, "bisection_tolerance"),
+    ({"scan_end": "far"}, "scan_end must be a number"),
+    ({"scan_start": True}, "scan_start must be a number"),
+])
+def test_bad_search_grid(sample_mesh, kw, match):
+    with pytest.raises(jndmesh.InputError, match=match):
+        jndmesh.jnd(sample_mesh, **kw)
