@@ -49,6 +49,7 @@
 #include "jndmesh/csf.hpp"
 #include "jndmesh/frequency.hpp"
 #include "jndmesh/masking.hpp"
+#include "jndmesh/parallel.hpp"
 #include "jndmesh/regularity.hpp"
 
 #include "avx2_clone.hpp"
@@ -309,6 +310,9 @@ struct FastShared {
   // The range of the masking slope s(r) over every regularity, [gamma, 1 - delta] (Eq. 13; before `bound`).
   double slope_lo, slope_hi;
   BoundTable bound;  // lower bound of the threshold over unknown frequency (and regularity), by c0
+  // The fixed light's per-face threshold bound, min(threshold_lower_bound_at(c0, r0), T0) (the analysis
+  // knows c0, r0 and T0): it does not depend on the vertex, and each face is in a dozen two-rings.
+  std::vector<double> fixed_T_lb;
 
   // The smallest T(c0, f, l, r0) over every frequency f, at a known regularity r0 (Eq. 14): at the
   // CSF's peak where s(r0) <= 1 (see threshold_lower_bound), else the bound over every regularity.
@@ -340,7 +344,19 @@ struct FastShared {
         energy(effective_energy(c.scene, c.mesh)), tolerance(c.options.bisection_tolerance),
         S_max(largest_sensitivity(c)), slope_lo(std::min(c.scene.masking.gamma, 1.0 - c.scene.masking.delta)),
         slope_hi(std::max(c.scene.masking.gamma, 1.0 - c.scene.masking.delta)),
-        bound(4096, [&](double c0) { return lower_bound(c0); }) {}
+        bound(4096, [&](double c0) { return lower_bound(c0); }) {
+    if (!(fixed_light && analysis)) return;
+    const FaceAnalysis& an = *analysis;
+    const std::int64_t n = static_cast<std::int64_t>(an.contrast.size());
+    fixed_T_lb.resize(static_cast<std::size_t>(n));
+#pragma omp parallel for schedule(static) num_threads(num_threads())
+    for (std::int64_t f = 0; f < n; ++f) {
+      const double c0 = an.contrast[f];
+      double T_lb = threshold_lower_bound_at(c0, an.regularity[f]);
+      if (c0 > 0.0 && std::isfinite(an.threshold[f])) T_lb = std::min(T_lb, an.threshold[f]);
+      fixed_T_lb[static_cast<std::size_t>(f)] = T_lb;
+    }
+  }
 
  private:
   // The CSF's largest value on the frequencies a pattern can have, [min(f_min, f_nyquist), f_nyquist]
@@ -721,8 +737,12 @@ void FastSearch::setup_smooth(std::int32_t v, const Eigen::Vector3d& u, bool reu
         x.A = y_max + y_min + 2.0 * ctx_.black;
         // With the regularity known (the fixed light's analysis), the bound over frequencies at its
         // masking slope, else over every regularity (light sets; tightened once the face is fitted).
-        x.T_lb = x.has_r0 ? sh_.threshold_lower_bound_at(x.c0, ua(static_cast<int>(i), static_cast<int>(j)).r0) : sh_.bound(x.c0);
-        if (std::isfinite(x.T0)) x.T_lb = std::min(x.T_lb, x.T0);
+        if (sh_.fixed_light && sh_.analysis) {
+          x.T_lb = sh_.fixed_T_lb[static_cast<std::size_t>(fc.id)];
+        } else {
+          x.T_lb = x.has_r0 ? sh_.threshold_lower_bound_at(x.c0, ua(static_cast<int>(i), static_cast<int>(j)).r0) : sh_.bound(x.c0);
+          if (std::isfinite(x.T0)) x.T_lb = std::min(x.T_lb, x.T0);
+        }
         x.y_max0 = y_max, x.y_min0 = y_min, x.degenerate = degenerate;
       }
       if (!sh_.bounded || fc.rho <= 0.0 || !std::isfinite(fc.Q)) {
