@@ -10,8 +10,8 @@ Table 2 (--fields): two direction fields under 64 band lights, jnd_many against 
 Table 3 (--floor): where the time goes, 2 threads: the mesh's analysis (the fixed light's c0, f0, r0), the
 search with its scan cut off at the first grid point (scan_end = 1.5 scan_start: the analysis where the
 search uses it, the fixed lights, and the per-vertex setup, every affected face's initial state under
-every light and its silence bound, with almost no evaluation), and the whole profile, beside the
-issue's target.
+every light and its silence bound, with the few evaluations of the vertices that can reach tau at the
+first grid point; evaluations per vertex beside it), and the whole profile, beside the issue's target.
 Table 4, the reference search on the smallest mesh (--reference-mesh), with the fast search's speed-up
 and the largest relative difference of their thresholds.
 The issue's targets (2 cores, feline_49864): front light < 0.1 s, 64 band < 1.0 s, flat 32 band < 0.4 s.
@@ -108,8 +108,8 @@ def main() -> None:
         # The parts every profile pays before its first probability evaluation (2 threads).
         print()
         print("where the time goes, 2 threads: analysis, setup alone (scan_end = 1.5 scan_start), whole profile")
-        print_header(f"{'mesh':<22}{'setting':<14}{'analysis s':>12}{'setup s':>10}{'saturated':>11}{'profile s':>11}"
-                     f"{'target s':>10}")
+        print_header(f"{'mesh':<22}{'setting':<14}{'analysis s':>12}{'setup s':>10}{'saturated':>11}{'evals/v':>9}"
+                     f"{'profile s':>11}{'evals/v':>9}{'target s':>10}")
         jndmesh.set_num_threads(2)
         start = jndmesh.jnd_defaults["scan_start"]
         for path, mesh in selected_meshes(paths, args):
@@ -121,10 +121,11 @@ def main() -> None:
                     jndmesh.analyze(mesh, scene)
                     ta = min(ta, time.perf_counter() - t0)
                 ts, cut = timed(mesh, scene, lights, "fast", 2, args.repeat, scan_end=1.5 * start)
-                tp, _ = timed(mesh, scene, lights, "fast", 2, args.repeat)
+                tp, full = timed(mesh, scene, lights, "fast", 2, args.repeat)
                 target = f"{TARGETS[label]:.1f}" if label in TARGETS and path.stem == "feline_49864" else ""
-                print(f"{path.name:<22}{label:<14}{ta:>12.3f}{ts:>10.3f}{cut.saturated.mean():>10.1%}{tp:>11.3f}"
-                      f"{target:>10}", flush=True)
+                n = mesh.n_vertices
+                print(f"{path.name:<22}{label:<14}{ta:>12.3f}{ts:>10.3f}{cut.saturated.mean():>10.1%}"
+                      f"{cut.evaluations / n:>9.2f}{tp:>11.3f}{full.evaluations / n:>9.1f}{target:>10}", flush=True)
 
     ref_path = next((p for p in paths if p.stem == args.reference_mesh), None)
     if ref_path is None:

@@ -49,7 +49,7 @@ void bind_jnd(py::module_& m) {
   py::class_<JndResult> jr(m, "JndResult", "Per-vertex JND thresholds; arrays are read-only views.");
   vector_property(jr, "threshold", &JndResult::threshold, "Smallest visible displacement per vertex, in scene units.");
   vector_property(jr, "saturated", &JndResult::saturated,
-                  "True where no displacement up to 0.1 D reached tau (threshold = 0.1 D).", true);
+                  "True where no displacement up to the scan's end (0.1 D by default) reached tau (threshold = that end).", true);
   vector_property(jr, "deciding_face", &JndResult::deciding_face, "The face whose probability crossed tau (-1 when saturated).");
   vector_property(jr, "decided_by_dark_face", &JndResult::decided_by_dark_face,
                   "True where the deciding face was fully unlit before the move (MODEL_NOTES §7).", true);
@@ -98,13 +98,19 @@ void bind_jnd(py::module_& m) {
     // The search grid (MODEL_NOTES §7): {"scan_start", "scan_end", "bisection_tolerance"}, each optional;
     // jnd() validates the values.
     if (!grid.is_none()) {
-      const py::dict g = grid.cast<py::dict>();
-      try {
-        if (g.contains("scan_start")) opt.scan_start = g["scan_start"].cast<double>();
-        if (g.contains("scan_end")) opt.scan_end = g["scan_end"].cast<double>();
-        if (g.contains("bisection_tolerance")) opt.bisection_tolerance = g["bisection_tolerance"].cast<double>();
-      } catch (const py::cast_error&) {
-        throw InvalidInput("scan_start, scan_end and bisection_tolerance must be numbers");
+      if (!py::isinstance<py::dict>(grid)) throw InvalidInput("grid must be a dict of scan_start, scan_end, bisection_tolerance");
+      for (const auto& [key, value] : grid.cast<py::dict>()) {
+        const std::string name = py::str(key);
+        double* field = name == "scan_start"            ? &opt.scan_start
+                        : name == "scan_end"            ? &opt.scan_end
+                        : name == "bisection_tolerance" ? &opt.bisection_tolerance
+                                                        : nullptr;
+        if (!field) throw InvalidInput("grid: unknown setting '" + name + "' (scan_start, scan_end, bisection_tolerance)");
+        try {
+          *field = value.cast<double>();
+        } catch (const py::cast_error&) {
+          throw InvalidInput("grid: " + name + " must be a number");
+        }
       }
     }
     if (search == "fast") opt.search = JndSearch::Fast;

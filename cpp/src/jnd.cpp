@@ -5,8 +5,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "jndmesh/contrast.hpp"
@@ -349,12 +351,19 @@ std::vector<JndResult> jnd_many(const Mesh& mesh, const Scene& scene, const std:
   const auto start = std::chrono::steady_clock::now();
   if (direction_sets.empty()) throw InvalidInput("jnd: no direction field given");
   if (!(options.tau > 0.0 && options.tau < 1.0)) throw InvalidInput("jnd: tau must be in (0, 1)");
-  if (!(options.scan_start > 0 && options.scan_start < options.scan_end))
-    throw InvalidInput("jnd: need 0 < scan_start < scan_end");
+  auto num = [](double x) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.6g", x);
+    return std::string(buf);
+  };
+  // The grid is relative to the diagonal D; a cap above D would be a displacement larger than the mesh.
+  if (!(options.scan_start > 0 && options.scan_start < options.scan_end && options.scan_end <= 1))
+    throw InvalidInput("jnd: need 0 < scan_start < scan_end <= 1 (relative to the bounding-box diagonal), got scan_start = " +
+                       num(options.scan_start) + ", scan_end = " + num(options.scan_end));
   // Below ~1e-15 the bracket stops shrinking before it is that narrow (its midpoint rounds to an end) and
   // the bisection would never end.
   if (!(options.bisection_tolerance >= 1e-12 && options.bisection_tolerance < 1))
-    throw InvalidInput("jnd: bisection_tolerance must be in [1e-12, 1)");
+    throw InvalidInput("jnd: bisection_tolerance must be in [1e-12, 1), got " + num(options.bisection_tolerance));
   if (const auto* b = std::get_if<GrazingBandLights>(&options.lights)) {
     if (b->n < 1 || !(0 < b->lo && b->lo <= b->hi && b->hi < 1)) throw InvalidInput("jnd: GrazingBandLights needs n >= 1, 0 < lo <= hi < 1");
   } else if (const auto* h = std::get_if<HemisphereLights>(&options.lights)) {
@@ -374,13 +383,17 @@ std::vector<JndResult> jnd_many(const Mesh& mesh, const Scene& scene, const std:
   const Eigen::Index n = subset ? static_cast<Eigen::Index>(subset->size()) : nv;
 
   validate(scene);
+  const double D = mesh.bounding_box().diagonal();
+  // A first point that rounds to 0 would make every doubling 0: the scan would never end.
+  if (!(options.scan_start * D >= std::numeric_limits<double>::min()))
+    throw InvalidInput("jnd: the first scan point, scan_start = " + num(options.scan_start) + " times the diagonal " + num(D) +
+                       ", is not a positive normal number");
   require_memory(memory_cost::jnd(mesh.n_vertices(), mesh.n_faces(), static_cast<std::uint64_t>(std::max(1, num_threads()))),
                  "jnd on " + std::to_string(mesh.n_vertices()) + " vertices");
   const bool fixed_light = std::holds_alternative<std::monostate>(options.lights);
   const bool fast = options.search == JndSearch::Fast;
   const FaceAnalysis base = (fixed_light && scene.shading != Shading::Flat) ? analyze(mesh, scene) : FaceAnalysis{};
   const Context ctx(mesh, scene, options);
-  const double D = mesh.bounding_box().diagonal();
   const detail::ScanGrid grid{options.scan_start * D, options.scan_end * D};
   // The light set's lights carry the scene light's effective energy.
   const double energy = effective_energy(scene, mesh);

@@ -306,7 +306,7 @@ class JndResult:
     @property
     def saturated(self) -> typing.Any:
         """
-        True where no displacement up to 0.1 D reached tau (threshold = 0.1 D).
+        True where no displacement up to the scan's end (0.1 D by default) reached tau (threshold = that end).
         """
     @property
     def search(self) -> str:

@@ -75,8 +75,9 @@ def jnd(
     entry per listed vertex, in that order, each the threshold the whole profile gives that vertex
     (``direction`` still has one row per mesh vertex).
     ``scan_start``, ``scan_end`` (relative to the bounding-box diagonal D) and ``bisection_tolerance``
-    (relative bracket width) are the search grid of MODEL_NOTES §7; None keeps its default
-    (``jndmesh.jnd_defaults``: 1e-6, 0.1 and 1e-4). The threshold is defined on that grid, so other
+    (relative bracket width) are the search grid of MODEL_NOTES §7, with 0 < scan_start < scan_end <= 1
+    and bisection_tolerance in [1e-12, 1); None keeps the default (``jndmesh.jnd_defaults``: 1e-6, 0.1
+    and 1e-4). The threshold is defined on that grid, so other
     values give other thresholds (a coarser tolerance: thresholds up to that much above the default's).
     ``progress(done, total)`` is called now and then; returning False raises jndmesh.Cancelled.
     Ctrl-C stops the computation promptly (KeyboardInterrupt). The GIL is released meanwhile.
@@ -125,7 +126,10 @@ def _search_grid(**given) -> dict:
             continue
         if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
             raise _core.InputError(f"{name} must be a number, got {value!r}")
-        grid[name] = float(value)
+        try:
+            grid[name] = float(value)
+        except OverflowError:
+            raise _core.InputError(f"{name} must be a finite number, got {value!r}") from None
     return grid
 
 

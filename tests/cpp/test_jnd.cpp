@@ -1,5 +1,7 @@
 // JND profile, reference search (MODEL_NOTES §7): the threshold brackets the tau crossing, saturation,
 // determinism, cancellation.
+#include <limits>
+
 #include "helpers.hpp"
 
 using namespace jndmesh;
@@ -51,6 +53,19 @@ TEST_CASE("jnd is deterministic across thread counts and can be cancelled", "[jn
   JndOptions tiny;
   tiny.bisection_tolerance = 1e-16;
   CHECK_THROWS_WITH(jnd(m, Scene{}, nullptr, tiny), Catch::Matchers::Contains("bisection_tolerance"));
+  // The grid: a cap beyond the diagonal (or infinite) and a first point that rounds to 0 (every doubling
+  // would be 0, a scan that never ends) are refused.
+  JndOptions far;
+  far.scan_end = std::numeric_limits<double>::infinity();
+  CHECK_THROWS_WITH(jnd(m, Scene{}, nullptr, far), Catch::Matchers::Contains("scan_end <= 1"));
+  JndOptions underflow;
+  underflow.scan_start = 5e-324;
+  const RowMatrixX3d scaled = m.vertices() * 1e-3;
+  const Mesh small(scaled, m.faces());
+  for (const JndSearch search : {JndSearch::Fast, JndSearch::Reference}) {
+    underflow.search = search;
+    CHECK_THROWS_WITH(jnd(small, Scene{}, nullptr, underflow), Catch::Matchers::Contains("first scan point"));
+  }
 }
 
 TEST_CASE("the fast search finds the reference's thresholds", "[jnd]") {

@@ -454,9 +454,58 @@ def test_scan_end_is_the_saturation_cap(sample_mesh):
     ({"bisection_tolerance": 1e-13}, "bisection_tolerance"),
     ({"bisection_tolerance": 1.0}, "bisection_tolerance"),
     ({"bisection_tolerance": float("nan")}, "bisection_tolerance"),
+    ({"scan_end": float("inf")}, "scan_end <= 1"),
+    ({"scan_end": 1e308}, "scan_end <= 1"),
+    ({"scan_end": 10.0}, "scan_end = 10"),
+    ({"scan_start": 10**400}, "scan_start must be a finite number"),
     ({"scan_end": "far"}, "scan_end must be a number"),
     ({"scan_start": True}, "scan_start must be a number"),
 ])
 def test_bad_search_grid(sample_mesh, kw, match):
     with pytest.raises(jndmesh.InputError, match=match):
         jndmesh.jnd(sample_mesh, **kw)
+
+
+def test_first_scan_point_that_underflows_is_refused(sample_mesh):
+    # scan_start D rounding to 0 would make every doubling 0 (a scan that never ends).
+    small = jndmesh.Mesh(np.asarray(sample_mesh.vertices) * 1e-3, sample_mesh.faces)
+    for search in ("fast", "reference"):
+        with pytest.raises(jndmesh.InputError, match="first scan point"):
+            jndmesh.jnd(small, scan_start=5e-324, search=search)
+
+
+def test_grid_dict_of_the_compiled_module_is_checked(sample_mesh):
+    with pytest.raises(jndmesh.InputError, match="grid must be a dict"):
+        jndmesh._core.jnd(sample_mesh, grid=[1])
+    with pytest.raises(jndmesh.InputError, match="unknown setting 'scan_stat'"):
+        jndmesh._core.jnd(sample_mesh, grid={"scan_stat": 5.0})
+    with pytest.raises(jndmesh.InputError, match="bisection_tolerance must be a number"):
+        jndmesh._core.jnd(sample_mesh, grid={"bisection_tolerance": "fine"})
+
+
+@pytest.mark.parametrize("lights", [None, jndmesh.GrazingBandLights(n=8)])
+def test_a_coarse_scan_start_is_searched_alike_by_both_searches(sample_mesh, lights):
+    # From 1e-3 D many vertices already reach tau at the first point (threshold t_0) and the others bisect
+    # brackets of another grid: the fast search still returns the reference's thresholds.
+    fast = jndmesh.jnd(sample_mesh, lights=lights, scan_start=1e-3)
+    reference = jndmesh.jnd(sample_mesh, lights=lights, scan_start=1e-3, search="reference")
+    t0 = 1e-3 * sample_mesh.diagonal
+    assert 0.05 < np.mean(np.isclose(fast.threshold, t0, rtol=1e-12)) < 0.95
+    rel = np.abs(fast.threshold / reference.threshold - 1)
+    assert np.mean(rel < 1e-9) > 0.99 and rel.max() < 1e-3
+    default = jndmesh.jnd(sample_mesh, lights=lights)
+    assert np.all(fast.threshold >= t0 * (1 - 1e-12))
+    assert np.mean(fast.threshold != default.threshold) > 0.5
+
+
+def test_several_fields_with_a_grid_equal_one_call_each(real_mesh):
+    mesh = real_mesh("bimba_2502.ply")
+    grid = {"scan_start": 3e-5, "scan_end": 0.02, "bisection_tolerance": 3e-3}
+    band = jndmesh.GrazingBandLights(n=8)
+    random = np.random.default_rng(1).normal(size=(mesh.n_vertices, 3))
+    many = jndmesh.jnd_many(mesh, directions=["normal", random], lights=band, **grid)
+    for field, r in zip(["normal", random], many):
+        one = jndmesh.jnd(mesh, direction=field, lights=band, **grid)
+        np.testing.assert_array_equal(r.threshold, one.threshold)
+        np.testing.assert_array_equal(r.light_index, one.light_index)
+    assert np.all(many[0].threshold <= 0.02 * mesh.diagonal * (1 + 1e-12))

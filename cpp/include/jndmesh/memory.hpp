@@ -32,10 +32,10 @@ namespace memory_cost {
 inline std::uint64_t mesh(std::uint64_t vertices, std::uint64_t faces) { return 64 * vertices + 96 * faces; }
 /// analyze(): FaceAnalysis and its temporaries (measured 144 B/face).
 inline std::uint64_t analysis(std::uint64_t faces) { return 160 * faces; }
-/// jnd(): the fixed light's analysis, the per-vertex results and each thread's scratch (face and
-/// vertex slots, the regularity's centroids and marks).
+/// jnd(): the fixed light's analysis and its per-face threshold bounds, the per-vertex results and each
+/// thread's scratch (face and vertex slots, the regularity's centroids and marks).
 inline std::uint64_t jnd(std::uint64_t vertices, std::uint64_t faces, std::uint64_t threads) {
-  return analysis(faces) + 48 * vertices + threads * (40 * faces + 16 * vertices);
+  return analysis(faces) + 8 * faces + 48 * vertices + threads * (40 * faces + 16 * vertices);
 }
 /// render(): shading, face, barycentrics and depth per pixel (measured 28 B/pixel with the Python copies).
 inline std::uint64_t render(std::uint64_t pixels) { return 32 * pixels; }
