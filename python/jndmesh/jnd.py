@@ -108,29 +108,31 @@ def jnd_many(
     fields = [_direction_field(d, mesh.n_vertices) for d in directions]
     if not fields:
         raise _core.InputError("directions must name at least one direction field")
+    tau = _number("tau", tau)
     if not 0.0 < tau < 1.0:
         raise _core.InputError(f"tau must be in (0, 1), got {tau}")
+    for name, value in (("dark_faces", dark_faces), ("search", search)):
+        if not isinstance(value, str):
+            raise _core.InputError(f"{name} must be a string, got {value!r}")
+    if lights is not None and not isinstance(lights, (GrazingBandLights, HemisphereLights)):
+        raise _core.InputError(f"lights must be None, GrazingBandLights or HemisphereLights, got {lights!r}")
     if vertices is not None:
         vertices = _vertex_indices(vertices, mesh.n_vertices)
     light_set = None if lights is None else lights.to_dict()
-    grid = _search_grid(scan_start=scan_start, scan_end=scan_end, bisection_tolerance=bisection_tolerance)
-    return _core.jnd_many(mesh, as_scene_dict(scene), fields, float(tau), dark_faces, progress, light_set, search, vertices,
-                          grid)
+    grid = {name: _number(name, value) for name, value in
+            (("scan_start", scan_start), ("scan_end", scan_end), ("bisection_tolerance", bisection_tolerance))
+            if value is not None}  # the C++ search checks their ranges
+    return _core.jnd_many(mesh, as_scene_dict(scene), fields, tau, dark_faces, progress, light_set, search, vertices, grid)
 
 
-def _search_grid(**given) -> dict:
-    """The search grid's settings that were given (not None), as floats; the C++ search checks them."""
-    grid = {}
-    for name, value in given.items():
-        if value is None:
-            continue
-        if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-            raise _core.InputError(f"{name} must be a number, got {value!r}")
-        try:
-            grid[name] = float(value)
-        except OverflowError:
-            raise _core.InputError(f"{name} must be a finite number, got {value!r}") from None
-    return grid
+def _number(name: str, value) -> float:
+    """``value`` as a float, or InputError (bools, strings, None and ints too large for a float included)."""
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise _core.InputError(f"{name} must be a number, got {value!r}")
+    try:
+        return float(value)
+    except OverflowError:
+        raise _core.InputError(f"{name} must be a finite number, got {value!r}") from None
 
 
 def _direction_field(direction, n: int) -> Optional[np.ndarray]:

@@ -153,6 +153,11 @@ def test_bad_arguments(sample_mesh):
         jndmesh.jnd(sample_mesh, direction=d)
     with pytest.raises(jndmesh.InputError, match="dark_faces"):
         jndmesh.jnd(sample_mesh, dark_faces="maybe")
+    for kw, match in [({"tau": "0.5"}, "tau must be a number"), ({"tau": None}, "tau must be a number"),
+                      ({"lights": "band"}, "lights must be None"), ({"search": 3}, "search must be a string"),
+                      ({"dark_faces": None}, "dark_faces must be a string")]:
+        with pytest.raises(jndmesh.InputError, match=match):
+            jndmesh.jnd(sample_mesh, **kw)
 
 
 def test_dark_face_share_is_reported(real_mesh):
