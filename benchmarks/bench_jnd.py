@@ -75,11 +75,13 @@ def main() -> None:
     print(f"jndmesh {jndmesh.__version__}, fast search, normal direction, best of {args.repeat}")
     print_header(f"{'mesh':<22}{'setting':<14}{'vertices':>10}{'1 thread s':>12}{'2 threads s':>12}{'vertices/s':>12}"
                  f"{'scaling':>9}{'evals/v':>9}{'saturated':>11}{'median t/D':>12}")
+    profiles = {}  # (mesh, setting): the 2-thread time and result, reused by --floor
     for path, mesh in selected_meshes(paths, args):
         for label, scene_kw, lights in settings:
             scene = jndmesh.Scene(**scene_kw)
             t1, _ = timed(mesh, scene, lights, "fast", 1, args.repeat)
             t2, r = timed(mesh, scene, lights, "fast", 2, args.repeat)
+            profiles[path.name, label] = t2, r
             lit = ~r.saturated
             median = float(np.median(r.threshold[lit])) / mesh.diagonal if lit.any() else float("nan")
             print(f"{path.name:<22}{label:<14}{mesh.n_vertices:>10,}{t1:>12.3f}{t2:>12.3f}{mesh.n_vertices / t2:>12,.0f}"
@@ -105,7 +107,8 @@ def main() -> None:
             print(f"{path.name:<22}{mesh.n_vertices:>10,}{t_sep:>12.2f}{t_many:>12.2f}{1 - t_many / t_sep:>9.0%}", flush=True)
 
     if args.floor:
-        # The parts every profile pays before its first probability evaluation (2 threads).
+        # The parts every profile pays before its first probability evaluation (2 threads), beside the
+        # whole profile timed in table 1.
         print()
         print("where the time goes, 2 threads: analysis, setup alone (scan_end = 1.5 scan_start), whole profile")
         print_header(f"{'mesh':<22}{'setting':<14}{'analysis s':>12}{'setup s':>10}{'saturated':>11}{'evals/v':>9}"
@@ -121,7 +124,7 @@ def main() -> None:
                     jndmesh.analyze(mesh, scene)
                     ta = min(ta, time.perf_counter() - t0)
                 ts, cut = timed(mesh, scene, lights, "fast", 2, args.repeat, scan_end=1.5 * start)
-                tp, full = timed(mesh, scene, lights, "fast", 2, args.repeat)
+                tp, full = profiles[path.name, label]
                 target = f"{TARGETS[label]:.1f}" if label in TARGETS and path.stem == "feline_49864" else ""
                 n = mesh.n_vertices
                 print(f"{path.name:<22}{label:<14}{ta:>12.3f}{ts:>10.3f}{cut.saturated.mean():>10.1%}"

@@ -735,14 +735,9 @@ void FastSearch::setup_smooth(std::int32_t v, const Eigen::Vector3d& u, bool reu
       }
       if (!reuse) {
         x.A = y_max + y_min + 2.0 * ctx_.black;
-        // With the regularity known (the fixed light's analysis), the bound over frequencies at its
-        // masking slope, else over every regularity (light sets; tightened once the face is fitted).
-        if (sh_.fixed_light && sh_.analysis) {
-          x.T_lb = sh_.fixed_T_lb[static_cast<std::size_t>(fc.id)];
-        } else {
-          x.T_lb = x.has_r0 ? sh_.threshold_lower_bound_at(x.c0, ua(static_cast<int>(i), static_cast<int>(j)).r0) : sh_.bound(x.c0);
-          if (std::isfinite(x.T0)) x.T_lb = std::min(x.T_lb, x.T0);
-        }
+        // The fixed light's analysis knows the regularity: the bound over frequencies at its masking slope
+        // (computed once per call); light sets: over every regularity (tightened once the face is fitted).
+        x.T_lb = sh_.fixed_light && sh_.analysis ? sh_.fixed_T_lb[static_cast<std::size_t>(fc.id)] : sh_.bound(x.c0);
         x.y_max0 = y_max, x.y_min0 = y_min, x.degenerate = degenerate;
       }
       if (!sh_.bounded || fc.rho <= 0.0 || !std::isfinite(fc.Q)) {
