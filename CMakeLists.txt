@@ -59,6 +59,7 @@ add_library(jndmesh
   cpp/src/render.cpp
   cpp/src/roughness.cpp
   cpp/src/scene.cpp
+  cpp/src/seen_faces.cpp
   cpp/src/simplification.cpp
   cpp/src/subdivision.cpp
   cpp/src/errors.cpp

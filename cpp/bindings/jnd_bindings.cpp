@@ -15,7 +15,13 @@ namespace jndmesh_bindings {
 using namespace jndmesh;
 
 namespace {
-// None: the scene's light; {"type": "band", "n", "lo", "hi"} or {"type": "hemisphere", "n"}.
+// None: the scene's light; {"type": "band", "n", "lo", "hi", "refine"} or {"type": "hemisphere", "n"}.
+UnseenFaces parse_unseen_faces(const std::string& s) {
+  if (s == "count") return UnseenFaces::Count;
+  if (s == "ignore") return UnseenFaces::Ignore;
+  throw InvalidInput("unseen_faces must be 'count' or 'ignore', got '" + s + "'");
+}
+
 LightSet light_set(const py::object& o) {
   if (o.is_none()) return std::monostate{};
   if (!py::isinstance<py::dict>(o)) throw InvalidInput("lights must be None, GrazingBandLights or HemisphereLights");
@@ -27,6 +33,7 @@ LightSet light_set(const py::object& o) {
       if (d.contains("n")) b.n = d["n"].cast<int>();
       if (d.contains("lo")) b.lo = d["lo"].cast<double>();
       if (d.contains("hi")) b.hi = d["hi"].cast<double>();
+      if (d.contains("refine")) b.refine = d["refine"].cast<int>();
       return b;
     }
     if (type == "hemisphere") {
@@ -35,7 +42,7 @@ LightSet light_set(const py::object& o) {
       return h;
     }
   } catch (const py::cast_error&) {
-    throw InvalidInput("lights: n must be an integer and lo, hi numbers");
+    throw InvalidInput("lights: n and refine must be integers and lo, hi numbers");
   }
   throw InvalidInput("lights: type must be 'band' or 'hemisphere', got '" + type + "'");
 }
@@ -91,10 +98,12 @@ void bind_jnd(py::module_& m) {
   // cancellation handled (the GIL released meanwhile).
   auto run_jnd = [](const Mesh& mesh, const py::object& scene, const std::vector<py::object>& direction_sets, double tau,
                     const std::string& dark_faces, const py::object& progress, const py::object& lights,
-                    const std::string& search, const py::object& vertices, const py::object& grid) {
+                    const std::string& search, const py::object& vertices, const py::object& grid,
+                    const std::string& unseen_faces) {
     const Scene s = scene_or_default(scene);
     JndOptions opt;
     opt.tau = tau;
+    opt.unseen_faces = parse_unseen_faces(unseen_faces);
     // The search grid (MODEL_NOTES §7): {"scan_start", "scan_end", "bisection_tolerance"}, each optional;
     // jnd() validates the values.
     if (!grid.is_none()) {
@@ -173,22 +182,25 @@ void bind_jnd(py::module_& m) {
       "jnd",
       [run_jnd](const Mesh& mesh, const py::object& scene, const py::object& directions, double tau, const std::string& dark_faces,
                 const py::object& progress, const py::object& lights, const std::string& search, const py::object& vertices,
-                const py::object& grid) {
-        std::vector<JndResult> r = run_jnd(mesh, scene, {directions}, tau, dark_faces, progress, lights, search, vertices, grid);
+                const py::object& grid, const std::string& unseen_faces) {
+        std::vector<JndResult> r =
+            run_jnd(mesh, scene, {directions}, tau, dark_faces, progress, lights, search, vertices, grid, unseen_faces);
         return std::make_unique<JndResult>(std::move(r.front()));
       },
       py::arg("mesh"), py::arg("scene") = py::none(), py::arg("directions") = py::none(), py::arg("tau") = 0.95,
       py::arg("dark_faces") = "count", py::arg("progress") = py::none(), py::arg("lights") = py::none(),
       py::arg("search") = "fast", py::arg("vertices") = py::none(), py::arg("grid") = py::none(),
+      py::arg("unseen_faces") = "count",
       "JND profile (MODEL_NOTES §7) by the fast or the reference search (the scene's light, or the minimum over a light set),\n"
       "of every vertex or of the listed ``vertices`` only.");
   m.def(
       "jnd_many",
       [run_jnd](const Mesh& mesh, const py::object& scene, const std::vector<py::object>& directions, double tau,
                 const std::string& dark_faces, const py::object& progress, const py::object& lights, const std::string& search,
-                const py::object& vertices, const py::object& grid) {
+                const py::object& vertices, const py::object& grid, const std::string& unseen_faces) {
         if (directions.empty()) throw InvalidInput("jnd_many: give at least one direction field");
-        std::vector<JndResult> r = run_jnd(mesh, scene, directions, tau, dark_faces, progress, lights, search, vertices, grid);
+        std::vector<JndResult> r =
+            run_jnd(mesh, scene, directions, tau, dark_faces, progress, lights, search, vertices, grid, unseen_faces);
         py::list out;
         for (JndResult& x : r) out.append(py::cast(std::make_unique<JndResult>(std::move(x))));
         return out;
@@ -196,46 +208,68 @@ void bind_jnd(py::module_& m) {
       py::arg("mesh"), py::arg("scene") = py::none(), py::arg("directions") = std::vector<py::object>{}, py::arg("tau") = 0.95,
       py::arg("dark_faces") = "count", py::arg("progress") = py::none(), py::arg("lights") = py::none(),
       py::arg("search") = "fast", py::arg("vertices") = py::none(), py::arg("grid") = py::none(),
+      py::arg("unseen_faces") = "count",
       "JND profiles along several direction fields at once (None: the vertex normals), one result per field; the\n"
       "fast search shares each vertex's direction-independent state between them.");
   m.def(
       "light_directions",
-      [](const py::object& lights, const Eigen::Vector3d& normal, double mean_angle) {
-        std::vector<Eigen::Vector3d> dirs = light_directions(light_set(lights), normal.normalized(), mean_angle);
+      [](const py::object& lights, const Eigen::Vector3d& normal, double reference_angle) {
+        std::vector<Eigen::Vector3d> dirs = light_directions(light_set(lights), normal.normalized(), reference_angle);
         RowMatrixX3d out(static_cast<Eigen::Index>(dirs.size()), 3);
         for (std::size_t i = 0; i < dirs.size(); ++i) out.row(static_cast<Eigen::Index>(i)) = dirs[i].transpose();
         return out;
       },
-      py::arg("lights"), py::arg("normal"), py::arg("mean_face_angle") = 0.0,
-      "The light set's directions around a unit normal (rows).");
+      py::arg("lights"), py::arg("normal"), py::arg("reference_angle") = 0.0,
+      "The light set's directions around a unit normal (rows); reference_angle: the vertex's band_reference_angle.");
+  m.def(
+      "refinement_directions",
+      [](const Eigen::Vector3d& normal, const Eigen::Vector3d& best, int n_set, int refine) {
+        const std::vector<Eigen::Vector3d> dirs = refinement_directions(normal.normalized(), best, n_set, refine);
+        RowMatrixX3d out(static_cast<Eigen::Index>(dirs.size()), 3);
+        for (std::size_t i = 0; i < dirs.size(); ++i) out.row(static_cast<Eigen::Index>(i)) = dirs[i].transpose();
+        return out;
+      },
+      py::arg("normal"), py::arg("best"), py::arg("n_set"), py::arg("refine"),
+      "A grazing band's refinement lights (rows) around its best light: light_index n_set + k is row k.");
+  m.def(
+      "band_reference_angle",
+      [](const Mesh& mesh, std::int32_t v) {
+        if (v < 0 || static_cast<std::size_t>(v) >= mesh.n_vertices()) throw IndexOutOfRange("vertex index out of range");
+        return band_reference_angle(mesh, v);
+      },
+      py::arg("mesh"), py::arg("vertex"),
+      "The largest angle between the vertex's normal and its two-ring's vertex normals (the grazing band's phi_max = pi/2 - it).");
 
   m.def(
       "displacement_probabilities",
       [](const Mesh& mesh, const Eigen::Ref<const RowMatrixX3d>& displacements, const py::object& scene,
-         const std::string& dark_faces) {
+         const std::string& dark_faces, const std::string& unseen_faces) {
         const Scene s = scene_or_default(scene);
         JndOptions opt;
         opt.dark_faces = dark_faces == "ignore" ? DarkFaces::Ignore : DarkFaces::Count;
+        opt.unseen_faces = parse_unseen_faces(unseen_faces);
         const RowMatrixX3d d = displacements;
         py::gil_scoped_release release;
         return displacement_probabilities(mesh, s, d, opt);
       },
       py::arg("mesh"), py::arg("displacements"), py::arg("scene") = py::none(), py::arg("dark_faces") = "count",
+      py::arg("unseen_faces") = "count",
       "Per-vertex detection probability of each vertex's own displacement, moved alone.");
   m.def(
       "displacement_probability",
       [](const Mesh& mesh, std::int32_t v, const Eigen::Vector3d& u, double t, const py::object& scene,
-         const std::string& dark_faces) {
+         const std::string& dark_faces, const std::string& unseen_faces) {
         const Scene s = scene_or_default(scene);
         JndOptions opt;
         opt.dark_faces = dark_faces == "ignore" ? DarkFaces::Ignore : DarkFaces::Count;
+        opt.unseen_faces = parse_unseen_faces(unseen_faces);
         const FaceAnalysis base = analyze(mesh, s);
         std::int32_t face = -1;
         const double p = displacement_probability(mesh, s, base, v, u.normalized(), t, opt, &face);
         return py::make_tuple(p, face);
       },
       py::arg("mesh"), py::arg("vertex"), py::arg("direction"), py::arg("t"), py::arg("scene") = py::none(),
-      py::arg("dark_faces") = "count",
+      py::arg("dark_faces") = "count", py::arg("unseen_faces") = "count",
       "(p, face): detection probability of moving one vertex by t along direction, and the deciding face.");
 }
 

@@ -241,6 +241,15 @@ void bind_model(py::module_& m) {
                         py::arg("f_nyquist") = g.f_nyquist);
       },
       py::arg("mesh"), py::arg("scene") = py::none(), "Derived viewing geometry (MODEL_NOTES §3).");
+  m.def(
+      "camera_facing_faces",
+      [](const Mesh& mesh, const py::object& scene) {
+        const std::vector<std::uint8_t> seen = camera_facing_faces(mesh, view_geometry(scene_or_default(scene), mesh));
+        return py::array_t<bool>(static_cast<py::ssize_t>(seen.size()), reinterpret_cast<const bool*>(seen.data()));
+      },
+      py::arg("mesh"), py::arg("scene") = py::none(),
+      "(M,) bool: the faces whose front the scene's camera sees ((camera - centroid) · n_f > 0); what\n"
+      "unseen_faces='ignore' leaves out of the JND.");
 
   py::class_<FaceAnalysis> fa(m, "FaceAnalysis", "Per-face results of analyze(); arrays are read-only views.");
   vector_property(fa, "contrast", &FaceAnalysis::contrast, "Michelson contrast c.");

@@ -98,8 +98,8 @@ double probability(const Context& ctx, const Light& light, const std::vector<Fac
   double p_max = 0.0;
   std::int32_t arg = -1;
   for (const FaceBase& b : base) {
-    // Faces dark before the move (Ymax = 0) may be ignored (MODEL_NOTES §7).
-    if (ctx.options.dark_faces == DarkFaces::Ignore && b.dark) continue;
+    // Faces dark before the move (Ymax = 0) may be ignored (MODEL_NOTES §7), and those the camera does not see.
+    if (ctx.ignores(b.face, b.dark)) continue;
     const std::int32_t g = b.face;
     Eigen::Matrix3d N, P;
     for (int k = 0; k < 3; ++k) {
@@ -183,7 +183,7 @@ double probability_flat(const Context& ctx, const Light& light, const std::vecto
   std::int32_t arg = -1;
   std::size_t arg_pair = 0;
   for (const EdgePair& e : pairs) {
-    if (ctx.options.dark_faces == DarkFaces::Ignore && e.dark) continue;
+    if (ctx.ignores_pair(e.f, e.g, e.dark)) continue;
     const double y1 = shade_after(e.f), y2 = shade_after(e.g);
     const double c = michelson(std::max(y1, y2), std::min(y1, y2), ctx.black);
     const double dc = std::fabs(c - e.c0);
@@ -214,8 +214,9 @@ detail::VertexThreshold reference_threshold(const Context& ctx, const FaceAnalys
   const bool fixed_light = std::holds_alternative<std::monostate>(options.lights);
   const bool flat = scene.shading == Shading::Flat;
   detail::VertexThreshold best{grid.last};
-  const std::vector<Light> lights = detail::vertex_lights(ctx, v, energy);
-  for (std::size_t j = 0; j < lights.size(); ++j) {
+  std::vector<Light> lights = detail::vertex_lights(ctx, v, energy);
+  // Each light in turn (index j of `lights`); the first smallest threshold wins.
+  auto consider = [&](std::size_t j) {
     // Flat shading (MODEL_NOTES §8): per-edge pairs, evaluated locally under every light.
     const std::vector<EdgePair> pairs = flat ? detail::flat_base(ctx, lights[j], v) : std::vector<EdgePair>{};
     const std::vector<FaceBase> fb = flat          ? std::vector<FaceBase>{}
@@ -241,7 +242,7 @@ detail::VertexThreshold reference_threshold(const Context& ctx, const FaceAnalys
       if (tk >= grid.last) break;
       lo = tk;
     }
-    if (hi < 0) continue;
+    if (hi < 0) return;
     if (lo > 0) {  // bisect the bracket (lo, hi]
       while (hi - lo > options.bisection_tolerance * hi) {
         const double mid = 0.5 * (lo + hi);
@@ -259,6 +260,17 @@ detail::VertexThreshold reference_threshold(const Context& ctx, const FaceAnalys
         if (b.face == face) best.dark = b.dark;
       if (flat && face >= 0) best.dark = pairs[pair].dark;  // the deciding edge's two faces were unlit
     }
+  };
+  const std::size_t n_set = lights.size();
+  for (std::size_t j = 0; j < n_set; ++j) consider(j);
+  // A grazing band's refinement lights around its best light (GrazingBandLights::refine), then.
+  const auto* band = std::get_if<GrazingBandLights>(&options.lights);
+  if (band && band->refine > 0 && best.light >= 0) {
+    const Eigen::Vector3d n = mesh.vertex_normals().row(v).transpose();
+    const Eigen::Vector3d l = std::get<DirectionalLight>(lights[static_cast<std::size_t>(best.light)]).direction;
+    for (const Eigen::Vector3d& d : refinement_directions(n, l, static_cast<int>(n_set), band->refine))
+      lights.push_back(DirectionalLight{d, energy});
+    for (std::size_t j = n_set; j < lights.size(); ++j) consider(j);
   }
   return best;
 }
@@ -285,16 +297,21 @@ LightSetSampler::LightSetSampler(const LightSet& lights) {
   }
 }
 
-void LightSetSampler::directions(const Eigen::Vector3d& n, double mean_angle, std::vector<Eigen::Vector3d>& out) const {
+void LightSetSampler::directions(const Eigen::Vector3d& n, double reference_angle, std::vector<Eigen::Vector3d>& out) const {
   out.clear();
   if (cos_azimuth_.empty()) return;
-  // A tangent frame from the axis least aligned with n (deterministic).
-  int k = 0;
-  for (int i = 1; i < 3; ++i)
+  // A tangent frame from the axis least aligned with n (deterministic), odd in n: t1 and t2 both change
+  // sign with n (t2 through the sign of n's largest component), so the set around -n is exactly the
+  // negation of the set around n and a mesh with reversed winding gets the same thresholds (Lambert's
+  // max(0, n · l) is unchanged when both flip). A right-handed frame cannot be odd in n.
+  int k = 0, m = 0;
+  for (int i = 1; i < 3; ++i) {
     if (std::fabs(n[i]) < std::fabs(n[k])) k = i;
+    if (std::fabs(n[i]) > std::fabs(n[m])) m = i;
+  }
   const Eigen::Vector3d t1 = n.cross(Eigen::Vector3d::Unit(k)).normalized();
-  const Eigen::Vector3d t2 = n.cross(t1);
-  const double phi_max = M_PI / 2 - mean_angle;
+  const Eigen::Vector3d t2 = n[m] < 0 ? Eigen::Vector3d(-n.cross(t1)) : Eigen::Vector3d(n.cross(t1));
+  const double phi_max = std::max(0.0, M_PI / 2 - reference_angle);
   for (std::size_t i = 0; i < cos_azimuth_.size(); ++i) {
     double cp, sp;
     if (band_fraction_.empty()) {
@@ -309,10 +326,46 @@ void LightSetSampler::directions(const Eigen::Vector3d& n, double mean_angle, st
 
 }  // namespace detail
 
-std::vector<Eigen::Vector3d> light_directions(const LightSet& lights, const Eigen::Vector3d& n, double mean_angle) {
+std::vector<Eigen::Vector3d> light_directions(const LightSet& lights, const Eigen::Vector3d& n, double reference_angle) {
   std::vector<Eigen::Vector3d> out;
-  detail::LightSetSampler(lights).directions(n, mean_angle, out);
+  detail::LightSetSampler(lights).directions(n, reference_angle, out);
   return out;
+}
+
+std::vector<Eigen::Vector3d> refinement_directions(const Eigen::Vector3d& n, const Eigen::Vector3d& best, int n_set,
+                                                   int refine) {
+  std::vector<Eigen::Vector3d> out;
+  if (refine <= 0 || n_set <= 0) return out;
+  // The rotation's sense flips with n (the sign of n's largest component), so that the refinement of a
+  // mesh with reversed winding is the negation of this one, light for light.
+  int m = 0;
+  for (int i = 1; i < 3; ++i)
+    if (std::fabs(n[i]) > std::fabs(n[m])) m = i;
+  const double along = best.dot(n);
+  const Eigen::Vector3d radial = best - along * n, side = n[m] < 0 ? Eigen::Vector3d(-n.cross(best)) : Eigen::Vector3d(n.cross(best));
+  const double step = 2.0 * M_PI / (static_cast<double>(n_set) * refine);
+  for (int j = 1; j <= refine / 2; ++j)
+    for (const int sgn : {1, -1}) {
+      const double a = sgn * j * step;
+      out.emplace_back(along * n + std::cos(a) * radial + std::sin(a) * side);
+    }
+  return out;
+}
+
+// The grazing band's reference angle (docs/model.md, "Agreement with the paper"): with phi_max = pi/2
+// minus it, no light of the band reaches the horizon of a two-ring vertex normal, so the terminator
+// stays out of the two-ring, as MODEL_NOTES §7's reason for the band requires. The predecessor's mean
+// angle to the incident face normals let it in: a light that barely lit one corner of a two-ring face
+// gave a threshold a hundred times below its neighbours' in azimuth, and the minimum over n lights
+// kept falling as n grew (median -25 to -30 % from 64 to 256 lights on lion_vase_2502 and bimba_2502).
+double band_reference_angle(const Mesh& mesh, std::int32_t v) {
+  const auto VN = mesh.vertex_normals();
+  const auto& F = mesh.faces();
+  const Eigen::Vector3d n = VN.row(v).transpose();
+  double smallest = 1.0;  // cosine
+  for (const std::int32_t g : mesh.two_ring_faces()[static_cast<std::size_t>(v)])
+    for (int k = 0; k < 3; ++k) smallest = std::min(smallest, n.dot(VN.row(F(g, k)).transpose()));
+  return std::acos(std::clamp(smallest, -1.0, 1.0));
 }
 
 double displacement_probability(const Mesh& mesh, const Scene& scene, const FaceAnalysis& base, std::int32_t v,
@@ -366,6 +419,8 @@ std::vector<JndResult> jnd_many(const Mesh& mesh, const Scene& scene, const std:
     throw InvalidInput("jnd: bisection_tolerance must be in [1e-12, 1), got " + num(options.bisection_tolerance));
   if (const auto* b = std::get_if<GrazingBandLights>(&options.lights)) {
     if (b->n < 1 || !(0 < b->lo && b->lo <= b->hi && b->hi < 1)) throw InvalidInput("jnd: GrazingBandLights needs n >= 1, 0 < lo <= hi < 1");
+    if (b->refine < 0 || b->refine % 2 != 0 || b->refine > 64)
+      throw InvalidInput("jnd: GrazingBandLights needs an even refine in [0, 64], got " + std::to_string(b->refine));
   } else if (const auto* h = std::get_if<HemisphereLights>(&options.lights)) {
     if (h->n < 1) throw InvalidInput("jnd: HemisphereLights needs n >= 1");
   }

@@ -20,6 +20,7 @@
 #include "jndmesh/masking.hpp"
 #include "jndmesh/mesh.hpp"
 #include "jndmesh/scene.hpp"
+#include "jndmesh/seen_faces.hpp"
 
 namespace jndmesh::detail {
 
@@ -29,7 +30,7 @@ class LightSetSampler {
  public:
   explicit LightSetSampler(const LightSet& lights);
   // The set's directions around unit normal n (none for the scene's own light), into `out`.
-  void directions(const Eigen::Vector3d& n, double mean_angle, std::vector<Eigen::Vector3d>& out) const;
+  void directions(const Eigen::Vector3d& n, double reference_angle, std::vector<Eigen::Vector3d>& out) const;
 
  private:
   std::vector<double> cos_azimuth_, sin_azimuth_, band_fraction_, cos_polar_, sin_polar_;
@@ -45,10 +46,21 @@ struct Context {
   BartenAtLuminance sensitivity;
   double black;  // L_black / l
   LightSetSampler light_set;  // options.lights
+  std::vector<std::uint8_t> seen;  // per face, where options.unseen_faces ignores the others (else empty)
   Context(const Mesh& m, const Scene& s, const JndOptions& o)
       : mesh(m), scene(s), options(o), view(view_geometry(s, m)),
         global_luminance(s.display.peak_luminance * effective_energy(s, m)), sensitivity(global_luminance, s.csf),
-        black(s.display.black_luminance / global_luminance), light_set(o.lights) {}
+        black(s.display.black_luminance / global_luminance), light_set(o.lights),
+        seen(o.unseen_faces == UnseenFaces::Ignore ? camera_facing_faces(m, view) : std::vector<std::uint8_t>{}) {}
+  // Whether a face contributes p = 0: dark before the move and ignored as such, or not seen by the camera.
+  bool ignores(std::int32_t face, bool dark) const {
+    return (options.dark_faces == DarkFaces::Ignore && dark) || (!seen.empty() && !seen[static_cast<std::size_t>(face)]);
+  }
+  // Flat shading's edge pair: its pattern spans both faces, hidden only when neither is seen.
+  bool ignores_pair(std::int32_t f, std::int32_t g, bool dark) const {
+    return (options.dark_faces == DarkFaces::Ignore && dark) ||
+           (!seen.empty() && !seen[static_cast<std::size_t>(f)] && !seen[static_cast<std::size_t>(g)]);
+  }
 };
 
 // The state of an affected face before the move, under the light being searched.
@@ -79,20 +91,6 @@ inline std::vector<FaceBase> base_from_analysis(const Mesh& mesh, const FaceAnal
   return base;
 }
 
-// Mean angle between the vertex normal and its incident face normals (for the grazing band).
-inline double mean_face_angle(const Mesh& mesh, std::int32_t v) {
-  const Eigen::Vector3d n = mesh.vertex_normals().row(v).transpose();
-  double sum = 0.0;
-  std::size_t k = 0;
-  for (const std::int32_t g : mesh.vertex_faces()[static_cast<std::size_t>(v)]) {
-    const Eigen::Vector3d fn = mesh.face_normals().row(g).transpose();
-    if (fn.squaredNorm() == 0) continue;
-    sum += std::acos(std::clamp(n.dot(fn), -1.0, 1.0));
-    ++k;
-  }
-  return k ? sum / static_cast<double>(k) : 0.0;
-}
-
 // The lights a vertex's threshold is minimized over: the scene's light, or the light set around its
 // normal, carrying the scene light's effective energy; `dirs` is scratch space.
 inline void vertex_lights(const Context& ctx, std::int32_t v, double energy, std::vector<Light>& lights,
@@ -103,7 +101,7 @@ inline void vertex_lights(const Context& ctx, std::int32_t v, double energy, std
     return;
   }
   const Eigen::Vector3d n = ctx.mesh.vertex_normals().row(v).transpose();
-  ctx.light_set.directions(n, mean_face_angle(ctx.mesh, v), dirs);
+  ctx.light_set.directions(n, jndmesh::band_reference_angle(ctx.mesh, v), dirs);
   for (const Eigen::Vector3d& l : dirs) lights.push_back(DirectionalLight{l, energy});
 }
 

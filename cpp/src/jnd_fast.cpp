@@ -396,6 +396,8 @@ class FastSearch {
 
   // The threshold of vertex v along unit u; `reuse_vertex`: v may be the vertex of the previous call
   // (same result, the direction-independent state kept; see setup_smooth).
+  // The threshold of v along u: the set's lights, then (a grazing band with `refine`) its refinement
+  // lights around the best one, counted where strictly lower (the reference's order of lights).
   VertexThreshold run(std::int32_t v, const Eigen::Vector3d& u, const ScanGrid& grid, bool reuse_vertex = false);
 
  private:
@@ -465,7 +467,11 @@ class FastSearch {
   void setup_smooth(std::int32_t v, const Eigen::Vector3d& u, bool reuse);
   void setup_flat(std::int32_t v, const Eigen::Vector3d& u);
   void setup_flat_lights();  // its units under a light set of directional lights
-  void start_vertex(std::int32_t v);   // the light set, local indices and cached faces of a new vertex
+  // One pass over `lights` (nullptr: the vertex's light set).
+  VertexThreshold run_lights(std::int32_t v, const Eigen::Vector3d& u, const ScanGrid& grid, bool reuse_vertex,
+                             const std::vector<Light>* lights);
+  // The light set (or `lights`), local indices and cached faces of a new vertex.
+  void start_vertex(std::int32_t v, const std::vector<Light>* lights = nullptr);
   VertexThreshold search(const ScanGrid& grid);  // the scan and bisections, once set up
   void set_step(double t);
   // Face i's normals and positions at the current step (updated on its first use there).
@@ -506,6 +512,12 @@ class FastSearch {
   };
   template <class Unit>
   double select(int j, bool margin, int n, std::int32_t* face, bool* dark, Unit&& unit);
+  // Whether unit i (a face, flat: an edge pair) contributes p = 0 (Context::ignores), `dark` its light's flag.
+  bool unit_ignored(int i, bool dark) const {
+    if (!sh_.flat) return ctx_.ignores(faces_[static_cast<std::size_t>(i)].id, dark);
+    const Pair& p = pairs_[static_cast<std::size_t>(i)];
+    return ctx_.ignores_pair(faces_[static_cast<std::size_t>(p.f)].id, faces_[static_cast<std::size_t>(p.g)].id, dark);
+  }
   double evaluate_flat(int j, bool margin, std::int32_t* face, bool* dark);
   // evaluate_flat's reach test under a light set of directional lights: every pair's contrast change
   // first, without branches, then the units past their bounds in select's order.
@@ -558,6 +570,8 @@ class FastSearch {
   std::vector<Face> faces_;
   std::vector<Pair> pairs_;
   std::vector<Light> lights_;
+  bool set_lights_ = true;  // lights_ is the vertex's light set (not refinement lights): its state can be reused
+  std::vector<Light> refined_;  // refinement lights (scratch)
   std::vector<Eigen::Vector3d> light_dirs_;
   std::vector<UnitLight> unit_light_;
   std::vector<UnitAnchor> unit_anchor_;  // read only where UnitLight's flags say it is set
@@ -762,11 +776,10 @@ void FastSearch::setup_smooth(std::int32_t v, const Eigen::Vector3d& u, bool reu
   if (batched()) {  // the scan's arrays
     const std::size_t n = faces_.size() * nL;
     scan_c0_.resize(n), scan_kT_.resize(n), scan_t_lb_.resize(n);
-    const bool ignore_dark = ctx_.options.dark_faces == DarkFaces::Ignore;
     for (std::size_t k = 0; k < n; ++k) {
       const UnitLight& x = unit_light_[k];
       scan_c0_[k] = x.c0, scan_kT_[k] = sh_.kappa * x.T_lb;
-      scan_t_lb_[k] = ignore_dark && x.dark ? kInf : x.t_lb;
+      scan_t_lb_[k] = unit_ignored(static_cast<int>(k / nL), x.dark) ? kInf : x.t_lb;
     }
   }
 }
@@ -1002,7 +1015,7 @@ double FastSearch::select(int j, bool margin, int n, std::int32_t* face, bool* d
     const int i = first + step < n ? first + step : first + step - n;
     UnitLight& x = ul(i, j);
     if (t_ < x.t_lb) continue;
-    if (ctx_.options.dark_faces == DarkFaces::Ignore && x.dark) continue;
+    if (unit_ignored(i, x.dark)) continue;
     const Outcome o = unit(i, x, margin ? best : 1.0);
     if (!o.evaluated) continue;
     if (!margin) {
@@ -1223,6 +1236,8 @@ void FastSearch::setup_flat_lights() {
     }
     if (ignore_dark)
       for (std::size_t j = 0; j < nL; ++j) t_lb[j] = dark[j] ? kInf : t_lb[j];
+    if (unit_ignored(static_cast<int>(i), false))  // neither face seen by the camera
+      for (std::size_t j = 0; j < nL; ++j) t_lb[j] = kInf;
     for (std::size_t j = 0; j < nL; ++j)
       lm_c0_[j * nP + i] = c0[j], lm_kT_[j * nP + i] = kT[j], lm_t_lb_[j * nP + i] = t_lb[j];
   }
@@ -1589,7 +1604,27 @@ void FastSearch::scan_lights(std::vector<double>& reached) {
 }
 
 VertexThreshold FastSearch::run(std::int32_t v, const Eigen::Vector3d& u, const ScanGrid& grid, bool reuse_vertex) {
-  const bool reuse = reuse_vertex && v == v_ && !sh_.flat;
+  VertexThreshold r = run_lights(v, u, grid, reuse_vertex, nullptr);
+  const auto* band = std::get_if<GrazingBandLights>(&ctx_.options.lights);
+  if (!band || band->refine <= 0 || r.light < 0) return r;
+  const int n_set = static_cast<int>(lights_.size());
+  const Eigen::Vector3d n = mesh_.vertex_normals().row(v).transpose();
+  const Eigen::Vector3d l = std::get<DirectionalLight>(lights_[static_cast<std::size_t>(r.light)]).direction;
+  refined_.clear();
+  for (const Eigen::Vector3d& d : refinement_directions(n, l, n_set, band->refine)) refined_.push_back(DirectionalLight{d, sh_.energy});
+  VertexThreshold q = run_lights(v, u, grid, false, &refined_);
+  q.evaluations += r.evaluations;
+  if (q.light >= 0 && q.threshold < r.threshold) {
+    q.light += n_set;
+    return q;
+  }
+  r.evaluations = q.evaluations;
+  return r;
+}
+
+VertexThreshold FastSearch::run_lights(std::int32_t v, const Eigen::Vector3d& u, const ScanGrid& grid, bool reuse_vertex,
+                                       const std::vector<Light>* lights) {
+  const bool reuse = reuse_vertex && v == v_ && !sh_.flat && set_lights_ && !lights;
   if (!reuse) {
     // The previous vertex's local indices and cached faces.
     for (const std::int32_t w : W_) vertex_slot_[static_cast<std::size_t>(w)] = -1;
@@ -1600,15 +1635,17 @@ VertexThreshold FastSearch::run(std::int32_t v, const Eigen::Vector3d& u, const 
   step_ = 0;
   t_ = 0.0;
   evaluations_ = 0;
-  if (!reuse) start_vertex(v);
+  if (!reuse) start_vertex(v, lights);
   hint_.assign(lights_.size(), 0);
   if (sh_.flat) setup_flat(v, u);
   else setup_smooth(v, u, reuse);
   return search(grid);
 }
 
-void FastSearch::start_vertex(std::int32_t v) {
-  vertex_lights(ctx_, v, sh_.energy, lights_, light_dirs_);  // light_dirs_ as its scratch, then normalized:
+void FastSearch::start_vertex(std::int32_t v, const std::vector<Light>* lights) {
+  set_lights_ = !lights;
+  if (lights) lights_ = *lights;
+  else vertex_lights(ctx_, v, sh_.energy, lights_, light_dirs_);  // light_dirs_ as its scratch, then normalized:
   light_dirs_.resize(lights_.size());
   for (std::size_t j = 0; j < lights_.size(); ++j)
     if (const auto* dl = std::get_if<DirectionalLight>(&lights_[j])) light_dirs_[j] = dl->direction.normalized();

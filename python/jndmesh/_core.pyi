@@ -13,7 +13,7 @@ import numpy
 import numpy.typing
 import os
 import typing
-__all__: list[str] = ['Adjacency', 'Cancelled', 'EdgeAnalysis', 'Error', 'FaceAnalysis', 'InputError', 'InputIndexError', 'JndResult', 'Mesh', 'MeshIOError', 'OutOfMemoryError', 'adaptive_subdivide', 'analyze_edges', 'analyze_faces', 'angle_deficit', 'available_memory', 'csf', 'csf_flat', 'csf_peak', 'detection_probability', 'discrimination', 'displacement_probabilities', 'displacement_probability', 'extremes', 'face_extremes', 'has_openmp', 'jnd', 'jnd_defaults', 'jnd_many', 'light_directions', 'masking_slope', 'normalized_contrast', 'num_threads', 'point_light_defaults', 'quadric_decimate', 'render', 'require_memory', 'roughness', 'roughness_defaults', 'scene_defaults', 'set_num_threads', 'simplify', 'simplify_defaults', 'subdivision_defaults', 'supported_extensions', 'threshold', 'threshold_flat', 'validate_scene', 'view_geometry']
+__all__: list[str] = ['Adjacency', 'Cancelled', 'EdgeAnalysis', 'Error', 'FaceAnalysis', 'InputError', 'InputIndexError', 'JndResult', 'Mesh', 'MeshIOError', 'OutOfMemoryError', 'adaptive_subdivide', 'analyze_edges', 'analyze_faces', 'angle_deficit', 'available_memory', 'band_reference_angle', 'camera_facing_faces', 'csf', 'csf_flat', 'csf_peak', 'detection_probability', 'discrimination', 'displacement_probabilities', 'displacement_probability', 'extremes', 'face_extremes', 'has_openmp', 'jnd', 'jnd_defaults', 'jnd_many', 'light_directions', 'masking_slope', 'normalized_contrast', 'num_threads', 'point_light_defaults', 'quadric_decimate', 'refinement_directions', 'render', 'require_memory', 'roughness', 'roughness_defaults', 'scene_defaults', 'set_num_threads', 'simplify', 'simplify_defaults', 'subdivision_defaults', 'supported_extensions', 'threshold', 'threshold_flat', 'validate_scene', 'view_geometry']
 class Adjacency:
     """
     Neighbourhood table in compressed sparse rows: row ``i`` is ``indices[offsets[i]:offsets[i + 1]]``,
@@ -340,6 +340,15 @@ def available_memory() -> int:
     """
     Bytes this process can still allocate: the smallest of the system's MemAvailable, the cgroup's limit less its usage, RLIMIT_AS/RLIMIT_DATA less the mapped size, and $JNDMESH_MEMORY_LIMIT less the resident set (2**64 - 1 where none is known).
     """
+def band_reference_angle(mesh: Mesh, vertex: typing.SupportsInt | typing.SupportsIndex) -> float:
+    """
+    The largest angle between the vertex's normal and its two-ring's vertex normals (the grazing band's phi_max = pi/2 - it).
+    """
+def camera_facing_faces(mesh: Mesh, scene: typing.Any = None) -> numpy.typing.NDArray[numpy.bool]:
+    """
+    (M,) bool: the faces whose front the scene's camera sees ((camera - centroid) · n_f > 0); what
+    unseen_faces='ignore' leaves out of the JND.
+    """
 def csf(f: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], l: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], scene: typing.Any = None) -> typing.Any:
     ...
 def csf_flat(f: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], scene: typing.Any = None) -> typing.Any:
@@ -350,11 +359,11 @@ def detection_probability(dc: typing.Annotated[numpy.typing.ArrayLike, numpy.flo
     ...
 def discrimination(c: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], r: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], scene: typing.Any = None) -> typing.Any:
     ...
-def displacement_probabilities(mesh: Mesh, displacements: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]", "flags.c_contiguous"], scene: typing.Any = None, dark_faces: str = 'count') -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+def displacement_probabilities(mesh: Mesh, displacements: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]", "flags.c_contiguous"], scene: typing.Any = None, dark_faces: str = 'count', unseen_faces: str = 'count') -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
     """
     Per-vertex detection probability of each vertex's own displacement, moved alone.
     """
-def displacement_probability(mesh: Mesh, vertex: typing.SupportsInt | typing.SupportsIndex, direction: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], t: typing.SupportsFloat | typing.SupportsIndex, scene: typing.Any = None, dark_faces: str = 'count') -> tuple[float, int]:
+def displacement_probability(mesh: Mesh, vertex: typing.SupportsInt | typing.SupportsIndex, direction: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], t: typing.SupportsFloat | typing.SupportsIndex, scene: typing.Any = None, dark_faces: str = 'count', unseen_faces: str = 'count') -> tuple[float, int]:
     """
     (p, face): detection probability of moving one vertex by t along direction, and the deciding face.
     """
@@ -370,19 +379,19 @@ def has_openmp() -> bool:
     """
     True when the core was built with OpenMP.
     """
-def jnd(mesh: Mesh, scene: typing.Any = None, directions: typing.Any = None, tau: typing.SupportsFloat | typing.SupportsIndex = 0.95, dark_faces: str = 'count', progress: typing.Any = None, lights: typing.Any = None, search: str = 'fast', vertices: typing.Any = None, grid: typing.Any = None) -> JndResult:
+def jnd(mesh: Mesh, scene: typing.Any = None, directions: typing.Any = None, tau: typing.SupportsFloat | typing.SupportsIndex = 0.95, dark_faces: str = 'count', progress: typing.Any = None, lights: typing.Any = None, search: str = 'fast', vertices: typing.Any = None, grid: typing.Any = None, unseen_faces: str = 'count') -> JndResult:
     """
     JND profile (MODEL_NOTES §7) by the fast or the reference search (the scene's light, or the minimum over a light set),
     of every vertex or of the listed ``vertices`` only.
     """
-def jnd_many(mesh: Mesh, scene: typing.Any = None, directions: collections.abc.Sequence[typing.Any] = [], tau: typing.SupportsFloat | typing.SupportsIndex = 0.95, dark_faces: str = 'count', progress: typing.Any = None, lights: typing.Any = None, search: str = 'fast', vertices: typing.Any = None, grid: typing.Any = None) -> list:
+def jnd_many(mesh: Mesh, scene: typing.Any = None, directions: collections.abc.Sequence[typing.Any] = [], tau: typing.SupportsFloat | typing.SupportsIndex = 0.95, dark_faces: str = 'count', progress: typing.Any = None, lights: typing.Any = None, search: str = 'fast', vertices: typing.Any = None, grid: typing.Any = None, unseen_faces: str = 'count') -> list:
     """
     JND profiles along several direction fields at once (None: the vertex normals), one result per field; the
     fast search shares each vertex's direction-independent state between them.
     """
-def light_directions(lights: typing.Any, normal: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], mean_face_angle: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"]:
+def light_directions(lights: typing.Any, normal: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], reference_angle: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"]:
     """
-    The light set's directions around a unit normal (rows).
+    The light set's directions around a unit normal (rows); reference_angle: the vertex's band_reference_angle.
     """
 def masking_slope(r: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], scene: typing.Any = None) -> typing.Any:
     ...
@@ -401,6 +410,10 @@ def point_light_defaults() -> dict:
 def quadric_decimate(mesh: Mesh, target_faces: typing.SupportsInt | typing.SupportsIndex, max_normal_deviation_deg: typing.SupportsFloat | typing.SupportsIndex) -> dict:
     """
     Plain quadric-error decimation (OpenMesh ModQuadricT) to target_faces.
+    """
+def refinement_directions(normal: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], best: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], n_set: typing.SupportsInt | typing.SupportsIndex, refine: typing.SupportsInt | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"]:
+    """
+    A grazing band's refinement lights (rows) around its best light: light_index n_set + k is row k.
     """
 def render(mesh: Mesh, scene: typing.Any, width: typing.SupportsInt | typing.SupportsIndex, height: typing.SupportsInt | typing.SupportsIndex, normals: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 3]"] | None = None) -> dict:
     """

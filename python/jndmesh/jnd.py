@@ -24,15 +24,19 @@ jnd_defaults = MappingProxyType(dict(_core.jnd_defaults))
 @dataclass(frozen=True)
 class GrazingBandLights:
     """n directional lights in a near-grazing band around each vertex normal: polar angle in
-    [lo, hi] x phi_max (phi_max = pi/2 - the mean angle between the vertex normal and its face
-    normals), stratified; golden-angle azimuths (MODEL_NOTES §7, the predecessor's practical choice)."""
+    [lo, hi] x phi_max, stratified; golden-angle azimuths (MODEL_NOTES §7, the predecessor's practical
+    choice). phi_max = pi/2 - the largest angle between the vertex normal and its two-ring's vertex
+    normals, so the band never puts the terminator inside the two-ring; then ``refine`` lights around the
+    best one (rotated about the normal by multiples of 2 pi / (n refine)) sharpen the minimum
+    (``light_index`` n + k). docs/model.md, "Agreement with the paper", measures both choices."""
 
     n: int = 64
     lo: float = 0.80
     hi: float = 0.85
+    refine: int = 8
 
     def to_dict(self) -> dict:
-        return {"type": "band", "n": self.n, "lo": self.lo, "hi": self.hi}
+        return {"type": "band", "n": self.n, "lo": self.lo, "hi": self.hi, "refine": self.refine}
 
 
 @dataclass(frozen=True)
@@ -58,11 +62,14 @@ def jnd(
     scan_start: Optional[float] = None,
     scan_end: Optional[float] = None,
     bisection_tolerance: Optional[float] = None,
+    unseen_faces: str = "count",
 ) -> _core.JndResult:
     """Per-vertex threshold: the smallest displacement along ``direction`` (each vertex's normal, or
     an (N, 3) array of directions) detected with probability ``tau``, in scene units.
 
     ``dark_faces``: "count" (the paper's model) or "ignore" faces fully unlit before the move.
+    ``unseen_faces``: "count" (every face visible, an interactive viewer) or "ignore" the faces the
+    scene's camera sees from behind or edge-on (a fixed view; docs/model.md, "Agreement with the paper").
     ``lights``: None (the scene's light), or GrazingBandLights(n) / HemisphereLights(n) for the
     light-independent threshold, the minimum over the set (their energy is the scene light's);
     ``result.light_index`` names the light that gave it.
@@ -83,7 +90,7 @@ def jnd(
     Ctrl-C stops the computation promptly (KeyboardInterrupt). The GIL is released meanwhile.
     """
     return jnd_many(mesh, scene, [direction], tau, dark_faces, progress, lights, search, vertices,
-                    scan_start, scan_end, bisection_tolerance)[0]
+                    scan_start, scan_end, bisection_tolerance, unseen_faces)[0]
 
 
 def jnd_many(
@@ -99,6 +106,7 @@ def jnd_many(
     scan_start: Optional[float] = None,
     scan_end: Optional[float] = None,
     bisection_tolerance: Optional[float] = None,
+    unseen_faces: str = "count",
 ) -> List[_core.JndResult]:
     """The JND profile along each of several direction fields (each "normal" or an (N, 3) array), one
     result per field, each equal to its own ``jnd`` call (``evaluations`` aside, which can be lower). Under a light set the fast search computes
@@ -111,7 +119,7 @@ def jnd_many(
     tau = _number("tau", tau)
     if not 0.0 < tau < 1.0:
         raise _core.InputError(f"tau must be in (0, 1), got {tau}")
-    for name, value in (("dark_faces", dark_faces), ("search", search)):
+    for name, value in (("dark_faces", dark_faces), ("search", search), ("unseen_faces", unseen_faces)):
         if not isinstance(value, str):
             raise _core.InputError(f"{name} must be a string, got {value!r}")
     if lights is not None and not isinstance(lights, (GrazingBandLights, HemisphereLights)):
@@ -122,7 +130,8 @@ def jnd_many(
     grid = {name: _number(name, value) for name, value in
             (("scan_start", scan_start), ("scan_end", scan_end), ("bisection_tolerance", bisection_tolerance))
             if value is not None}  # the C++ search checks their ranges
-    return _core.jnd_many(mesh, as_scene_dict(scene), fields, tau, dark_faces, progress, light_set, search, vertices, grid)
+    return _core.jnd_many(mesh, as_scene_dict(scene), fields, tau, dark_faces, progress, light_set, search, vertices, grid,
+                          unseen_faces)
 
 
 def _number(name: str, value) -> float:

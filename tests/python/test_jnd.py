@@ -203,16 +203,20 @@ def test_visibility_of_an_unchanged_mesh_and_of_a_remeshed_copy(sample_mesh):
         jndmesh.visibility(sample_mesh, np.zeros((4, 3)))
 
 
-def mean_face_angle(mesh, v):
+def band_reference_angle(mesh, v):
+    """The grazing band's reference angle, computed here: the largest angle between v's normal and the
+    vertex normals of its two-ring faces (the faces incident to v or to a neighbour)."""
     F = np.asarray(mesh.faces)
-    fn = np.asarray(mesh.face_normals)[np.any(F == v, axis=1)]
-    n = np.asarray(mesh.vertex_normals)[v]
-    return float(np.mean(np.arccos(np.clip(fn @ n, -1, 1))))
+    ring = np.unique(F[np.any(F == v, axis=1)])
+    faces = F[np.any(np.isin(F, ring), axis=1)]
+    N = np.asarray(mesh.vertex_normals)
+    return float(np.arccos(np.clip((N[faces.ravel()] @ N[v]).min(), -1, 1)))
 
 
 def test_light_set_directions(sample_mesh):
     n = np.asarray(sample_mesh.vertex_normals)[17]
-    a = mean_face_angle(sample_mesh, 17)
+    a = band_reference_angle(sample_mesh, 17)
+    assert jndmesh._core.band_reference_angle(sample_mesh, 17) == pytest.approx(a, abs=1e-12)
     band = np.asarray(jndmesh._core.light_directions({"type": "band", "n": 16, "lo": 0.8, "hi": 0.85}, n, a))
     polar = np.arccos(np.clip(band @ n, -1, 1))
     phi_max = np.pi / 2 - a
@@ -224,25 +228,47 @@ def test_light_set_directions(sample_mesh):
     hemi = np.asarray(jndmesh._core.light_directions({"type": "hemisphere", "n": 32}, n, a))
     assert np.all(hemi @ n > 0)  # none behind the vertex
     np.testing.assert_array_equal(hemi, jndmesh._core.light_directions({"type": "hemisphere", "n": 32}, n, a))
+    # No light of the band reaches the horizon of a two-ring vertex normal (the terminator stays out).
+    F = np.asarray(sample_mesh.faces)
+    ring = np.unique(F[np.any(F == 17, axis=1)])
+    ring2 = np.unique(F[np.any(np.isin(F, ring), axis=1)])
+    assert (np.asarray(sample_mesh.vertex_normals)[ring2] @ band.T).min() > 0
+    # Odd in the normal: the set around -n is exactly the negated set (for both kinds).
+    for kind in ({"type": "band", "n": 16, "lo": 0.8, "hi": 0.85}, {"type": "hemisphere", "n": 32}):
+        np.testing.assert_array_equal(-np.asarray(jndmesh._core.light_directions(kind, n, a)),
+                                      jndmesh._core.light_directions(kind, -n, a))
 
 
 @pytest.mark.parametrize("lights", [jndmesh.GrazingBandLights(n=4), jndmesh.HemisphereLights(n=4)])
 def test_light_independent_threshold_is_the_minimum_over_fixed_lights(sample_mesh, lights):
     """Each light of a vertex's set, run as the scene's fixed light over the whole mesh (global
     analysis and regularity), gives that light's threshold; the light set returns their minimum and its
-    index. This checks the local per-light contrast and regularity against the global ones."""
+    index (a grazing band: then its refinement lights around the best, counted where strictly lower,
+    index n + k). This checks the local per-light contrast and regularity against the global ones."""
     cam = jndmesh.Camera().fit(sample_mesh)
     result = jndmesh.jnd(sample_mesh, jndmesh.Scene(camera=cam), lights=lights)
     n = np.asarray(sample_mesh.vertex_normals)
+
+    def fixed(l):
+        scene = jndmesh.Scene(camera=cam, light=jndmesh.DirectionalLight(direction=tuple(l)))
+        return jndmesh.jnd(sample_mesh, scene).threshold[v]
+
     for v in (11, 1200, 2501):
-        dirs = np.asarray(jndmesh._core.light_directions(lights.to_dict(), n[v], mean_face_angle(sample_mesh, v)))
-        per_light = []
-        for l in dirs:
-            scene = jndmesh.Scene(camera=cam, light=jndmesh.DirectionalLight(direction=tuple(l)))
-            per_light.append(jndmesh.jnd(sample_mesh, scene).threshold[v])
-        per_light = np.array(per_light)
-        assert result.threshold[v] == pytest.approx(per_light.min(), rel=1e-9)
-        assert result.light_index[v] == int(np.argmin(per_light))
+        dirs = np.asarray(jndmesh._core.light_directions(lights.to_dict(), n[v], band_reference_angle(sample_mesh, v)))
+        per_light = np.array([fixed(l) for l in dirs])
+        best = int(np.argmin(per_light))
+        if isinstance(lights, jndmesh.GrazingBandLights):
+            extra = np.asarray(jndmesh._core.refinement_directions(n[v], dirs[best], len(dirs), lights.refine))
+            assert len(extra) == lights.refine
+            # rotations of the best light about the normal: the same polar angle, new azimuths
+            np.testing.assert_allclose(extra @ n[v], dirs[best] @ n[v], atol=1e-12)
+            refined = np.array([fixed(l) for l in extra])
+            if refined.min() < per_light[best]:
+                best = len(dirs) + int(np.argmin(refined))
+            dirs = np.concatenate([dirs, extra])
+            per_light = np.concatenate([per_light, refined])
+        assert result.threshold[v] == pytest.approx(per_light[best], rel=1e-9)
+        assert result.light_index[v] == best
         # And independently of the search code: p crosses tau at the threshold under that light.
         scene = jndmesh.Scene(camera=cam, light=jndmesh.DirectionalLight(direction=tuple(dirs[result.light_index[v]])))
         base = jndmesh.analyze(sample_mesh, scene)
@@ -414,11 +440,12 @@ def test_search_grid_defaults_come_from_cpp_and_are_the_model_notes(sample_mesh)
 
 
 @pytest.mark.parametrize("search", ["fast", "reference"])
-@pytest.mark.parametrize("lights", [None, jndmesh.GrazingBandLights(n=8)])
+@pytest.mark.parametrize("lights", [None, jndmesh.GrazingBandLights(n=8, refine=0)])
 def test_coarser_bisection_stops_on_the_same_path(sample_mesh, search, lights):
     # The bisection visits the same midpoints whatever its tolerance, and only the upper end is
     # returned: a coarser one stops earlier on the same path, so its thresholds are at least the
-    # default's and less than 1 / (1 - tol) above them (exactly, both searches).
+    # default's and less than 1 / (1 - tol) above them (exactly, both searches). Without refinement:
+    # a band's refinement lights surround its best light, which a coarser bracket may pick otherwise.
     tol = 1e-2
     fine = jndmesh.jnd(sample_mesh, lights=lights, search=search)
     coarse = jndmesh.jnd(sample_mesh, lights=lights, search=search, bisection_tolerance=tol)

@@ -40,13 +40,24 @@ namespace jndmesh {
 /// ignored (they contribute p = 0). MODEL_NOTES §7.
 enum class DarkFaces { Count, Ignore };
 
+/// Faces the camera does not see before the move (back-facing or edge-on, `camera_facing_faces`):
+/// counted as any other face (every face visible, an interactive viewer: MODEL_NOTES §1), or ignored
+/// (they contribute p = 0: the pattern is not on the screen). docs/model.md, "Agreement with the paper".
+enum class UnseenFaces { Count, Ignore };
+
 /// The paper's practical light-independent setting (MODEL_NOTES §7): n directional lights around
-/// each vertex normal in a near-grazing band, polar angle in [lo, hi] x phi_max with phi_max = pi/2 -
-/// the mean angle between the vertex normal and its incident face normals; stratified polar angles,
-/// golden-angle azimuths (deterministic).
+/// each vertex normal in a near-grazing band, polar angle in [lo, hi] x phi_max; stratified polar
+/// angles, golden-angle azimuths (deterministic). phi_max = pi/2 - `band_reference_angle`, the largest
+/// angle between the vertex normal and its two-ring's vertex normals, so that no light of the band puts
+/// the terminator inside the two-ring (MODEL_NOTES took the mean angle to the incident face normals;
+/// docs/model.md, "Agreement with the paper", says why that did not converge).
+/// `refine` more lights then sharpen the minimum: the best light of the set rotated about the normal
+/// by j * 2 pi / (n refine), j = +-1 .. +-refine/2 (even; 0: none), their thresholds counted too; the
+/// minimum over a finite set otherwise keeps falling as n grows (docs/model.md).
 struct GrazingBandLights {
   int n = 64;
   double lo = 0.80, hi = 0.85;
+  int refine = 8;
 };
 
 /// n directional lights on a stratified (spherical Fibonacci) hemisphere around each vertex normal.
@@ -57,10 +68,19 @@ struct HemisphereLights {
 /// The lights a threshold is minimized over: the scene's own light, or a set around each vertex.
 using LightSet = std::variant<std::monostate, GrazingBandLights, HemisphereLights>;
 
-/// Directions (towards the light, unit) of the light set around unit normal n; `face_normals_mean_angle`
-/// is the mean angle between n and the vertex's incident face normals (for the grazing band).
-std::vector<Eigen::Vector3d> light_directions(const LightSet& lights, const Eigen::Vector3d& n,
-                                              double face_normals_mean_angle);
+/// Directions (towards the light, unit) of the light set around unit normal n; `reference_angle` is
+/// the vertex's `band_reference_angle` (for the grazing band). The set around -n is exactly the
+/// negation of the set around n (a mesh's winding does not change its thresholds).
+std::vector<Eigen::Vector3d> light_directions(const LightSet& lights, const Eigen::Vector3d& n, double reference_angle);
+
+/// The largest angle between vertex v's normal and the vertex normals of its two-ring faces (radians).
+double band_reference_angle(const Mesh& mesh, std::int32_t v);
+
+/// The refinement lights of a grazing band (GrazingBandLights::refine) around unit normal n, from the
+/// set's best light `best` (unit): rotations of it about n by j * 2 pi / (n_set refine), in the order
+/// j = 1, -1, 2, -2, ...; odd in (n, best), as light_directions is.
+std::vector<Eigen::Vector3d> refinement_directions(const Eigen::Vector3d& n, const Eigen::Vector3d& best, int n_set,
+                                                   int refine);
 
 /// How the threshold is searched (MODEL_NOTES §7). Reference: every light, scan point and bisection
 /// step recomputes the affected contrasts from scratch, to a bracket of `bisection_tolerance`. Fast
@@ -75,6 +95,7 @@ struct JndOptions {
   JndSearch search = JndSearch::Fast;
   double tau = 0.95;                    ///< detection probability the threshold reaches
   DarkFaces dark_faces = DarkFaces::Count;
+  UnseenFaces unseen_faces = UnseenFaces::Count;
   double scan_start = 1e-6;             ///< first scanned displacement, relative to the diagonal D
   double scan_end = 0.1;                ///< largest displacement, relative to D (saturation)
   double bisection_tolerance = 1e-4;    ///< bracket width relative to its upper end, in [1e-12, 1)
@@ -92,7 +113,8 @@ struct JndResult {
   Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 1> saturated;  ///< the scan never reached tau: threshold = 0.1 D
   Eigen::VectorXi deciding_face;  ///< the face whose probability crossed tau (-1 when saturated)
   Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 1> decided_by_dark_face;  ///< that face had Ymax = 0 before the move
-  Eigen::VectorXi light_index;  ///< the light of the set that gave the minimum (0 for the scene's light; -1 if saturated)
+  Eigen::VectorXi light_index;  ///< the light of the set that gave the minimum (0 for the scene's light; -1 if saturated;
+                                ///< n + k: the k-th refinement light of a grazing band)
   double tau = 0.95;
   JndSearch search = JndSearch::Fast;  ///< the search that produced it
   std::uint64_t evaluations = 0;       ///< probability evaluations (one per light and search step), all vertices

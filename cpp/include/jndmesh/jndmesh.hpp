@@ -19,6 +19,7 @@
 #include "jndmesh/render.hpp"
 #include "jndmesh/roughness.hpp"
 #include "jndmesh/scene.hpp"
+#include "jndmesh/seen_faces.hpp"
 #include "jndmesh/simplification.hpp"
 #include "jndmesh/subdivision.hpp"
 #include "jndmesh/version.hpp"
