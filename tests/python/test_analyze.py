@@ -360,7 +360,7 @@ def test_regularity_zero_for_constant_contrast():
     mesh = jndmesh.Mesh(V, F)
     a = jndmesh.analyze(mesh, jndmesh.Scene(camera=jndmesh.Camera(position=(3.5, 1.5, 6.0))))
     cos_alpha = 1.0 / math.sqrt(1.0 + 0.6**2)  # slope |dz/dx| = 0.6
-    b = 0.3 / 300.0
+    b = jndmesh.Display().black_luminance / 300.0
     c_expected = (1.0 - cos_alpha) / (1.0 + cos_alpha + 2 * b)
     np.testing.assert_allclose(a.contrast, c_expected, rtol=1e-12)
     # (c, c, c), (c, c, 0), (c, 0, 0) rows are all fitted exactly by x = (1, 0, 0): r = 0
@@ -441,9 +441,11 @@ def test_bit_identical_with_one_and_two_threads(real_mesh, restore_threads, whic
 # --------------------------------------------------------------------------------------------------
 
 
-def my_flat(mesh, light, *, black=0.3, peak=300.0, view, point=None, energy=1.0):
+def my_flat(mesh, light, *, black=None, peak=300.0, view, point=None, energy=1.0):
     """Per interior edge (sorted vertex pair): faces, contrast from face normals, frequency from the
-    two opposite vertices, Sakrison CSF, Daly masking."""
+    two opposite vertices, Sakrison CSF, Daly masking. ``black``: cd/m² (default: the default display's)."""
+    if black is None:
+        black = jndmesh.Display().black_luminance
     V = np.asarray(mesh.vertices)
     F = np.asarray(mesh.faces, dtype=np.int64)
     _, _, owner = my_topology(F)

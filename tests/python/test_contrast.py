@@ -18,6 +18,7 @@ import jndmesh
 
 ext = jndmesh._core.extremes
 face_extremes = jndmesh._core.face_extremes
+LB = jndmesh.Display().black_luminance  # the default display's black level (cd/m²)
 
 SMALL_REAL = ["sample", "bimba_2502.ply", "lion_vase_2502.ply"]
 
@@ -212,7 +213,7 @@ def test_exact_extremes_bound_dense_sampling_on_real_meshes(real_mesh, name, lig
 
     # analyze agrees with face_extremes: luminances, points, contrast
     a = jndmesh.analyze(mesh, scene)
-    Lb, Lp = 0.3, 300.0
+    Lb, Lp = LB, 300.0
     assert a.effective_energy == 1.0 and a.global_luminance == Lp
     np.testing.assert_allclose(a.luminance_max, Lb + Lp * y_max, rtol=1e-13, atol=1e-12)
     np.testing.assert_allclose(a.luminance_min, Lb + Lp * y_min, rtol=1e-13, atol=1e-12)
@@ -382,7 +383,7 @@ def test_point_light_contrast_matches_sampling_plus_local_search(real_mesh, name
     assert a.effective_energy == pytest.approx(E_expected, rel=1e-12)
     assert a.energy_capped == (dist < 1.0)
     E = a.effective_energy
-    b_black = 0.3 / (300.0 * E)
+    b_black = LB / (300.0 * E)
 
     N, P = corner_normals(mesh)
     y_max, y_min, _, _ = point_light_reference(N, P, p)
@@ -401,7 +402,7 @@ def test_point_light_contrast_matches_sampling_plus_local_search(real_mesh, name
     e1 = np.abs(shade_point(N, P, lb_max[:, None, :], p)[:, 0] - ly_max)
     e2 = np.abs(shade_point(N, P, lb_min[:, None, :], p)[:, 0] - ly_min)
     assert max(e1.max(), e2.max()) <= 1e-12
-    np.testing.assert_allclose(a.luminance_max, 0.3 + 300.0 * E * ly_max, rtol=1e-12)
+    np.testing.assert_allclose(a.luminance_max, LB + 300.0 * E * ly_max, rtol=1e-12)
     np.testing.assert_allclose(a.brightest, np.einsum("mi,mik->mk", lb_max, P), atol=1e-12 * D)
 
 
@@ -420,7 +421,7 @@ def test_gnomonic_matches_exact_for_small_spreads():
     g = unit(np.cross(axis, rng.normal(size=axis.shape)))
     polar = rng.uniform(0.0, np.radians(88), len(axis))
     L = np.cos(polar)[:, None] * axis + np.sin(polar)[:, None] * g
-    b = 0.3 / 300.0
+    b = LB / 300.0
     ex = run_extremes(N, L, "exact")
     gn = run_extremes(N, L, "gnomonic")
     dc = np.abs(michelson(ex[0], ex[1], b) - michelson(gn[0], gn[1], b))
@@ -470,7 +471,7 @@ def test_gnomonic_deviation_for_large_spreads():
     The test asserts that the deviation is real and of these orders of magnitude, and that the
     gnomonic values stay inside the true range (they are true luminances at points of the face)."""
     rng = np.random.default_rng(7)
-    b = 0.3 / 300.0
+    b = LB / 300.0
     measured = {}
     for hi in (0.3, 0.5, 1.0):
         axis, N, _ = random_faces(rng, 3000, spread_lo=0.5 * hi, spread_hi=hi)
@@ -543,9 +544,9 @@ def test_light_inside_normal_cone_on_real_mesh(sample_mesh):
     inside = (lam > 1e-9).all(axis=1)
     assert inside.sum() >= 5
     a = jndmesh.analyze(mesh)
-    np.testing.assert_allclose(a.luminance_max[inside], 0.3 + 300.0, rtol=1e-15)
+    np.testing.assert_allclose(a.luminance_max[inside], LB + 300.0, rtol=1e-15)
     outside = (lam < -1e-9).any(axis=1)
-    assert np.all(a.luminance_max[outside] < 300.3 - 1e-12)
+    assert np.all(a.luminance_max[outside] < LB + 300.0 - 1e-12)
 
 
 @pytest.mark.parametrize("name", ["sample", "bimba_2502.ply"])
@@ -562,9 +563,9 @@ def test_terminator_faces(real_mesh, name):
     assert term.sum() > 20
     scene = jndmesh.Scene(light=jndmesh.DirectionalLight(direction=direction))
     a = jndmesh.analyze(mesh, scene)
-    assert np.all(a.luminance_min[term] == 0.3)
-    y_max = (a.luminance_max[term] - 0.3) / 300.0
-    b = 0.3 / 300.0
+    assert np.all(a.luminance_min[term] == LB)
+    y_max = (a.luminance_max[term] - LB) / 300.0
+    b = LB / 300.0
     np.testing.assert_allclose(a.contrast[term], y_max / (y_max + 2 * b), rtol=1e-12)
     darkest_vertex = P[np.arange(len(P)), cos_v.argmin(axis=1)]
     np.testing.assert_array_equal(a.darkest[term], darkest_vertex[term])
@@ -598,14 +599,14 @@ def test_cell_shading_quantizes_the_exact_extremes(real_mesh, name, bands):
     ambiguous = (np.abs(K * y_max - np.round(K * y_max)) < 1e-9) | (np.abs(K * y_min - np.round(K * y_min)) < 1e-9)
     ok = ~ambiguous
     a = jndmesh.analyze(mesh, jndmesh.Scene(light=lt, shading="cell", cell_bands=K))
-    expected = michelson(q_max, q_min, 0.3 / 300.0)
+    expected = michelson(q_max, q_min, LB / 300.0)
     np.testing.assert_allclose(a.contrast[ok], expected[ok], rtol=1e-13, atol=1e-15)
     crossed = np.ceil(K * y_max) != np.ceil(K * y_min)
     assert np.all(a.contrast[ok & ~crossed] == 0.0)
     assert np.all(a.contrast[ok & crossed] > 0.0)
     assert 0 < crossed.sum() < len(crossed)
-    np.testing.assert_allclose(a.luminance_max[ok], 0.3 + 300.0 * q_max[ok], rtol=1e-13)
-    np.testing.assert_allclose(a.luminance_min[ok], 0.3 + 300.0 * q_min[ok], rtol=1e-13)
+    np.testing.assert_allclose(a.luminance_max[ok], LB + 300.0 * q_max[ok], rtol=1e-13)
+    np.testing.assert_allclose(a.luminance_min[ok], LB + 300.0 * q_min[ok], rtol=1e-13)
     # the quantized luminances only take the band values
-    levels = np.round((a.luminance_max - 0.3) / 300.0 * K, 9)
+    levels = np.round((a.luminance_max - LB) / 300.0 * K, 9)
     assert np.all(levels == np.round(levels))

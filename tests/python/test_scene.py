@@ -19,9 +19,11 @@ except ModuleNotFoundError:  # Python < 3.11
 
 from jndmesh import Camera, DirectionalLight, Display, InputError, Masking, PointLight, Scene, Viewer
 
+# MODEL_NOTES' values, except the display's black level: 2.0 cd/m², fitted on the paper's Fig. 10a
+# (MODEL_NOTES said 0.3; docs/model.md, "Agreement with the paper").
 NOTES_DEFAULTS = {
     "display": {"width_px": 1600, "height_px": 1200, "diagonal_in": 20.0, "peak_luminance": 300.0,
-                "black_luminance": 0.3},
+                "black_luminance": 2.0},
     "viewer": {"distance_cm": 50.0},
     "camera": {"position": None, "fov_deg": 60.0, "viewport_height_px": None},
     "light": {"type": "directional", "direction": [0.0, 0.0, 1.0], "energy": 1.0},
@@ -43,7 +45,7 @@ def test_defaults_are_the_model_notes_values():
     assert Scene().to_dict() == NOTES_DEFAULTS
     s = Scene()
     assert s.display.width_px == 1600 and s.display.height_px == 1200
-    assert s.display.diagonal_in == 20 and s.display.peak_luminance == 300 and s.display.black_luminance == 0.3
+    assert s.display.diagonal_in == 20 and s.display.peak_luminance == 300 and s.display.black_luminance == 2.0
     assert s.viewer.distance_cm == 50 and s.camera.fov_deg == 60 and s.camera.position is None
     assert isinstance(s.light, DirectionalLight) and s.light.direction == (0.0, 0.0, 1.0) and s.light.energy == 1
     assert s.psychometric.exponent == 3.5 and s.masking.log_base == "e"
@@ -235,7 +237,7 @@ def test_point_light_effective_energy(sample_mesh, dist, energy):
     assert a.energy_capped == (E_raw > 1.0)
     assert a.global_luminance == pytest.approx(300.0 * a.effective_energy, rel=1e-14)
     # displayed luminance uses E: L = L_black + L_peak E Y <= L_black + L_peak E
-    assert a.luminance_max.max() <= 0.3 + 300.0 * a.effective_energy * (1 + 1e-12)
+    assert a.luminance_max.max() <= Display().black_luminance + 300.0 * a.effective_energy * (1 + 1e-12)
     # the same for the flat model
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")

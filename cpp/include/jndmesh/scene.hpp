@@ -19,7 +19,7 @@ struct Display {
   int height_px = 1200;
   double diagonal_in = 20.0;
   double peak_luminance = 300.0;  ///< L_peak, cd/m²
-  double black_luminance = 0.3;   ///< L_black, cd/m² (a 1000:1 display; 0 gives the paper's contrast)
+  double black_luminance = 2.0;   ///< L_black, cd/m²: the effective black, fitted on Fig. 10a (docs/model.md); 0 gives the paper's contrast
 };
 
 /// The observer.
