@@ -272,14 +272,12 @@ def run(paths, task: str, scene: Optional[Scene] = None, client=None, out_dir=No
     ``client``: a ``distributed.Client`` to run on Dask; otherwise a local process pool of ``workers``
     processes (default: one per core; 1: in this process). ``threads``: OpenMP threads per worker (default:
     the cores divided among the local workers; under Dask, 1). ``lights``: the JND's light set (default:
-    the scene's light for ``analyze``/``jnd``, 64 grazing-band lights for ``quantize``, as the CLI).
+    the scene's light, as the CLI; ``quantize`` uses `select_quantization`'s defaults).
     ``progress(done, total, row)`` is called as each mesh finishes."""
-    from .jnd import GrazingBandLights
-
     if task not in TASKS:
         raise _core.InputError(f"batch: task must be one of {', '.join(TASKS)}, got {task!r}")
     if lights == "default":
-        lights = GrazingBandLights() if task == "quantize" else None
+        lights = None
     files = _unique(mesh_paths(paths))
     if not files:
         raise _core.InputError(f"batch: no mesh found in {paths}")

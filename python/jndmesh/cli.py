@@ -216,13 +216,15 @@ def cmd_quantize(args: argparse.Namespace) -> int:
         from .quantization import level_visibility, quantization_grid
 
         grid = quantization_grid(mesh)
-        score, _ = level_visibility([mesh], grid, args.bits, _scene(args), _lights(args), 0.95, args.dark_faces, 2.0)
+        score, _ = level_visibility([mesh], grid, args.bits, _scene(args), _lights(args), 0.95, args.dark_faces, 2.0,
+                                    unseen_faces=args.unseen_faces)
         info = {"mesh": str(path), "bits": args.bits, "score": score, "visible": score > 1.0, "step": grid.step(args.bits)}
         if args.out:
             info["out"] = _save_mesh(args.out, grid.quantize(mesh.vertices, args.bits), mesh.faces)
         return _emit(args, info, [f"{args.bits} bits per coordinate: S = {score:.4g} ({'visible' if score > 1 else 'invisible'})"])
     q = select_quantization(mesh, _scene(args), bits=range(args.min_bits, args.max_bits + 1), lights=_lights(args),
-                            dark_faces=args.dark_faces, progress=_progress(args, "quantize (JND per level)"))
+                            dark_faces=args.dark_faces, progress=_progress(args, "quantize (JND per level)"),
+                            unseen_faces=args.unseen_faces)
     info = {"mesh": str(path), "bits": q.bits, "scores": {str(b): s for b, s in q.scores.items()},
             "step": q.step, "origin": q.grid.origin.tolist(), "side": q.grid.side, "gltfpack_vp": q.gltfpack_vp}
     if args.out and q.bits is not None:
@@ -231,7 +233,7 @@ def cmd_quantize(args: argparse.Namespace) -> int:
         from .draco import encode_draco
 
         d = encode_draco(mesh, args.draco, _scene(args), bits=q.bits, lights=_lights(args), grid=q.grid,
-                         dark_faces=args.dark_faces)
+                         dark_faces=args.dark_faces, unseen_faces=args.unseen_faces)
         info["draco"] = {"path": args.draco, "bytes": d.size, "score": d.score}
     if args.plot:
         from .plots import plot_quantization
@@ -496,7 +498,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", help="write the noisy mesh here")
     p.set_defaults(func=cmd_noise)
     p = sub.add_parser("quantize", help="lowest invisible quantization level (paper §5.2)")
-    _common(p, model=True, default_lights="band")
+    _common(p, model=True)
+    p.add_argument("--unseen-faces", choices=["count", "ignore"], default="ignore",
+                   help="the faces the camera does not see: ignored (a fixed view, the paper's figures) or counted "
+                        "(default: %(default)s)")
     p.add_argument("--min-bits", type=int, default=6)
     p.add_argument("--max-bits", type=int, default=20)
     p.add_argument("--bits", type=int, help="evaluate only this level (score, and --out the quantized mesh)")
@@ -574,7 +579,8 @@ def _scene_options(p: argparse.ArgumentParser, model: bool = False, default_ligh
         choices = ["scene", "band", "hemisphere"] + (["default"] if default_lights == "default" else [])
         g.add_argument("--lights", choices=choices, default=default_lights,
                        help="the JND's lights: the scene's, or light-independent (default: "
-                            + ("band for quantize, else scene" if default_lights == "default" else default_lights) + ")")
+                            + ("scene; batch quantize also ignores the faces the camera does not see"
+                               if default_lights == "default" else default_lights) + ")")
         g.add_argument("--n-lights", type=int, default=64)
         g.add_argument("--tau", type=float, default=0.95)
         g.add_argument("--dark-faces", choices=["count", "ignore"], default="count")

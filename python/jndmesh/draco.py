@@ -79,7 +79,7 @@ def encode_draco(
     path: Union[str, os.PathLike],
     scene: SceneLike = None,
     bits: Optional[int] = None,
-    lights: Optional[Union[GrazingBandLights, HemisphereLights]] = GrazingBandLights(),
+    lights: Optional[Union[GrazingBandLights, HemisphereLights]] = None,
     grid: Optional[QuantizationGrid] = None,
     compression_level: int = 7,
     tau: float = 0.95,
@@ -87,15 +87,17 @@ def encode_draco(
     p: float = 2.0,
     levels=range(6, 21),
     progress=None,
+    unseen_faces: str = "ignore",
 ) -> DracoResult:
     """Write ``mesh`` as a Draco file at the lowest invisible quantization level (or at ``bits``) and
-    check the decoded positions with `visibility` under the same scene and lights."""
+    check the decoded positions with `visibility` under the same scene, lights and ``unseen_faces``
+    (defaults as for `select_quantization`)."""
     path = Path(path)
     grid = grid or quantization_grid(mesh)
     selection = None
     if bits is None:
         selection = select_quantization(mesh, scene, bits=levels, lights=lights, tau=tau, dark_faces=dark_faces, p=p,
-                                        grid=grid, progress=progress)
+                                        grid=grid, progress=progress, unseen_faces=unseen_faces)
         if selection.bits is None:
             raise _core.Error(f"no quantization level in {min(levels)}..{max(levels)} bits is invisible "
                               f"(S = {selection.scores[max(levels)]:.3g} at {max(levels)} bits)")
@@ -104,7 +106,7 @@ def encode_draco(
     while True:
         data, decoded = draco_roundtrip(mesh, bits, grid, compression_level)
         score = visibility(mesh, decoded, scene, p=p, tau=tau, dark_faces=dark_faces, lights=lights,
-                           probabilities=False, progress=progress).score
+                           probabilities=False, progress=progress, unseen_faces=unseen_faces).score
         if score <= 1.0 or selection is None or bits >= 30:
             break
         bits, bumped = bits + 1, bumped + 1

@@ -5,7 +5,10 @@ largest extent, ``origin`` = the minimum corner), ``step = side / (2^b - 1)``, a
 ``v' = origin + round((v - origin) / step) * step`` with halves rounded up (``floor(x + 0.5)``, as
 Draco and meshoptimizer do; the offsets are non-negative). The optimal level is the lowest ``b`` with
 visibility score S <= 1 (Eq. 19), ϑ being each vertex's displacement over its JND along that
-displacement (light-independent by default: the grazing band of MODEL_NOTES §7).
+displacement. By default the JND is the scene's: its light, and only the faces its camera sees (the paper's
+Figs. 10-12 are renderings from one viewpoint; docs/model.md, "Agreement with the paper", measures why).
+For unknown lighting, ``lights=GrazingBandLights()`` gives the light-independent JND: the cautious choice,
+two to four bits finer (docs/validation.md).
 
 S falls as bits grow (the step halves with every bit), so the levels are searched, not scanned: each
 evaluation predicts the answer from S proportional to the step, the next level tried is that
@@ -125,14 +128,15 @@ class QuantizationResult:
 
 
 def level_visibility(meshes: List[_core.Mesh], grid: QuantizationGrid, bits: int, scene, lights, tau, dark_faces, p,
-                     progress=None, sample: Optional[List[np.ndarray]] = None):
+                     progress=None, sample: Optional[List[np.ndarray]] = None, unseen_faces: str = "ignore"):
     """S (pooled over all vertices of all meshes) and per-mesh ϑ at one level; with ``sample`` (vertex
     indices per mesh), S and ϑ of those vertices only."""
-    return levels_visibility(meshes, grid, [bits], scene, lights, tau, dark_faces, p, progress, sample)[0]
+    return levels_visibility(meshes, grid, [bits], scene, lights, tau, dark_faces, p, progress, sample, unseen_faces)[0]
 
 
 def levels_visibility(meshes: List[_core.Mesh], grid: QuantizationGrid, bits: Sequence[int], scene, lights, tau,
-                      dark_faces, p, progress=None, sample: Optional[List[np.ndarray]] = None):
+                      dark_faces, p, progress=None, sample: Optional[List[np.ndarray]] = None,
+                      unseen_faces: str = "ignore"):
     """``level_visibility`` of several levels, [(S, per-mesh ϑ)] in the order of ``bits``: their JND
     profiles come from one pass over each mesh (``jnd_many``), which shares each vertex's
     direction-independent state between the levels."""
@@ -150,7 +154,7 @@ def levels_visibility(meshes: List[_core.Mesh], grid: QuantizationGrid, bits: Se
             fields.append(u)
             moves.append((mag, moved) if idx is None else (mag[idx], moved[idx]))
         results = jnd_many(mesh, scene, directions=fields, tau=tau, dark_faces=dark_faces, lights=lights,
-                           progress=progress, vertices=idx)
+                           progress=progress, vertices=idx, unseen_faces=unseen_faces)
         for level, (r, (mag, moved)) in enumerate(zip(results, moves)):
             t = np.array(r.threshold)
             thetas[level].append(np.where(moved, mag / t, 0.0))
@@ -167,18 +171,21 @@ def select_quantization(
     mesh: MeshOrMeshes,
     scene: SceneLike = None,
     bits: Sequence[int] = range(6, 21),
-    lights: Optional[Union[GrazingBandLights, HemisphereLights]] = GrazingBandLights(),
+    lights: Optional[Union[GrazingBandLights, HemisphereLights]] = None,
     tau: float = 0.95,
     dark_faces: str = "count",
     p: float = 2.0,
     grid: Optional[QuantizationGrid] = None,
     progress=None,
+    unseen_faces: str = "ignore",
 ) -> QuantizationResult:
     """The lowest quantization level in ``bits`` whose distortion is invisible (S <= 1).
 
     ``mesh``: one mesh or several sharing one grid (their bounding cube, or ``grid``), pooled into one
-    score. ``lights``: the light set of the JND (default: light-independent, 64 grazing-band lights);
-    None uses the scene's own light. See the module docstring for the search."""
+    score. ``lights``: None (default) uses the scene's own light; a light set (``GrazingBandLights()``)
+    the light-independent JND, the cautious choice for unknown lighting. ``unseen_faces``: "ignore"
+    (default) the faces the scene's camera does not see, or "count" them (an interactive viewer). See
+    the module docstring for the search."""
     meshes = _as_list(mesh)
     levels = sorted({_check_bits(b) for b in bits})
     if not levels:
@@ -189,7 +196,8 @@ def select_quantization(
 
     def evaluate(*indices: int) -> List[float]:
         bs = [levels[i] for i in indices]
-        for b, (score, theta) in zip(bs, levels_visibility(meshes, grid, bs, scene, lights, tau, dark_faces, p, progress)):
+        for b, (score, theta) in zip(bs, levels_visibility(meshes, grid, bs, scene, lights, tau, dark_faces, p, progress,
+                                                          unseen_faces=unseen_faces)):
             scores[b], thetas[b] = score, theta
         return [scores[b] for b in bs]
 
@@ -209,7 +217,8 @@ def select_quantization(
     sample = [_even_sample(m.n_vertices) for m in meshes]
     first: Optional[int] = None
     if len(levels) > 2 and sum(map(len, sample)) * 4 < sum(m.n_vertices for m in meshes):
-        s_sample, _ = level_visibility(meshes, grid, levels[middle], scene, lights, tau, dark_faces, p, progress, sample)
+        s_sample, _ = level_visibility(meshes, grid, levels[middle], scene, lights, tau, dark_faces, p, progress, sample,
+                                       unseen_faces)
         b0 = levels[middle]
         first = next((b for b in levels if s_sample * ((1 << b0) - 1) / ((1 << b) - 1) <= 1.0), levels[-1] + 1)
     if first is not None and hi - lo > 1:

@@ -49,6 +49,7 @@ def visibility(
     lights: Optional[Union[GrazingBandLights, HemisphereLights]] = None,
     probabilities: bool = True,
     progress=None,
+    unseen_faces: str = "count",
 ) -> Visibility:
     """How visible the change from ``mesh`` to ``distorted`` is.
 
@@ -57,6 +58,8 @@ def visibility(
     stands for v'.
 
     ``lights``: None (the scene's light) or a light set for the light-independent JND (as in `jnd`).
+    ``unseen_faces``: "count" (every face visible) or "ignore" the faces the camera does not see (as in `jnd`;
+    `select_quantization` ignores them by default).
     ``probabilities=False`` skips the per-vertex detection probabilities (a second pass over the mesh)
     when only ϑ and S are needed.
     """
@@ -81,9 +84,11 @@ def visibility(
     mag = np.linalg.norm(d, axis=1)
     moved = mag > 0
     direction = np.where(moved[:, None], d / np.where(moved, mag, 1.0)[:, None], np.asarray(mesh.vertex_normals))
-    result = jnd(mesh, scene, direction=direction, tau=tau, dark_faces=dark_faces, lights=lights, progress=progress)
+    result = jnd(mesh, scene, direction=direction, tau=tau, dark_faces=dark_faces, lights=lights, progress=progress,
+                 unseen_faces=unseen_faces)
     thresholds = np.array(result.threshold)
     theta = np.where(moved, mag / thresholds, 0.0)
     score = minkowski_score(theta, p)
-    prob = np.asarray(_core.displacement_probabilities(mesh, d, as_scene_dict(scene), dark_faces)) if probabilities else None
+    prob = (np.asarray(_core.displacement_probabilities(mesh, d, as_scene_dict(scene), dark_faces, unseen_faces))
+            if probabilities else None)
     return Visibility(theta=theta, score=score, probability=prob, threshold=thresholds, displaced=displaced, p=p)

@@ -14,7 +14,7 @@ DracoPy = pytest.importorskip("DracoPy")
 def test_encoded_file_is_invisible_and_one_bit_less_is_visible(real_mesh, tmp_path):
     mesh = real_mesh("bimba_2502.ply")
     out = tmp_path / "bimba.drc"
-    res = jndmesh.encode_draco(mesh, out)  # light-independent JND, default scene
+    res = jndmesh.encode_draco(mesh, out)  # the default scene's light, unseen faces ignored
     assert out.is_file() and out.stat().st_size == res.size
     assert res.selection is not None and res.bits == res.selection.bits + res.bumped
     # Read the file back independently: order preserved, positions on the selected grid.
@@ -31,11 +31,11 @@ def test_encoded_file_is_invisible_and_one_bit_less_is_visible(real_mesh, tmp_pa
     frac = ((np.asarray(mesh.vertices) - res.grid.origin) / step) % 1.0
     assert np.all(np.abs(frac[off] - 0.5) < 0.01)
     np.testing.assert_allclose(points[~off], expected[~off], rtol=0, atol=2e-6 * res.grid.side)
-    assert jndmesh.visibility(mesh, points, lights=jndmesh.GrazingBandLights(), probabilities=False).score <= 1.0
+    assert jndmesh.visibility(mesh, points, unseen_faces="ignore", probabilities=False).score <= 1.0
     assert res.score <= 1.0
     # One bit less, through Draco too, is visible.
     _, fewer = jndmesh.draco_roundtrip(mesh, res.bits - 1, res.grid)
-    assert jndmesh.visibility(mesh, fewer, lights=jndmesh.GrazingBandLights(), probabilities=False).score > 1.0
+    assert jndmesh.visibility(mesh, fewer, unseen_faces="ignore", probabilities=False).score > 1.0
     assert res.gltfpack_vp == res.bits and res.bits_per_vertex > 0
     assert not [p for p in tmp_path.iterdir() if p.name != "bimba.drc"]  # no temporary left behind
 
@@ -54,5 +54,5 @@ def test_failure_leaves_no_file(real_mesh, tmp_path):
     mesh = real_mesh("bimba_2502.ply")
     out = tmp_path / "never.drc"
     with pytest.raises(jndmesh.Error, match="no quantization level"):
-        jndmesh.encode_draco(mesh, out, levels=range(4, 7))
+        jndmesh.encode_draco(mesh, out, levels=range(2, 5))
     assert not out.exists() and not list(tmp_path.iterdir())

@@ -80,8 +80,9 @@ def test_calibrating_one_mode_and_under_a_light_set(bimba):
     assert list(one) == ["uniform"] and np.isnan(one["uniform"].score)
     band = jndmesh.calibrate_noise(bimba, "uniform", seed=5, samples=10_000, lights=jndmesh.GrazingBandLights(n=16))
     assert band["uniform"].score == pytest.approx(1.0, rel=2e-4)
-    # The light-independent JND is the minimum over the band: less noise passes unseen.
-    assert band["uniform"].beta < one["uniform"].beta
+    # The band keeps the terminator out of each vertex's two-ring; the front light puts it on the
+    # silhouette, where a few vertices decide S: there uniform noise passes unseen only at a smaller beta.
+    assert band["uniform"].beta > one["uniform"].beta
 
 
 def test_bad_input_raises(bimba):

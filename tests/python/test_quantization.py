@@ -39,13 +39,13 @@ def test_grid_is_the_bounding_cube_and_rounds_to_the_nearest_point(bimba):
 def test_search_finds_what_a_full_scan_finds_with_few_evaluations(bimba):
     # The scene's own light keeps the full scan cheap; S must fall level by level.
     grid = jndmesh.quantization_grid(bimba)
-    scan = {b: level_visibility([bimba], grid, b, None, None, 0.95, "count", 2.0)[0] for b in range(6, 21)}
-    values = [scan[b] for b in range(6, 21)]
+    scan = {b: level_visibility([bimba], grid, b, None, None, 0.95, "count", 2.0)[0] for b in range(3, 21)}
+    values = [scan[b] for b in range(3, 21)]
     assert all(a > b for a, b in zip(values, values[1:]))
     expected = min(b for b, s in scan.items() if s <= 1.0)
-    result = jndmesh.select_quantization(bimba, lights=None)
+    result = jndmesh.select_quantization(bimba, lights=None, bits=range(3, 21))
     assert result.bits == expected
-    assert len(result.scores) <= 4
+    assert len(result.scores) <= 5  # 18 levels, from the middle (a mesh this small is not sampled)
     for b, s in result.scores.items():
         assert s == pytest.approx(scan[b], rel=1e-12)
     assert result.score <= 1.0 and scan[expected - 1] > 1.0
@@ -56,7 +56,7 @@ def test_search_finds_what_a_full_scan_finds_with_few_evaluations(bimba):
     # Restricting the range: the lowest level tried is the answer when it is already invisible; None
     # when even the finest one is visible.
     assert jndmesh.select_quantization(bimba, lights=None, bits=range(expected + 2, 21)).bits == expected + 2
-    none = jndmesh.select_quantization(bimba, lights=None, bits=range(4, expected))
+    none = jndmesh.select_quantization(bimba, lights=None, bits=range(2, expected))
     assert none.bits is None and none.score is None and none.gltfpack_vp is None
 
 
@@ -104,20 +104,27 @@ def test_sampled_first_guess_leaves_the_answer_and_saves_profiles(real_mesh):
 
 def test_light_independent_level_and_what_moves_it(bimba, real_mesh):
     igl = pytest.importorskip("igl")
-    base = jndmesh.select_quantization(bimba)  # light-independent (64 band lights), default scene
+    band = jndmesh.GrazingBandLights()
+    base = jndmesh.select_quantization(bimba, lights=band)  # light-independent (64 band lights), default scene
     assert base.bits is not None and base.score <= 1.0
     assert base.scores[base.bits - 1] > 1.0 if base.bits - 1 in base.scores else True
     assert len(base.scores) <= 4
     # Higher resolution (1-to-4 midpoint subdivision of the same surface) needs more bits.
     V, F = igl.upsample(np.asarray(bimba.vertices, dtype=np.float64), np.asarray(bimba.faces, dtype=np.int64))
-    finer = jndmesh.select_quantization(jndmesh.Mesh(V, F))
+    finer = jndmesh.select_quantization(jndmesh.Mesh(V, F), lights=band)
     assert finer.bits > base.bits
-    # A farther observer (4x the viewing distance) and a weaker light (a quarter of the energy) need fewer.
+    # A farther observer (4x the viewing distance) and a weaker light (a quarter of the energy) lower S at
+    # every level (on this coarse mesh by less than a bit: 0.77 -> 0.73 at 7 bits; feline_49864 loses a
+    # bit or two, docs/validation.md).
     scene = jndmesh.Scene()
     far = jndmesh.Scene(viewer=jndmesh.Viewer(distance_cm=4 * scene.viewer.distance_cm))
-    assert jndmesh.select_quantization(bimba, far).bits < base.bits
     dim = jndmesh.Scene(light=jndmesh.DirectionalLight(energy=0.25))
-    assert jndmesh.select_quantization(bimba, dim).bits < base.bits
+    grid = jndmesh.quantization_grid(bimba)
+    for other in (far, dim):
+        assert jndmesh.select_quantization(bimba, other, lights=band).bits <= base.bits
+        for b in (base.bits - 1, base.bits):
+            s_other = level_visibility([bimba], grid, b, other, band, 0.95, "count", 2.0)[0]
+            assert s_other < level_visibility([bimba], grid, b, None, band, 0.95, "count", 2.0)[0]
 
 
 def test_meshes_can_share_one_grid(real_mesh):
