@@ -64,8 +64,11 @@ void bind_applications(py::module_& m) {
   m.def(
       "adaptive_subdivide",
       [](const Mesh& mesh, const py::object& scene, const std::string& criterion, std::size_t max_faces, int max_rounds,
-         double alpha, double contour_pixels, double min_pixels, const py::object& progress) {
+         double alpha, double contour_pixels, double min_pixels, const py::object& progress, const std::string& unseen_faces) {
         SubdivisionOptions o;
+        if (unseen_faces == "ignore") o.unseen_faces = UnseenFaces::Ignore;
+        else if (unseen_faces == "count") o.unseen_faces = UnseenFaces::Count;
+        else throw InvalidInput("unseen_faces must be 'count' or 'ignore', got '" + unseen_faces + "'");
         if (criterion == "visibility") o.criterion = SubdivisionCriterion::Visibility;
         else if (criterion == "contour") o.criterion = SubdivisionCriterion::Contour;
         else throw InvalidInput("criterion must be 'visibility' or 'contour', got '" + criterion + "'");
@@ -103,6 +106,7 @@ void bind_applications(py::module_& m) {
       },
       py::arg("mesh"), py::arg("scene"), py::arg("criterion"), py::arg("max_faces"), py::arg("max_rounds"),
       py::arg("alpha"), py::arg("contour_pixels"), py::arg("min_pixels"), py::arg("progress"),
+      py::arg("unseen_faces") = SubdivisionOptions{}.unseen_faces == UnseenFaces::Ignore ? "ignore" : "count",
       "Perceptually adaptive subdivision (paper §5.3, Eq. 20); see jndmesh.adaptive_subdivide.");
   const SimplifyOptions so;
   m.attr("simplify_defaults") = py::dict(py::arg("margin") = so.margin,

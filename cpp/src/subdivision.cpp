@@ -500,13 +500,20 @@ SubdivisionResult adaptive_subdivide(const Mesh& mesh, const Scene& scene, const
   out.faces_per_round.push_back(w.F.size());
   // The score a round selects by (> 1): c · csf, 0 for faces at most min_pixels across; or the
   // contour criterion's (recomputed: it depends on the neighbours' facing).
+  // Whether face f is seen by the camera (camera_facing_faces' test), where unseen faces are ignored.
+  const bool seen_only = options.unseen_faces == UnseenFaces::Ignore;
+  auto unseen = [&](std::size_t f) {
+    const Eigen::Vector3d &a = w.P[static_cast<std::size_t>(w.F[f][0])], &b = w.P[static_cast<std::size_t>(w.F[f][1])],
+                          &c = w.P[static_cast<std::size_t>(w.F[f][2])];
+    return seen_only && !((b - a).cross(c - a).dot(fv.view.camera_position - (a + b + c) / 3.0) > 0.0);
+  };
   auto refinable = [&]() {
     evaluate_new(w, fv);
     if (options.criterion == SubdivisionCriterion::Contour)
       return contour_scores(w.vertices(), w.faces(), fv, options.contour_pixels);
     Eigen::VectorXd sc(static_cast<Eigen::Index>(w.F.size()));
     for (std::size_t f = 0; f < w.F.size(); ++f)
-      sc[static_cast<Eigen::Index>(f)] = w.pixels[f] <= options.min_pixels ? 0.0 : w.visible[f];
+      sc[static_cast<Eigen::Index>(f)] = unseen(f) || w.pixels[f] <= options.min_pixels ? 0.0 : w.visible[f];
     return sc;
   };
   Eigen::VectorXd score = refinable();
@@ -547,7 +554,7 @@ SubdivisionResult adaptive_subdivide(const Mesh& mesh, const Scene& scene, const
     }
   }
   out.selected_faces = static_cast<std::size_t>((score.array() > 1.0).count());
-  out.visible_faces = static_cast<std::size_t>(std::count_if(w.visible.begin(), w.visible.end(), [](double x) { return x > 1.0; }));
+  for (std::size_t f = 0; f < w.F.size(); ++f) out.visible_faces += w.visible[f] > 1.0 && !unseen(f) ? 1 : 0;
   out.vertices = w.vertices();
   out.faces = w.faces();
   out.normals = w.normals();

@@ -324,7 +324,7 @@ class JndResult:
         """
         Smallest visible displacement per vertex, in scene units.
         """
-def adaptive_subdivide(mesh: Mesh, scene: typing.Any, criterion: str, max_faces: typing.SupportsInt | typing.SupportsIndex, max_rounds: typing.SupportsInt | typing.SupportsIndex, alpha: typing.SupportsFloat | typing.SupportsIndex, contour_pixels: typing.SupportsFloat | typing.SupportsIndex, min_pixels: typing.SupportsFloat | typing.SupportsIndex, progress: typing.Any) -> dict:
+def adaptive_subdivide(mesh: Mesh, scene: typing.Any, criterion: str, max_faces: typing.SupportsInt | typing.SupportsIndex, max_rounds: typing.SupportsInt | typing.SupportsIndex, alpha: typing.SupportsFloat | typing.SupportsIndex, contour_pixels: typing.SupportsFloat | typing.SupportsIndex, min_pixels: typing.SupportsFloat | typing.SupportsIndex, progress: typing.Any, unseen_faces: str = 'ignore') -> dict:
     """
     Perceptually adaptive subdivision (paper §5.3, Eq. 20); see jndmesh.adaptive_subdivide.
     """

@@ -51,15 +51,21 @@ def adaptive_subdivide(
     contour_pixels: float = _D["contour_pixels"],
     min_pixels: float = _D["min_pixels"],
     progress: Optional[Callable[[int, int], Optional[bool]]] = None,
+    unseen_faces: Optional[str] = None,
 ) -> Subdivision:
     """Refine ``mesh`` until no face is visible (Eq. 20) or ``max_faces`` is reached (the most visible
     faces first), in at most ``max_rounds`` rounds. Faces at most ``min_pixels`` across on screen are
-    not refined (0: Eq. 20 alone, which near the terminator may refine until the budget). ``progress(round, faces)`` after each round;
+    not refined (0: Eq. 20 alone, which near the terminator may refine until the budget). ``unseen_faces``:
+    "ignore" (None: the C++ default) the faces the camera sees from behind or edge-on, which are then not
+    refined, or "count" them. ``progress(round, faces)`` after each round;
     returning False raises jndmesh.Cancelled."""
     if max_faces is not None and (int(max_faces) != max_faces or max_faces < 1):
         raise _core.InputError(f"max_faces must be a positive integer, got {max_faces!r}")
+    extra = {} if unseen_faces is None else {"unseen_faces": unseen_faces}
+    if unseen_faces is not None and not isinstance(unseen_faces, str):
+        raise _core.InputError(f"unseen_faces must be 'count' or 'ignore', got {unseen_faces!r}")
     d = _core.adaptive_subdivide(mesh, as_scene_dict(scene), criterion, int(max_faces or 0), int(max_rounds),
-                                 float(alpha), float(contour_pixels), float(min_pixels), progress)
+                                 float(alpha), float(contour_pixels), float(min_pixels), progress, **extra)
     return Subdivision(mesh=_core.Mesh(d["vertices"], d["faces"]), normals=d["normals"],
                        faces_per_round=list(d["faces_per_round"]), rounds=d["rounds"],
                        budget_reached=d["budget_reached"], selected_faces=d["selected_faces"],

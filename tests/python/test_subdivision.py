@@ -50,7 +50,8 @@ def independent_normalized_contrast(mesh, normals, scene, reference, faces):
 def test_refined_mesh_is_manifold_watertight_and_invisible(bimba):
     trimesh = pytest.importorskip("trimesh")
     scene = jndmesh.Scene(viewer=jndmesh.Viewer(distance_cm=400))
-    s = jndmesh.adaptive_subdivide(bimba, scene)
+    # Every face, seen by the camera or not (the default leaves the unseen ones as they are).
+    s = jndmesh.adaptive_subdivide(bimba, scene, unseen_faces="count")
     assert not s.budget_reached and s.selected_faces == 0 and s.visible_faces == 0
     assert s.faces_per_round[0] == bimba.n_faces and s.faces_per_round[-1] == s.mesh.n_faces > 4 * bimba.n_faces
     st = s.mesh.statistics()  # the Mesh constructor already rejected non-manifold edges and vertices
@@ -67,12 +68,17 @@ def test_refined_mesh_is_manifold_watertight_and_invisible(bimba):
     np.testing.assert_allclose(independent_normalized_contrast(s.mesh, s.normals, scene, bimba, sample), nc[sample],
                                rtol=1e-9, atol=1e-12)
     # Eq. 20 alone (no pixel stop) converges here too, to the same kind of result.
-    pure = jndmesh.adaptive_subdivide(bimba, scene, min_pixels=0)
+    pure = jndmesh.adaptive_subdivide(bimba, scene, min_pixels=0, unseen_faces="count")
     assert not pure.budget_reached and pure.visible_faces == 0 and pure.mesh.n_faces >= s.mesh.n_faces
     assert jndmesh.normalized_contrast(pure.mesh, scene, reference=bimba, normals=pure.normals).max() <= 1.0
     # The input had visible faces, and the independent check agrees on it too.
     nc0 = jndmesh.normalized_contrast(bimba, scene)
     assert (nc0 > 1).sum() > 100
+    # The default: the faces the camera sees are invisible; fewer faces than refining every one.
+    seen_only = jndmesh.adaptive_subdivide(bimba, scene)
+    assert seen_only.selected_faces == 0 and seen_only.visible_faces == 0 and seen_only.mesh.n_faces < s.mesh.n_faces
+    nc1 = jndmesh.normalized_contrast(seen_only.mesh, scene, reference=bimba, normals=seen_only.normals)
+    assert nc1[jndmesh._core.camera_facing_faces(seen_only.mesh, scene.to_dict())].max() <= 1.0
     picks = np.argsort(nc0)[-10:]
     np.testing.assert_allclose(independent_normalized_contrast(bimba, np.asarray(bimba.vertex_normals), scene, bimba, picks),
                                nc0[picks], rtol=1e-9)
@@ -82,8 +88,10 @@ def test_farther_views_need_fewer_faces(bimba):
     near = jndmesh.adaptive_subdivide(bimba, jndmesh.Scene(viewer=jndmesh.Viewer(distance_cm=200)))
     far = jndmesh.adaptive_subdivide(bimba, jndmesh.Scene(viewer=jndmesh.Viewer(distance_cm=400)))
     assert far.mesh.n_faces < near.mesh.n_faces
-    cam4 = jndmesh.adaptive_subdivide(bimba, far_scene(bimba, 4))
-    cam8 = jndmesh.adaptive_subdivide(bimba, far_scene(bimba, 8))
+    # (With unseen faces ignored, faces at the silhouette that turn towards the camera as it is refined
+    # trickle in for a few more rounds: 11 at 4x.)
+    cam4 = jndmesh.adaptive_subdivide(bimba, far_scene(bimba, 4), max_rounds=20)
+    cam8 = jndmesh.adaptive_subdivide(bimba, far_scene(bimba, 8), max_rounds=20)
     assert cam8.mesh.n_faces < cam4.mesh.n_faces
     assert cam8.selected_faces == 0 and cam4.selected_faces == 0
 

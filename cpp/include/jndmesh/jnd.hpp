@@ -33,6 +33,7 @@
 #include "jndmesh/errors.hpp"
 #include "jndmesh/mesh.hpp"
 #include "jndmesh/scene.hpp"
+#include "jndmesh/seen_faces.hpp"
 
 namespace jndmesh {
 
@@ -40,10 +41,6 @@ namespace jndmesh {
 /// ignored (they contribute p = 0). MODEL_NOTES §7.
 enum class DarkFaces { Count, Ignore };
 
-/// Faces the camera does not see before the move (back-facing or edge-on, `camera_facing_faces`):
-/// counted as any other face (every face visible, an interactive viewer: MODEL_NOTES §1), or ignored
-/// (they contribute p = 0: the pattern is not on the screen). docs/model.md, "Agreement with the paper".
-enum class UnseenFaces { Count, Ignore };
 
 /// The paper's practical light-independent setting (MODEL_NOTES §7): n directional lights around
 /// each vertex normal in a near-grazing band, polar angle in [lo, hi] x phi_max; stratified polar

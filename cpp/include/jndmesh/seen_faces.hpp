@@ -13,6 +13,11 @@
 
 namespace jndmesh {
 
+/// Faces the camera does not see (back-facing or edge-on, `camera_facing_faces`): counted as any other
+/// face (every face visible, an interactive viewer: MODEL_NOTES §1), or ignored (the pattern is not on
+/// the screen: the JND gives such a face p = 0 before the move, the subdivision does not refine it).
+enum class UnseenFaces { Count, Ignore };
+
 /// 1 for each face whose front side faces the camera ((camera - centroid) · n_f > 0), else 0
 /// (back-facing, edge-on and zero-area faces). Occlusion by other parts of the mesh is not tested.
 std::vector<std::uint8_t> camera_facing_faces(const Mesh& mesh, const ViewGeometry& view);

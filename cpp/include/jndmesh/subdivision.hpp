@@ -24,6 +24,7 @@
 
 #include "jndmesh/mesh.hpp"
 #include "jndmesh/scene.hpp"
+#include "jndmesh/seen_faces.hpp"
 
 namespace jndmesh {
 
@@ -43,6 +44,10 @@ struct SubdivisionOptions {
   /// and near the terminator, where a tiny face keeps a high Michelson contrast, Eq. 20 alone would
   /// refine without end (MODEL_NOTES §9 names no stop but the budget).
   double min_pixels = 1.0;
+  /// The faces the camera sees from behind or edge-on are not refined (Ignore, the default: Fig. 13 is a
+  /// rendering from one viewpoint, and adaptive refinement is view-dependent, §5.3), or refined as any
+  /// other (Count: every face visible, as MODEL_NOTES §1 assumed). docs/model.md, "Agreement with the paper".
+  UnseenFaces unseen_faces = UnseenFaces::Ignore;
   /// Called after each round with (round, faces); returning false cancels (throws Cancelled).
   std::function<bool(int, std::size_t)> progress;
 };
@@ -56,7 +61,8 @@ struct SubdivisionResult {
   int rounds = 0;
   bool budget_reached = false;
   std::size_t selected_faces = 0;  ///< faces the criterion still selects in the result (0: done)
-  std::size_t visible_faces = 0;   ///< faces with c · csf > 1 in the result, whatever their size
+  std::size_t visible_faces = 0;   ///< faces with c · csf > 1 in the result, whatever their size (seen ones, where
+                                   ///< unseen faces are ignored)
   double seconds = 0.0;            ///< wall time of the refinement
 };
 
