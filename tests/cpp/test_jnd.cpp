@@ -93,7 +93,9 @@ TEST_CASE("the fast search finds the reference's thresholds", "[jnd]") {
       off += rel > 1e-6 ? 1 : 0;
       REQUIRE(a.saturated[v] == b.saturated[v]);
     }
-    CHECK(off <= 3);
+    // A handful one bisection step (1e-4) apart, where p meets tau within rounding: 5 of 2,930 under 8
+    // band lights (their phi_max from the two-ring, with refinement), 0 to 2 elsewhere.
+    CHECK(off <= 6);
   }
 }
 
@@ -163,4 +165,66 @@ TEST_CASE("jnd along several direction fields at once equals one call per field"
     CHECK(many[0].threshold != many[1].threshold);
   }
   CHECK_THROWS_AS(jnd_many(m, Scene{}, {}, JndOptions{}), InvalidInput);
+}
+
+TEST_CASE("light sets are odd in the normal, their band keeps the two-ring lit, refinement rotates the best light",
+          "[jnd]") {
+  const Mesh m = read_mesh(testing::sample_mesh());
+  const auto VN = m.vertex_normals();
+  const auto& F = m.faces();
+  for (const std::int32_t v : {0, 17, 1200, 2901}) {
+    const Eigen::Vector3d n = VN.row(v).transpose();
+    const double a = band_reference_angle(m, v);
+    const std::vector<Eigen::Vector3d> up = light_directions(GrazingBandLights{}, n, a), down = light_directions(GrazingBandLights{}, -n, a);
+    REQUIRE(up.size() == 64);
+    for (std::size_t i = 0; i < up.size(); ++i) {
+      CHECK(down[i] == -up[i]);  // exactly: a reversed winding gets the same thresholds
+      for (const std::int32_t g : m.two_ring_faces()[static_cast<std::size_t>(v)])
+        for (int k = 0; k < 3; ++k) CHECK(VN.row(F(g, k)).dot(up[i]) > 0.0);  // no terminator in the two-ring
+    }
+    const std::vector<Eigen::Vector3d> r = refinement_directions(n, up[5], 64, 8), rd = refinement_directions(-n, -up[5], 64, 8);
+    REQUIRE(r.size() == 8);
+    for (std::size_t i = 0; i < r.size(); ++i) {
+      CHECK(r[i].dot(n) == Approx(up[5].dot(n)).margin(1e-12));  // the same polar angle
+      CHECK(r[i].norm() == Approx(1.0).margin(1e-12));
+      CHECK((rd[i] + r[i]).norm() < 1e-15);
+    }
+    // Azimuth offsets +-1..4 steps of 2 pi / (64 * 8), in the order 1, -1, 2, -2, ...
+    const Eigen::Vector3d p0 = (up[5] - up[5].dot(n) * n).normalized();
+    for (int j = 0; j < 4; ++j)
+      for (int s = 0; s < 2; ++s) {
+        const Eigen::Vector3d p = (r[static_cast<std::size_t>(2 * j + s)] - r[2 * j + s].dot(n) * n).normalized();
+        CHECK(std::acos(std::clamp(p.dot(p0), -1.0, 1.0)) == Approx((j + 1) * 2 * M_PI / 512).epsilon(1e-9));
+      }
+  }
+}
+
+TEST_CASE("unseen faces: the back-face test, ignored by both searches", "[jnd]") {
+  const Mesh m = read_mesh(testing::sample_mesh());
+  const ViewGeometry view = view_geometry(Scene{}, m);
+  const std::vector<std::uint8_t> seen = camera_facing_faces(m, view);
+  std::size_t n_seen = 0;
+  for (Eigen::Index f = 0; f < m.faces().rows(); ++f) {
+    const Eigen::Vector3d a = m.vertices().row(m.faces()(f, 0)).transpose(), b = m.vertices().row(m.faces()(f, 1)).transpose(),
+                          c = m.vertices().row(m.faces()(f, 2)).transpose();
+    const bool front = (b - a).cross(c - a).dot(view.camera_position - (a + b + c) / 3.0) > 0;
+    CHECK(static_cast<bool>(seen[static_cast<std::size_t>(f)]) == front);
+    n_seen += front ? 1 : 0;
+  }
+  CHECK(n_seen > m.faces().rows() / 4);
+  CHECK(n_seen < 3 * m.faces().rows() / 4);
+  JndOptions fast, reference;
+  fast.unseen_faces = reference.unseen_faces = UnseenFaces::Ignore;
+  reference.search = JndSearch::Reference;
+  const JndResult a = jnd(m, Scene{}, nullptr, fast), b = jnd(m, Scene{}, nullptr, reference), all = jnd(m, Scene{});
+  std::size_t off = 0, more_saturated = 0;
+  for (Eigen::Index v = 0; v < a.threshold.size(); ++v) {
+    REQUIRE(std::fabs(a.threshold[v] / b.threshold[v] - 1.0) <= 0.01);
+    off += std::fabs(a.threshold[v] / b.threshold[v] - 1.0) > 1e-6 ? 1 : 0;
+    REQUIRE(a.saturated[v] == b.saturated[v]);
+    CHECK(a.threshold[v] >= all.threshold[v] * (1 - 1e-12));  // fewer faces can only raise a threshold
+    more_saturated += a.saturated[v] > all.saturated[v] ? 1 : 0;
+  }
+  CHECK(off <= 3);
+  CHECK(more_saturated > static_cast<std::size_t>(a.threshold.size() / 5));  // the unseen back
 }
