@@ -83,8 +83,7 @@ void bind_applications(py::module_& m) {
           py::gil_scoped_acquire gil;
           if (PyErr_CheckSignals() != 0) throw py::error_already_set();
           if (progress.is_none()) return true;
-          const py::object r = progress(round, faces);
-          return r.is_none() || r.cast<bool>();
+          return keep_going(progress(round, faces), "the progress callback");
         };
         const Scene s = scene_or_default(scene);
         SubdivisionResult res;

@@ -5,9 +5,46 @@
 #include <pybind11/pybind11.h>
 
 #include <cstddef>
+#include <string>
 #include <vector>
 
+#include <jndmesh/adjacency.hpp>
+#include <jndmesh/analyze.hpp>
+#include <jndmesh/errors.hpp>
+#include <jndmesh/jnd.hpp>
+#include <jndmesh/mesh.hpp>
 #include <jndmesh/scene.hpp>
+
+// Every bound class refuses an instance whose C++ object was never made (`jndmesh.Mesh.__new__(
+// jndmesh.Mesh)` without __init__): pybind11 would hand the function an unconstructed object, which read
+// garbage or crashed. The check is in the argument caster, so it covers every function, method and
+// property that takes one of these types; it raises jndmesh.InputError. (Each binding unit includes
+// this header before its first use of the types, as the specializations must be seen everywhere.)
+#define JNDMESH_CHECKED_CASTER(T, NAME)                                                                            \
+  namespace pybind11::detail {                                                                                 \
+  template <>                                                                                                  \
+  class type_caster<T> : public type_caster_base<T> {                                                          \
+   public:                                                                                                     \
+    bool load(handle src, bool convert) {                                                                      \
+      if (!type_caster_base<T>::load(src, convert)) return false;                                              \
+      if (!src.is_none() && isinstance<T>(src)) {                                                              \
+        auto* inst = reinterpret_cast<instance*>(src.ptr());                                                   \
+        const value_and_holder vh = inst->get_value_and_holder(get_type_info(typeid(T)), false);               \
+        /* made by __init__ or __setstate__ (its holder), or handed out by reference (registered) */          \
+        if (!vh || !(vh.holder_constructed() || vh.instance_registered()))                                     \
+          throw ::jndmesh::InvalidInput("this jndmesh." NAME " was never initialized (made with __new__ and "     \
+                                        "no __init__)");                                                       \
+      }                                                                                                        \
+      return true;                                                                                             \
+    }                                                                                                          \
+  };                                                                                                           \
+  }
+JNDMESH_CHECKED_CASTER(jndmesh::Mesh, "Mesh")
+JNDMESH_CHECKED_CASTER(jndmesh::Adjacency, "Adjacency")
+JNDMESH_CHECKED_CASTER(jndmesh::FaceAnalysis, "FaceAnalysis")
+JNDMESH_CHECKED_CASTER(jndmesh::EdgeAnalysis, "EdgeAnalysis")
+JNDMESH_CHECKED_CASTER(jndmesh::JndResult, "JndResult")
+#undef JNDMESH_CHECKED_CASTER
 
 namespace jndmesh_bindings {
 
@@ -26,6 +63,18 @@ py::array readonly_view(const T* data, std::size_t rows, std::size_t cols, py::h
   py::array a(py::dtype::of<T>(), shape, strides, data, owner);
   py::detail::array_proxy(a.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
   return a;
+}
+
+/// What a progress callback returned: None or True go on, False stops. Anything else raises
+/// jndmesh.InputError in Python, thrown as error_already_set (the callers keep it as the pending error):
+/// never a C++ cast error through the computation's threads, which would end the process.
+inline bool keep_going(const py::object& r, const char* who) {
+  if (r.is_none()) return true;
+  if (PyBool_Check(r.ptr())) return r.ptr() == Py_True;
+  if (py::isinstance(r, py::module_::import("numpy").attr("bool_"))) return PyObject_IsTrue(r.ptr()) == 1;
+  const std::string msg = std::string(who) + " must return None or a bool, got " + Py_TYPE(r.ptr())->tp_name;
+  PyErr_SetString(py::module_::import("jndmesh._core").attr("InputError").ptr(), msg.c_str());
+  throw py::error_already_set();
 }
 
 /// A read-only 1-D view (cols = 0 means "no second axis").

@@ -155,11 +155,14 @@ void bind_jnd(py::module_& m) {
       try {
         if (PyErr_CheckSignals() != 0) throw py::error_already_set();
         if (!progress.is_none()) {
-          const py::object keep_going = progress(done, total);
-          if (!keep_going.is_none() && !keep_going.cast<bool>()) return false;
+          if (!keep_going(progress(done, total), "the progress callback")) return false;
         }
       } catch (py::error_already_set& e) {
         pending = std::make_unique<py::error_already_set>(std::move(e));
+        return false;
+      } catch (const std::exception& e) {  // nothing may leave the callback into the computation's threads
+        PyErr_SetString(PyExc_RuntimeError, (std::string("the progress callback failed: ") + e.what()).c_str());
+        pending = std::make_unique<py::error_already_set>();
         return false;
       }
       return true;
