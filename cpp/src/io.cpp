@@ -223,10 +223,12 @@ void check_vertex_line(const std::string& path, const std::string& line, std::si
                        " has " + std::to_string(numbers) + " coordinates (3 are needed)");
 }
 
-// A face line of a text OFF or PLY file: a corner count n, then n integer vertex indices (and, when
-// `exact`, nothing else). OpenMesh's readers take a short line's missing indices from the next line
-// or from garbage, which later shows as a misleading "repeats a vertex" or "non-manifold" error.
-void check_face_line(const std::string& path, const std::string& line, std::size_t line_no, std::size_t face, bool exact) {
+// A face line of a text OFF or PLY file: a corner count n, then n integer vertex indices in
+// [0, n_vertices) (and, when `exact`, nothing else). OpenMesh's readers take a short line's missing
+// indices from the next line or from garbage, which later shows as a misleading "repeats a vertex" or
+// "non-manifold" error, and read an index as a 32-bit integer: -4294967293 wrapped to 3 and loaded.
+void check_face_line(const std::string& path, const std::string& line, std::size_t line_no, std::size_t face, bool exact,
+                     std::uint64_t n_vertices) {
   std::istringstream ls(line);
   std::vector<std::string> tok;
   for (std::string t; ls >> t && t[0] != '#';) tok.push_back(t);
@@ -241,9 +243,16 @@ void check_face_line(const std::string& path, const std::string& line, std::size
   if (n < 1 || static_cast<std::size_t>(n) > tok.size() - 1)
     throw IOError(where + " declares " + tok[0] + " corners but gives " + std::to_string(tok.size() - 1) +
                   " (truncated or corrupt file)");
-  for (long long k = 1; k <= n; ++k)
-    if (!is_int(tok[static_cast<std::size_t>(k)]))
-      throw InvalidInput(where + " has the vertex index '" + tok[static_cast<std::size_t>(k)] + "', not an integer");
+  for (long long k = 1; k <= n; ++k) {
+    const std::string& t = tok[static_cast<std::size_t>(k)];
+    if (!is_int(t)) throw InvalidInput(where + " has the vertex index '" + t + "', not an integer");
+    errno = 0;
+    const long long index = std::strtoll(t.c_str(), nullptr, 10);
+    if (errno == ERANGE || index < 0 || static_cast<unsigned long long>(index) >= n_vertices)
+      throw IndexOutOfRange(where + " has the vertex index " + t + ", outside 0.." +
+                            std::to_string(n_vertices == 0 ? 0 : n_vertices - 1) + " (the file declares " +
+                            std::to_string(n_vertices) + " vertices)");
+  }
   if (exact && tok.size() - 1 > static_cast<std::size_t>(n))
     throw IOError(where + " has " + std::to_string(tok.size() - 1 - static_cast<std::size_t>(n)) +
                   " values after its " + tok[0] + " corners (corrupt file)");
@@ -270,6 +279,12 @@ std::pair<std::size_t, std::size_t> check_obj(const std::string& path) {
     ++line_no;
     const auto first = line.find_first_not_of(" \t");
     if (first == std::string::npos) continue;
+    // A statement the reader would skip silently although it looks like a vertex or a face ("v0 0 0").
+    const std::string keyword = line.substr(first, line.find_first_of(" \t\r", first) - first);
+    if ((keyword[0] == 'v' || keyword[0] == 'f') && keyword != "v" && keyword != "vt" && keyword != "vn" &&
+        keyword != "vp" && keyword != "f")
+      throw InvalidInput(quoted(path) + ": line " + std::to_string(line_no) + ": '" + keyword +
+                         "' is not an OBJ statement (a vertex or face needs a space after v or f)");
     if (line.compare(first, 2, "v ") == 0 || line.compare(first, 2, "v\t") == 0) {
       check_vertex_line(path, line, line_no, nv++, 1, 3);
     } else if (line.compare(first, 2, "f ") == 0 || line.compare(first, 2, "f\t") == 0) {
@@ -283,6 +298,10 @@ std::pair<std::size_t, std::size_t> check_obj(const std::string& path) {
           throw InvalidInput(quoted(path) + ": line " + std::to_string(line_no) + ": face " + std::to_string(nf) +
                              " has the vertex reference '" + tok + "', not an integer");
         if (k < 0) k += static_cast<long long>(nv) + 1;          // relative index
+        // The reader keeps an index in 32 bits: a larger one wraps to a valid vertex.
+        if (k < 1 || k > std::numeric_limits<std::int32_t>::max())
+          throw IndexOutOfRange(quoted(path) + ": line " + std::to_string(line_no) + ": face " + std::to_string(nf) +
+                                " has the vertex reference '" + tok + "', which names no vertex");
         corners.push_back(k - 1);
       }
       for (std::size_t i = 0; i < corners.size(); ++i)
@@ -384,7 +403,7 @@ void check_ply_header(const std::string& path, std::uint64_t file_size) {
     if (second_element == "face" && second_properties == 1 && second_is_list) {
       for (std::uint64_t f = 0; f < second_count; ++f, ++line_no) {
         if (!std::getline(in, line)) throw IOError(quoted(path) + ": truncated: face " + std::to_string(f) + " is missing");
-        check_face_line(path, line, line_no, f, true);
+        check_face_line(path, line, line_no, f, true, first_count);
       }
     }
   }
@@ -455,7 +474,7 @@ void check_off_header(const std::string& path, std::uint64_t file_size) {
   }
   if (!binary) {
     in.seekg(counts_end);
-    std::size_t line_no = line_number_at(path, counts_end) + 1;
+    std::size_t line_no = line_number_at(path, counts_end);  // counts_end: the start of the line after the counts
     std::string line;
     for (std::int64_t v = 0; v < nv; ++line_no) {
       if (!std::getline(in, line)) throw IOError(quoted(path) + ": truncated: vertex " + std::to_string(v) + " is missing");
@@ -467,7 +486,7 @@ void check_off_header(const std::string& path, std::uint64_t file_size) {
     for (std::int64_t f = 0; f < nf; ++line_no) {
       if (!std::getline(in, line)) throw IOError(quoted(path) + ": truncated: face " + std::to_string(f) + " is missing");
       if (blank(line)) continue;
-      check_face_line(path, line, line_no, static_cast<std::size_t>(f), false);
+      check_face_line(path, line, line_no, static_cast<std::size_t>(f), false, static_cast<std::uint64_t>(nv));
       ++f;
     }
   }
@@ -697,10 +716,19 @@ Mesh read_mesh(const std::string& path, const ReadOptions& options) {
   const fs::file_status st = fs::status(path, ec);
   if (ec || !fs::exists(st)) throw IOError(quoted(path) + ": no such file");
   if (fs::is_directory(st)) throw IOError(quoted(path) + ": is a directory, not a mesh file");
+  // A device, FIFO or socket (or a link to one) has no size to check a header against, and opening or
+  // reading it can block or never end (/dev/zero spun the STL reader): refused before it is opened.
+  if (!fs::is_regular_file(st)) throw IOError(quoted(path) + ": not a regular file (a device, FIFO or socket)");
   {
     std::ifstream probe(path, std::ios::binary);
     if (!probe) throw IOError(quoted(path) + ": cannot open for reading (" + std::strerror(errno) + ")");
     if (probe.peek() == std::ifstream::traits_type::eof()) throw IOError(quoted(path) + ": the file is empty");
+    // A UTF-8 byte-order mark: OpenMesh's text readers take it as part of the first token, and the OBJ
+    // reader then skipped the first vertex line (every face index shifted, silently).
+    char bom[3] = {};
+    probe.read(bom, 3);
+    if (probe.gcount() == 3 && bom[0] == '\xEF' && bom[1] == '\xBB' && bom[2] == '\xBF')
+      throw IOError(quoted(path) + ": starts with a UTF-8 byte-order mark, which the mesh readers do not skip: remove it");
   }
   check_extension(path);
   const std::string ext = lower_extension(path);

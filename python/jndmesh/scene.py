@@ -246,6 +246,8 @@ class Scene:
         if suffix not in (".json", ".toml"):
             raise _core.MeshIOError(f"'{path}': scene files are .json or .toml")
         try:
+            if path.exists() and not path.is_file():  # a FIFO or device would block or never end
+                raise _core.MeshIOError(f"'{path}': not a regular file (a directory, device, FIFO or socket)")
             text = path.read_text()
         except OSError as exc:
             raise _core.MeshIOError(f"'{path}': {exc.strerror or exc}") from exc

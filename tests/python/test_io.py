@@ -481,9 +481,10 @@ BAD_FILES = {
     "obj face index out of range": ("oor.obj", lambda t: (SQUARE + "f 1 2 5\n").encode(), jndmesh.InputIndexError,
                                     r"face 0 refers to vertex 4, but the mesh has 4 vertices"),
     "obj face index 0": ("zero.obj", lambda t: (SQUARE + "f 0 1 2\n").encode(), jndmesh.InputIndexError,
-                         r"face 0 refers to vertex -1"),
+                         r"line 5: face 0 has the vertex reference '0', which names no vertex"),
     "off face index out of range": ("oor.off", lambda t: b"OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 5\n",
-                                    jndmesh.InputIndexError, r"face 0 refers to vertex 5, but the mesh has 3 vertices"),
+                                    jndmesh.InputIndexError,
+                                    r"line 6: face 0 has the vertex index 5, outside 0..2 \(the file declares 3 vertices\)"),
     "binary ply face index out of range": (
         "oor.ply", lambda t: binary_ply([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0, 1, 7]]), jndmesh.InputIndexError,
         r"face 0 refers to vertex 7"),
