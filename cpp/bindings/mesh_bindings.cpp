@@ -37,6 +37,9 @@ py::array as_array(const py::object& obj, const char* what) {
     try {
       a = py::module_::import("numpy").attr("asarray")(obj);
     } catch (py::error_already_set& e) {
+      // Only a conversion failure says the input is not array-like; an interrupt, a MemoryError or
+      // anything else raised meanwhile is the caller's and travels on as it is.
+      if (!e.matches(PyExc_TypeError) && !e.matches(PyExc_ValueError)) throw;
       throw jndmesh::InvalidInput(std::string(what) + " is not array-like: " + e.what());
     }
   }

@@ -3,6 +3,8 @@
 // storage. Behaviour belongs in the C++ library or in the Python package, not here.
 #include <pybind11/pybind11.h>
 
+#include <cstring>
+
 #include <jndmesh/jndmesh.hpp>
 
 #include "bindings.hpp"
@@ -21,6 +23,19 @@ PyObject* make_exception(py::module_& m, const char* name, PyObject* base, PyObj
   if (!cls) throw py::error_already_set();
   m.add_object(name, py::handle(cls));
   return cls;
+}
+
+// Raise `type` with `msg`, whose bytes need not be UTF-8 (a path or a file's bytes quoted in it):
+// PyErr_SetString would raise a UnicodeDecodeError instead, losing the reason.
+void set_error(PyObject* type, const char* msg) {
+  PyObject* text = PyUnicode_DecodeUTF8(msg, static_cast<Py_ssize_t>(std::strlen(msg)), "backslashreplace");
+  if (!text) {
+    PyErr_Clear();
+    PyErr_SetString(type, "(an error whose message could not be decoded)");
+    return;
+  }
+  PyErr_SetObject(type, text);
+  Py_DECREF(text);
 }
 
 }  // namespace
@@ -44,15 +59,15 @@ PYBIND11_MODULE(_core, m) {
     try {
       if (p) std::rethrow_exception(p);
     } catch (const jndmesh::OutOfMemory& e) {
-      PyErr_SetString(memory_error, e.what());
+      set_error(memory_error, e.what());
     } catch (const jndmesh::IndexOutOfRange& e) {
-      PyErr_SetString(index_error, e.what());
+      set_error(index_error, e.what());
     } catch (const jndmesh::InvalidInput& e) {
-      PyErr_SetString(input_error, e.what());
+      set_error(input_error, e.what());
     } catch (const jndmesh::IOError& e) {
-      PyErr_SetString(io_error, e.what());
+      set_error(io_error, e.what());
     } catch (const jndmesh::Error& e) {
-      PyErr_SetString(error, e.what());
+      set_error(error, e.what());
     }
   });
 

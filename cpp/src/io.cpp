@@ -791,6 +791,10 @@ void write_mesh(const Mesh& mesh, const std::string& path, const WriteOptions& o
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) throw IOError(quoted(path) + ": the folder " + quoted(dir.string()) + " does not exist");
   if (fs::is_directory(target, ec)) throw IOError(quoted(path) + ": is a directory");
+  // The rename below would replace a device, FIFO or socket (or a link to one) with a regular file.
+  const fs::file_status target_status = fs::status(target, ec);
+  if (!ec && fs::exists(target_status) && !fs::is_regular_file(target_status))
+    throw IOError(quoted(path) + ": not a regular file (a device, FIFO or socket): refusing to replace it");
 
   bool binary = false;
   switch (options.encoding) {

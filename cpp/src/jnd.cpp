@@ -430,6 +430,18 @@ std::vector<JndResult> jnd_many(const Mesh& mesh, const Scene& scene, const std:
       throw InvalidInput("jnd: directions must be a finite (N, 3) array with one row per vertex");
 
   const std::vector<std::int32_t>* subset = options.vertices ? &*options.vertices : nullptr;
+  // A zero row has no direction: it used to give a saturated threshold, silently (a vertex without faces
+  // is saturated whatever its row).
+  for (const RowMatrixX3d* directions : direction_sets) {
+    if (!directions) continue;
+    const Eigen::Index count = subset ? static_cast<Eigen::Index>(subset->size()) : nv;
+    for (Eigen::Index k = 0; k < count; ++k) {
+      const std::int32_t v = subset ? (*subset)[static_cast<std::size_t>(k)] : static_cast<std::int32_t>(k);
+      if (v < 0 || v >= nv) continue;  // reported below
+      if (directions->row(v).cwiseAbs().maxCoeff() == 0.0 && !mesh.vertex_faces()[static_cast<std::size_t>(v)].empty())
+        throw InvalidInput("jnd: direction row " + std::to_string(v) + " is zero (a direction is needed for every vertex)");
+    }
+  }
   if (subset)
     for (std::size_t k = 0; k < subset->size(); ++k)
       if ((*subset)[k] < 0 || (*subset)[k] >= nv)
@@ -487,6 +499,13 @@ std::vector<JndResult> jnd_many(const Mesh& mesh, const Scene& scene, const std:
         const RowMatrixX3d* directions = direction_sets[d];
         Eigen::Vector3d u = directions ? Eigen::Vector3d(directions->row(v).transpose())
                                        : Eigen::Vector3d(mesh.vertex_normals().row(v).transpose());
+        // A row whose squared norm under- or overflows (1e-300 n, 1e160 n) is scaled by its largest
+        // component first: its norm was 0 or inf, and the vertex came out saturated.
+        const double sq = u.squaredNorm();
+        if (!(sq >= std::numeric_limits<double>::min() && sq <= std::numeric_limits<double>::max())) {
+          const double m = u.cwiseAbs().maxCoeff();
+          if (m > 0) u /= m;
+        }
         const double un = u.norm();
         detail::VertexThreshold r{grid.last};
         if (un > 0 && !mesh.vertex_faces()[static_cast<std::size_t>(v)].empty()) {

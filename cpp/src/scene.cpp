@@ -16,6 +16,18 @@ void require(bool ok, const std::string& what) {
 bool finite3(const Eigen::Vector3d& v) { return v.allFinite(); }
 }  // namespace
 
+// Below a millionth of a cd/m² (a thousand times darker than a moonless night sky) the fitted CSF
+// (Eq. 9) underflows and every threshold would come out infinite: such a scene is refused instead of
+// answering "invisible" for everything.
+void require_global_luminance(const Scene& s, double E) {
+  const double l = s.display.peak_luminance * E;
+  const BartenCSF& c = s.csf;
+  const double A = c.a0 * std::pow(1.0 + 0.7 / l, -c.a1), B = c.b0 * std::pow(1.0 + 100.0 / l, c.b1);
+  require(std::isfinite(l) && l >= 1e-6 && std::isfinite(A) && A > 0 && std::isfinite(B) && B > 0,
+          "the global luminance peak_luminance x effective energy = " + std::to_string(l) +
+              " cd/m² is below 1e-6 cd/m², where the CSF vanishes (nothing would be visible)");
+}
+
 void validate(const Scene& s) {
   const Display& d = s.display;
   require(d.width_px > 0 && d.height_px > 0, "display resolution must be positive");
@@ -54,6 +66,15 @@ void validate(const Scene& s) {
   // (dis(0) = 0^s), and the searches' bounds rely on dis(0) = 1.
   require(m.gamma > 0 && m.delta < 1, "masking slope range [gamma, 1 - delta] must be positive: gamma > 0, delta < 1");
   require(std::isfinite(s.psychometric.exponent) && s.psychometric.exponent > 0, "psychometric exponent must be positive");
+  // What the computation derives must be finite too (values that pass one by one can overflow together:
+  // a viewer 1e300 cm away, a light of energy 1e-320): the pixels per degree, and for a directional
+  // light the global luminance and the CSF's factors at it (a point light's depends on the mesh:
+  // effective_energy checks it).
+  const double ppd = std::sqrt(double(d.width_px) * d.width_px + double(d.height_px) * d.height_px) /
+                     (d.diagonal_in * 2.54) * s.viewer.distance_cm * std::tan(M_PI / 180.0);
+  require(std::isfinite(ppd) && ppd > 0, "the display and viewer give " + std::to_string(ppd) +
+                                             " pixels per degree (must be finite and positive)");
+  if (const auto* dl = std::get_if<DirectionalLight>(&s.light)) require_global_luminance(s, std::min(dl->energy, 1.0));
   const SakrisonCSF& fc = s.flat_csf;
   require(all_finite({fc.a, fc.f0, fc.p}) && fc.f0 > 0 && fc.p > 0, "flat_csf parameters must be finite, with f0, p > 0");
   const DalyMasking& fm = s.flat_masking;
@@ -89,6 +110,7 @@ double effective_energy(const Scene& s, const Mesh& mesh, bool* capped) {
     E = d > 0 ? pl.energy * (D / d) * (D / d) : std::numeric_limits<double>::infinity();  // capped below
   }
   if (capped) *capped = E > 1.0;
+  require_global_luminance(s, std::min(E, 1.0));  // a far point light can leave the scene black
   return std::min(E, 1.0);  // a display cannot exceed its peak
 }
 

@@ -24,6 +24,11 @@ def atomic_write(path: Union[str, os.PathLike], write: Callable[[Path], None], p
     """Call ``write(tmp)`` to fill a temporary file beside ``path``, then rename it to ``path``.
     ``parents``: create missing parent folders first."""
     path = Path(path)
+    # The rename would replace a device, FIFO or socket (or a link to one) with a regular file.
+    if path.exists() and not path.is_file() and not path.is_dir():
+        from . import _core
+
+        raise _core.MeshIOError(f"'{path}': not a regular file (a device, FIFO or socket): refusing to replace it")
     if parents:
         path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".jndmesh-tmp-", suffix=path.suffix)

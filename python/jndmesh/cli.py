@@ -276,8 +276,10 @@ RENDER_VALUES = ("shading", "jnd", "contrast", "normalized_contrast", "regularit
 
 
 def cmd_render(args: argparse.Namespace) -> int:
-    from .render import render
+    from .render import _colormap, render
 
+    if args.values != "shading":
+        _colormap(args.colormap)  # before the work: an unknown name raised KeyError after the JND
     path, mesh = _load(args.mesh)
     scene = _scene(args)
     values, label = None, args.values

@@ -21,7 +21,8 @@ from . import _core
 from ._files import atomic_write
 from .jnd import GrazingBandLights, HemisphereLights
 from .model import SceneLike
-from .quantization import GLTFPACK_MAX_BITS, QuantizationGrid, QuantizationResult, quantization_grid, select_quantization
+from .quantization import (GLTFPACK_MAX_BITS, QuantizationGrid, QuantizationResult, _check_bits, quantization_grid,
+                           select_quantization)
 from .visibility import visibility
 
 
@@ -58,8 +59,17 @@ def _draco():
     return DracoPy
 
 
+def _check_compression_level(level) -> int:
+    if isinstance(level, (bool, np.bool_)) or not isinstance(level, (int, np.integer)) or not 0 <= int(level) <= 10:
+        raise _core.InputError(f"compression_level must be an integer in [0, 10], got {level!r}")
+    return int(level)
+
+
 def draco_roundtrip(mesh: _core.Mesh, bits: int, grid: QuantizationGrid, compression_level: int = 7):
-    """Encode ``mesh``'s positions with Draco at ``bits`` on ``grid`` and decode them: (bytes, decoded (N, 3))."""
+    """Encode ``mesh``'s positions with Draco at ``bits`` on ``grid`` and decode them: (bytes, decoded (N, 3)).
+    ``bits`` in [1, 30] (Draco's 0 would store the positions unquantized), ``compression_level`` in [0, 10]."""
+    bits = _check_bits(bits)
+    compression_level = _check_compression_level(compression_level)
     DracoPy = _draco()
     V = np.asarray(mesh.vertices, dtype=np.float64)
     F = np.asarray(mesh.faces, dtype=np.uint32)
@@ -93,6 +103,9 @@ def encode_draco(
     check the decoded positions with `visibility` under the same scene, lights and ``unseen_faces``
     (defaults as for `select_quantization`)."""
     path = Path(path)
+    compression_level = _check_compression_level(compression_level)
+    if bits is not None:
+        bits = _check_bits(bits)
     grid = grid or quantization_grid(mesh)
     selection = None
     if bits is None:

@@ -34,7 +34,7 @@ import numpy as np
 from . import _core
 from .jnd import GrazingBandLights, HemisphereLights, jnd_many
 from .model import SceneLike
-from .visibility import minkowski_score
+from .visibility import check_minkowski_exponent, minkowski_score
 
 MeshOrMeshes = Union[_core.Mesh, Sequence[_core.Mesh]]
 #: gltfpack's ``-vp`` accepts 1..16 bits.
@@ -187,6 +187,7 @@ def select_quantization(
     (default) the faces the scene's camera does not see, or "count" them (an interactive viewer). See
     the module docstring for the search."""
     meshes = _as_list(mesh)
+    p = check_minkowski_exponent(p)
     levels = sorted({_check_bits(b) for b in bits})
     if not levels:
         raise _core.InputError("bits must name at least one level")

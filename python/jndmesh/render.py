@@ -28,12 +28,15 @@ def rasterize(mesh: _core.Mesh, scene: SceneLike = None, width: Optional[int] = 
 
 
 def _colormap(name: str):
+    """matplotlib's colormap ``name``, or InputError naming the choices (checked before any work)."""
     try:
         from matplotlib import colormaps
-
-        return colormaps[name]
     except ImportError as exc:  # pragma: no cover - the test environment has it
         raise ImportError("value maps need matplotlib: pip install 'jndmesh[pictures]'") from exc
+    if not isinstance(name, str) or name not in colormaps:
+        some = ", ".join(sorted(c for c in colormaps if not c.endswith("_r"))[:12])
+        raise _core.InputError(f"unknown colormap {name!r} (matplotlib's, e.g. {some}, ...)")
+    return colormaps[name]
 
 
 def render(
@@ -55,6 +58,7 @@ def render(
     modulated by the shading, with a colour bar. Saved as PNG to ``path`` when given."""
     from PIL import Image, ImageDraw
 
+    cmap = _colormap(colormap) if values is not None else None
     sc = scene if isinstance(scene, Scene) else (Scene.from_dict(scene) if isinstance(scene, dict) else Scene())
     r = rasterize(mesh, sc, width, height, normals)
     Y, face, bc = r["shading"], r["face"], r["barycentric"]
@@ -78,7 +82,6 @@ def render(
         lo = vmin if vmin is not None else (float(np.percentile(pv[finite], 2)) if finite.any() else 0.0)
         hi = vmax if vmax is not None else (float(np.percentile(pv[finite], 98)) if finite.any() else 1.0)
         t = np.clip((pv - lo) / (hi - lo if hi > lo else 1.0), 0, 1)
-        cmap = _colormap(colormap)
         colour = cmap(np.where(finite, t, 0.0))[..., :3]
         shade = 0.35 + 0.65 * np.nan_to_num(Y)[..., None]  # keep the shape readable under the colours
         rgb = np.where(seen[..., None], 255 * colour * shade, 255.0)

@@ -194,6 +194,8 @@ class Scene:
     @classmethod
     def from_dict(cls, d: dict) -> "Scene":
         """Build from a (possibly partial) dict, as written by to_dict or a study file."""
+        if not isinstance(d, dict):
+            raise _core.InputError(f"a scene must be a table (a dict) of sections, got {type(d).__name__}")
         full = _core.validate_scene(dict(d))  # defaults filled in, unknown keys rejected
         kw = {}
         for name, value in full.items():
@@ -253,8 +255,12 @@ class Scene:
             raise _core.MeshIOError(f"'{path}': {exc.strerror or exc}") from exc
         try:
             return cls.from_json(text) if suffix == ".json" else cls.from_toml(text)
+        except RecursionError:  # nested thousands deep
+            raise _core.MeshIOError(f"'{path}': not a valid scene file: nested too deeply") from None
         except ValueError as exc:
             if isinstance(exc, _core.Error):
+                if isinstance(exc, _core.InputError) and "a scene must be a table" in str(exc):
+                    raise _core.MeshIOError(f"'{path}': not a valid scene file: {exc}") from None
                 raise
             raise _core.MeshIOError(f"'{path}': not a valid scene file: {exc}") from exc
 

@@ -69,8 +69,9 @@ def simplify(
     S > 1 the margin shrinks by 0.7 and the decimation runs again; without a target, the margin then
     widens (doubling, then bisecting) while S stays <= 1, keeping the smallest invisible result
     (``max_attempts`` decimations in all)."""
-    if target_faces is not None and (int(target_faces) != target_faces or target_faces < 1):
-        raise _core.InputError(f"target_faces must be a positive integer, got {target_faces!r}")
+    if target_faces is not None and (isinstance(target_faces, bool) or not isinstance(target_faces, (int, np.integer))
+                                     or not 1 <= target_faces <= 2**62):
+        raise _core.InputError(f"target_faces must be an integer in [1, 2**62], got {target_faces!r}")
     thresholds = normal_jnd(mesh, scene, lights, tau, dark_faces, progress)
     attempts: List[float] = []
 

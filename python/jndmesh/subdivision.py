@@ -59,8 +59,13 @@ def adaptive_subdivide(
     "ignore" (None: the C++ default) the faces the camera sees from behind or edge-on, which are then not
     refined, or "count" them. ``progress(round, faces)`` after each round;
     returning False raises jndmesh.Cancelled."""
-    if max_faces is not None and (int(max_faces) != max_faces or max_faces < 1):
-        raise _core.InputError(f"max_faces must be a positive integer, got {max_faces!r}")
+    # Integers are checked here against the C++ types too (10**20 faces gave pybind11's "incompatible
+    # function arguments"); a budget beyond 2**62 faces is no budget at all.
+    if max_faces is not None and (isinstance(max_faces, bool) or not isinstance(max_faces, (int, np.integer))
+                                  or not 1 <= max_faces <= 2**62):
+        raise _core.InputError(f"max_faces must be an integer in [1, 2**62], got {max_faces!r}")
+    if isinstance(max_rounds, bool) or not isinstance(max_rounds, (int, np.integer)) or not 0 <= max_rounds <= 2**31 - 1:
+        raise _core.InputError(f"max_rounds must be an integer in [0, 2**31 - 1], got {max_rounds!r}")
     extra = {} if unseen_faces is None else {"unseen_faces": unseen_faces}
     if unseen_faces is not None and not isinstance(unseen_faces, str):
         raise _core.InputError(f"unseen_faces must be 'count' or 'ignore', got {unseen_faces!r}")

@@ -33,10 +33,32 @@ class Visibility:
         return self.score > 1.0
 
 
+def check_minkowski_exponent(p) -> float:
+    """``p`` as a float in [1, 1e6], or InputError: below 1 the pooling is no mean of the kind Eq. 19
+    intends (p -> 0 sends S to 0 whatever the distortion: every level "invisible"), and ϑ^p is formed
+    scaled by the largest ϑ, so no finite p overflows."""
+    if isinstance(p, (bool, np.bool_)) or not isinstance(p, (int, float, np.integer, np.floating)):
+        raise _core.InputError(f"the Minkowski exponent p must be a number, got {p!r}")
+    try:
+        p = float(p)
+    except OverflowError:
+        raise _core.InputError(f"the Minkowski exponent p must be in [1, 1e6], got {p!r}") from None
+    if not (1.0 <= p <= 1e6):
+        raise _core.InputError(f"the Minkowski exponent p must be in [1, 1e6], got {p!r}")
+    return p
+
+
 def minkowski_score(theta: np.ndarray, p: float = 2.0) -> float:
-    """S = (mean ϑ^p)^(1/p) (Eq. 19) over all vertices, unmoved ones (ϑ = 0) included."""
+    """S = (mean ϑ^p)^(1/p) (Eq. 19) over all vertices, unmoved ones (ϑ = 0) included; computed as
+    m (mean (ϑ/m)^p)^(1/p) with m the largest ϑ, which no p in [1, 1e6] over- or underflows."""
+    p = check_minkowski_exponent(p)
     theta = np.asarray(theta, dtype=np.float64)
-    return float(np.mean(theta**p) ** (1.0 / p)) if theta.size else 0.0
+    if not theta.size:
+        return 0.0
+    if not np.all(np.isfinite(theta)) or np.any(theta < 0):
+        raise _core.InputError("ϑ must be finite and non-negative")
+    m = float(theta.max())
+    return m * float(np.mean((theta / m) ** p) ** (1.0 / p)) if m > 0 else 0.0
 
 
 def visibility(
@@ -78,8 +100,7 @@ def visibility(
             raise _core.InputError(f"displaced vertices must have shape {V.shape}, got {displaced.shape}")
         if not np.all(np.isfinite(displaced)):
             raise _core.InputError("displaced vertices contain non-finite values")
-    if not (p > 0 and np.isfinite(p)):
-        raise _core.InputError(f"the Minkowski exponent p must be positive, got {p}")
+    p = check_minkowski_exponent(p)
     d = displaced - V
     mag = np.linalg.norm(d, axis=1)
     moved = mag > 0

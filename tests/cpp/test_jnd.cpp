@@ -139,7 +139,7 @@ TEST_CASE("jnd along several direction fields at once equals one call per field"
       state = state * 1664525u + 1013904223u;
       random(i, k) = static_cast<double>(state >> 8) / 16777216.0 - 0.5;
     }
-  random.row(7).setZero();  // a zero direction: saturated in every call
+  random.row(7) *= 1e-300;  // a row whose squared norm underflows: scaled, then normalized like the others
   Scene flat;
   flat.shading = Shading::Flat;
   struct Setting {

@@ -171,3 +171,181 @@ def test_obj_lines_that_look_like_vertices_or_faces_are_refused(tmp_path, line):
     p.write_text(f"{line}\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\nf 1 4 2\n")
     with pytest.raises(jndmesh.InputError, match="not an OBJ statement"):
         jndmesh.Mesh.load(p)
+
+
+# --------------------------------------------------------------------------------------------------
+# numeric arguments: checked on what the computation will use
+# --------------------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("scale", [1e-300, 1e-170, 1e160, 1e300])
+def test_direction_rows_of_any_finite_scale_give_the_unit_rows_thresholds(sample_mesh, scale):
+    """1e-300 n or 1e160 n under- or overflowed when normalized: every vertex came out saturated."""
+    n = np.asarray(sample_mesh.vertex_normals)
+    vertices = np.arange(0, sample_mesh.n_vertices, 97)
+    unit = jndmesh.jnd(sample_mesh, direction=n, vertices=vertices)
+    scaled = jndmesh.jnd(sample_mesh, direction=n * scale, vertices=vertices)
+    np.testing.assert_allclose(scaled.threshold, unit.threshold, rtol=1e-9)
+    assert not np.all(scaled.saturated)
+
+
+def test_a_zero_direction_row_is_refused(sample_mesh):
+    d = np.asarray(sample_mesh.vertex_normals).copy()
+    d[17] = 0.0
+    with pytest.raises(jndmesh.InputError, match="direction row 17 is zero"):
+        jndmesh.jnd(sample_mesh, direction=d)
+    jndmesh.jnd(sample_mesh, direction=d, vertices=[3, 5])  # the zero row is not used
+
+
+@pytest.mark.parametrize("scene", [
+    {"light": {"type": "directional", "direction": [0, 0, 1], "energy": 1e-320}},
+    {"display": {"peak_luminance": 1e-9, "black_luminance": 0.0}},
+    {"display": {"diagonal_in": 1e-320}},
+])
+def test_scenes_whose_derived_values_vanish_or_overflow_are_refused(scene):
+    """Each value passed alone, but the global luminance underflowed (every threshold infinite: nothing
+    visible) or the pixels per degree overflowed."""
+    with pytest.raises(jndmesh.InputError, match="invalid scene"):
+        jndmesh.Scene.from_dict(scene)
+
+
+def test_a_point_light_too_far_to_light_anything_is_refused(sample_mesh):
+    scene = jndmesh.Scene(light=jndmesh.PointLight(position=(0.0, 0.0, 1e160), energy=1.0))
+    with pytest.raises(jndmesh.InputError, match="global luminance"):
+        jndmesh.analyze(sample_mesh, scene)
+
+
+@pytest.mark.parametrize("p", [0.0, 1e-300, 0.5, 1e7, float("inf"), float("nan"), True, "2", 10**400])
+def test_minkowski_exponents_outside_1_to_1e6_are_refused(sample_mesh, p):
+    """p = 1e-300 made every level 'invisible' (S -> 0), a large p overflowed ϑ^p."""
+    with pytest.raises(jndmesh.InputError, match="Minkowski exponent"):
+        jndmesh.select_quantization(sample_mesh, bits=[10], p=p)
+    with pytest.raises(jndmesh.InputError, match="Minkowski exponent"):
+        jndmesh.minkowski_score(np.ones(3), p)
+
+
+def test_minkowski_score_does_not_overflow_for_large_exponents():
+    theta = np.array([0.0, 0.5, 3.0, 2.0])
+    assert jndmesh.minkowski_score(theta, 1e6) == pytest.approx(3.0 * 0.25 ** 1e-6, rel=1e-12)
+    assert jndmesh.minkowski_score(theta, 2.0) == pytest.approx(np.sqrt(np.mean(theta**2)), rel=1e-14)
+    assert jndmesh.minkowski_score(np.zeros(4), 2.0) == 0.0
+
+
+@pytest.mark.parametrize("kw", [{"bits": 0}, {"bits": 31}, {"bits": 2.5}, {"compression_level": 11},
+                                {"compression_level": -1}, {"compression_level": 3.0}])
+def test_encoder_arguments_outside_their_range_are_refused(sample_mesh, tmp_path, kw):
+    """bits = 0 made Draco store the positions unquantized, reported as quantized."""
+    pytest.importorskip("DracoPy")
+    out = tmp_path / "x.drc"
+    with pytest.raises(jndmesh.InputError, match="bits|compression_level"):
+        jndmesh.encode_draco(sample_mesh, out, **kw)
+    assert not out.exists()
+    grid = jndmesh.quantization_grid(sample_mesh)
+    with pytest.raises(jndmesh.InputError):
+        jndmesh.draco_roundtrip(sample_mesh, kw.get("bits", 10), grid, kw.get("compression_level", 7))
+
+
+# --------------------------------------------------------------------------------------------------
+# outputs: never replace what is not a regular file
+# --------------------------------------------------------------------------------------------------
+
+
+def test_outputs_refuse_to_replace_devices_and_fifos(tmp_path, sample_mesh):
+    """`--npz`, `--ply`, `render --out`, `csf --out` and `Mesh.save` replaced a character device or a
+    FIFO by a regular file (through the temporary file's rename)."""
+    import os
+    import stat
+
+    from jndmesh._files import atomic_write
+
+    fifo = tmp_path / "out.ply"
+    os.mkfifo(fifo)
+    link = tmp_path / "null.obj"
+    link.symlink_to("/dev/null")
+    for target in (fifo, link):
+        with pytest.raises(jndmesh.MeshIOError, match="not a regular file"):
+            sample_mesh.save(target)
+        with pytest.raises(jndmesh.MeshIOError, match="not a regular file"):
+            atomic_write(target, lambda tmp: tmp.write_bytes(b"x"))
+    assert stat.S_ISFIFO(os.stat(fifo).st_mode) and link.is_symlink() and os.readlink(link) == "/dev/null"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["null.obj", "out.ply"]  # no temporary left behind
+    # The CLI's outputs go through the same writers.
+    from jndmesh.cli import main
+
+    fifo_npz = tmp_path / "a.npz"
+    os.mkfifo(fifo_npz)
+    assert main(["analyze", "--npz", str(fifo_npz)]) == 1
+    assert stat.S_ISFIFO(os.stat(fifo_npz).st_mode)
+
+
+def test_error_messages_with_bytes_that_are_not_utf8_keep_their_reason(tmp_path):
+    """A path (or a file's bytes) that is not UTF-8 in a C++ error message arrived as UnicodeDecodeError."""
+    import os
+
+    name = os.fsencode(str(tmp_path)) + b"/caf\xe9.ply"
+    with open(name, "wb") as f:
+        f.write(b"ply\nformat ascii 1.0\nelement vertex 3\nend_header\n")
+    with pytest.raises(jndmesh.MeshIOError) as info:
+        jndmesh.Mesh.load(os.fsdecode(name))
+    assert "caf" in str(info.value)
+
+
+@pytest.mark.parametrize("name,text", [("list.json", "[1, 2]"), ("number.json", "3"), ("null.json", "null"),
+                                       ("deep.json", "[" * 100000 + "]" * 100000), ("string.json", '"display"')])
+def test_scene_files_that_are_not_tables_raise_one_clear_error(tmp_path, name, text):
+    """Valid JSON that is not a table raised a raw TypeError; nesting thousands deep a RecursionError."""
+    p = tmp_path / name
+    p.write_text(text)
+    with pytest.raises(jndmesh.MeshIOError, match="not a valid scene file"):
+        jndmesh.Scene.load(p)
+    if name != "deep.json":
+        with pytest.raises(jndmesh.InputError, match="must be a table"):
+            jndmesh.Scene.from_json(text)
+
+
+def test_an_unknown_colormap_is_refused_before_the_work(capsys, monkeypatch):
+    """`render --colormap` with an unknown name raised KeyError after the JND had run."""
+    from jndmesh import cli
+
+    called = []
+    monkeypatch.setattr(sys.modules["jndmesh.jnd"], "jnd_many", lambda *a, **k: called.append(1))
+    assert cli.main(["render", "--values", "jnd", "--colormap", "no-such-map", "--out", "/nonexistent/x.png"]) == 1
+    err = capsys.readouterr().err
+    assert "unknown colormap 'no-such-map'" in err and "Traceback" not in err and not called
+
+
+@pytest.mark.parametrize("exc", [KeyboardInterrupt, MemoryError, RecursionError])
+def test_mesh_construction_lets_interrupts_and_memory_errors_through(exc):
+    """Mesh(vertices, faces) turned every exception raised while converting, KeyboardInterrupt and
+    MemoryError included, into InputError."""
+
+    class Hostile:
+        def __array__(self, *a, **k):
+            raise exc("raised by the array-like")
+
+        def __len__(self):
+            raise exc("raised by the array-like")
+
+    with pytest.raises(exc):
+        jndmesh.Mesh(Hostile(), np.array([[0, 1, 2]]))
+
+
+def test_mesh_construction_from_what_is_not_array_like_is_input_error():
+    with pytest.raises(jndmesh.InputError, match="not array-like"):
+        jndmesh.Mesh([[0, 0, 0], [1, 0], [0, 1, 0]], np.array([[0, 1, 2]]))
+
+
+@pytest.mark.parametrize("kw", [{"max_faces": 10**20}, {"max_faces": 2.5}, {"max_faces": True}, {"max_rounds": 2**40},
+                                {"max_rounds": -1}])
+def test_integer_options_beyond_the_cpp_types_are_input_errors(sample_mesh, kw):
+    """`--max-faces 100000000000000000000` gave pybind11's 'incompatible function arguments' traceback."""
+    with pytest.raises(jndmesh.InputError, match="max_faces|max_rounds"):
+        jndmesh.adaptive_subdivide(sample_mesh, **kw)
+
+
+def test_cli_max_faces_beyond_the_cpp_type_is_one_line(capsys):
+    from jndmesh.cli import main
+
+    assert main(["subdivide", "--max-faces", str(10**20)]) == 1
+    err = capsys.readouterr().err
+    assert "max_faces must be an integer" in err and "Traceback" not in err

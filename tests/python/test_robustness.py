@@ -46,11 +46,15 @@ def test_point_light_just_above_a_face_finds_the_bright_spot(sample_mesh):
 def test_csf_underflows_to_zero_instead_of_nan(sample_mesh):
     assert jndmesh.csf(2100.0, 100.0) == 0.0  # exp(B f) overflowed here
     for scene in (jndmesh.Scene(viewer=jndmesh.Viewer(distance_cm=10000)),
-                  jndmesh.Scene(light=jndmesh.DirectionalLight(energy=1e-15))):
+                  jndmesh.Scene(light=jndmesh.DirectionalLight(energy=1e-8))):
         r = jndmesh.analyze(sample_mesh, scene)
         lit = np.asarray(r.contrast) > 0
         assert not np.isnan(r.threshold[lit]).any()
         assert not np.isnan(r.normalized_contrast).any()
+    # Darker than 1e-6 cd/m² the CSF vanishes: such a scene is refused (issue #20), not answered
+    # "invisible everywhere".
+    with pytest.raises(jndmesh.InputError, match="global luminance"):
+        jndmesh.Scene(light=jndmesh.DirectionalLight(energy=1e-15))
 
 
 @pytest.mark.parametrize("call", [

@@ -130,7 +130,8 @@ Eigen::VectorXd displacement_probabilities(const Mesh& mesh, const Scene& scene,
                                            const JndOptions& options = {});
 
 /// Thresholds of every vertex along its vertex normal (directions == nullptr) or along the given unit
-/// directions (N x 3; normalized here; a zero row gives a saturated vertex).
+/// directions (N x 3; normalized here, rows of any finite scale; a zero row raises InvalidInput unless its vertex
+/// has no face).
 JndResult jnd(const Mesh& mesh, const Scene& scene, const RowMatrixX3d* directions = nullptr,
               const JndOptions& options = {});
 

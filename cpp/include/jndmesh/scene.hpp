@@ -116,6 +116,10 @@ struct ViewGeometry {
   double world_per_pixel(double depth) const { return 2.0 * depth * tan_half_fov / viewport_height_px; }
 };
 
+/// Throws InvalidInput when the global luminance peak_luminance x E is below 1e-6 cd/m² (or the CSF's
+/// factors at it are not finite): the CSF vanishes there and nothing would be visible.
+void require_global_luminance(const Scene& scene, double effective_energy);
+
 /// The camera fitted to a mesh when the scene gives no position.
 ViewGeometry view_geometry(const Scene& scene, const Mesh& mesh);
 
