@@ -457,6 +457,16 @@ std::vector<JndResult> jnd_many(const Mesh& mesh, const Scene& scene, const std:
                        ", is not a positive normal number");
   require_memory(memory_cost::jnd(mesh.n_vertices(), mesh.n_faces(), static_cast<std::uint64_t>(std::max(1, num_threads()))),
                  "jnd on " + std::to_string(mesh.n_vertices()) + " vertices");
+  // The light set's size is the caller's: 2^31 - 1 lights were allocated without this check.
+  if (!std::holds_alternative<std::monostate>(options.lights)) {
+    const auto* band = std::get_if<GrazingBandLights>(&options.lights);
+    const std::uint64_t lights = band ? static_cast<std::uint64_t>(band->n) + static_cast<std::uint64_t>(band->refine)
+                                      : static_cast<std::uint64_t>(std::get<HemisphereLights>(options.lights).n);
+    std::uint64_t ring = 0;
+    for (std::size_t v = 0; v < mesh.n_vertices(); ++v) ring = std::max<std::uint64_t>(ring, mesh.two_ring_faces()[v].size());
+    require_memory(memory_cost::light_set(lights, ring, static_cast<std::uint64_t>(std::max(1, num_threads()))),
+                   "jnd's light set of " + std::to_string(lights) + " lights");
+  }
   const bool fixed_light = std::holds_alternative<std::monostate>(options.lights);
   const bool fast = options.search == JndSearch::Fast;
   const FaceAnalysis base = (fixed_light && scene.shading != Shading::Flat) ? analyze(mesh, scene) : FaceAnalysis{};

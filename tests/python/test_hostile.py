@@ -349,3 +349,18 @@ def test_cli_max_faces_beyond_the_cpp_type_is_one_line(capsys):
     assert main(["subdivide", "--max-faces", str(10**20)]) == 1
     err = capsys.readouterr().err
     assert "max_faces must be an integer" in err and "Traceback" not in err
+
+
+@pytest.mark.parametrize("lights", [jndmesh.GrazingBandLights(n=2**31 - 1), jndmesh.HemisphereLights(n=2**31 - 1)])
+def test_a_huge_light_set_goes_through_the_memory_estimate(sample_mesh, lights):
+    """2^31 - 1 lights were allocated without the memory check: a raw std::bad_alloc or the OOM killer."""
+    r = run_child(f"""
+        import jndmesh
+        m = jndmesh.Mesh.load(jndmesh.data.sample_mesh_path())
+        try:
+            jndmesh.jnd(m, lights=jndmesh.{lights!r})
+        except jndmesh.OutOfMemoryError as e:
+            assert "light set of" in str(e), e
+            print("ok")
+    """, timeout=60)
+    assert r.returncode == 0 and r.stdout.strip() == "ok", (r.returncode, r.stderr[-2000:])

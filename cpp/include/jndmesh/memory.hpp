@@ -37,6 +37,11 @@ inline std::uint64_t analysis(std::uint64_t faces) { return 160 * faces; }
 inline std::uint64_t jnd(std::uint64_t vertices, std::uint64_t faces, std::uint64_t threads) {
   return analysis(faces) + 8 * faces + 48 * vertices + threads * (40 * faces + 16 * vertices);
 }
+/// A light set of `lights` directions: the sampler's angles once, and per thread each light's state and
+/// that of every face of the largest two-ring under it (the fast search's units and anchors, ~250 B).
+inline std::uint64_t light_set(std::uint64_t lights, std::uint64_t ring_faces, std::uint64_t threads) {
+  return 40 * lights + threads * lights * (120 + 260 * ring_faces);
+}
 /// render(): shading, face, barycentrics and depth per pixel (measured 28 B/pixel with the Python copies).
 inline std::uint64_t render(std::uint64_t pixels) { return 32 * pixels; }
 /// One adaptive_subdivide round producing `faces` faces (measured 250 B per output face).
