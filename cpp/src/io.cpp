@@ -1,6 +1,7 @@
 #include "jndmesh/io.hpp"
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cctype>
 #include <cmath>
@@ -514,15 +515,34 @@ void check_stl(const std::string& path, std::uint64_t file_size) {
     if (head_text.find("facet") != std::string::npos || head_text.find("endsolid") != std::string::npos) {
       // Text STL: every "vertex x y z" must hold finite single-precision numbers (OpenMesh's reader
       // drops a facet it cannot parse).
+      // Each facet must have exactly three corners, all different: the reader dropped the fourth of four,
+      // and facets with two equal corners, silently. The keyword is the first token whatever white space
+      // follows it ("vertex\t1 2 3" skipped the check before).
       in.clear();
       in.seekg(0);
       std::string line;
-      std::size_t line_no = 0, vertex = 0;
+      std::size_t line_no = 0, vertex = 0, facet = 0;
+      std::vector<std::array<float, 3>> corners;
+      auto where = [&] { return quoted(path) + ": line " + std::to_string(line_no) + ": facet " + std::to_string(facet); };
       while (std::getline(in, line)) {
         ++line_no;
-        const auto first = line.find_first_not_of(" \t");
-        if (first != std::string::npos && line.compare(first, 7, "vertex ") == 0)
+        std::istringstream ls(line);
+        std::string keyword;
+        if (!(ls >> keyword)) continue;
+        if (keyword == "facet") {
+          corners.clear();
+        } else if (keyword == "vertex") {
           check_vertex_line(path, line, line_no, vertex++, 1, 3);
+          std::array<float, 3> c{};
+          for (float& x : c) ls >> x;
+          for (const auto& o : corners)
+            if (o == c) throw InvalidInput(where() + " repeats a corner (a degenerate facet, which the reader drops)");
+          corners.push_back(c);
+        } else if (keyword == "endfacet") {
+          if (corners.size() != 3)
+            throw InvalidInput(where() + " has " + std::to_string(corners.size()) + " corners (an STL facet has 3)");
+          ++facet;
+        }
       }
       return;
     }
@@ -532,6 +552,22 @@ void check_stl(const std::string& path, std::uint64_t file_size) {
     throw IOError(quoted(path) + ": truncated or corrupt: the binary STL header declares " + std::to_string(n) +
                   " triangles (" + std::to_string(84 + 50ull * n) + " bytes), but the file has " +
                   std::to_string(file_size) + " bytes");
+  }
+  // Binary facets: the reader dropped a facet with a NaN (or two equal corners) silently.
+  in.clear();
+  in.seekg(84);
+  char rec[50];
+  for (std::uint32_t f = 0; f < n && in.read(rec, 50); ++f) {
+    float v[9];
+    std::memcpy(v, rec + 12, sizeof v);  // little-endian floats, as the format prescribes
+    for (const float x : v)
+      if (!std::isfinite(x))
+        throw InvalidInput(quoted(path) + ": facet " + std::to_string(f) + " has a non-finite coordinate");
+    for (int a = 0; a < 3; ++a)
+      for (int b = a + 1; b < 3; ++b)
+        if (v[3 * a] == v[3 * b] && v[3 * a + 1] == v[3 * b + 1] && v[3 * a + 2] == v[3 * b + 2])
+          throw InvalidInput(quoted(path) + ": facet " + std::to_string(f) +
+                             " repeats a corner (a degenerate facet, which the reader drops)");
   }
 }
 

@@ -364,3 +364,52 @@ def test_a_huge_light_set_goes_through_the_memory_estimate(sample_mesh, lights):
             print("ok")
     """, timeout=60)
     assert r.returncode == 0 and r.stdout.strip() == "ok", (r.returncode, r.stderr[-2000:])
+
+
+def binary_stl(facets) -> bytes:
+    import struct
+
+    out = b"\0" * 80 + struct.pack("<I", len(facets))
+    for tri in facets:
+        out += struct.pack("<12fH", 0, 0, 0, *[x for p in tri for x in p], 0)
+    return out
+
+
+TETRA_FACETS = [[(0, 0, 0), (0, 1, 0), (1, 0, 0)], [(0, 0, 0), (1, 0, 0), (0, 0, 1)],
+                [(0, 0, 0), (0, 0, 1), (0, 1, 0)], [(1, 0, 0), (0, 1, 0), (0, 0, 1)]]
+
+
+def ascii_stl(facets, sep=" ") -> str:
+    body = "".join("facet normal 0 0 0\n outer loop\n" + "".join(f"  vertex{sep}{p[0]} {p[1]} {p[2]}\n" for p in tri)
+                   + " endloop\nendfacet\n" for tri in facets)
+    return "solid t\n" + body + "endsolid t\n"
+
+
+@pytest.mark.parametrize("name,make,match", [
+    ("nan.stl", lambda: binary_stl(TETRA_FACETS[:3] + [[(1, 0, 0), (0, float("nan"), 0), (0, 0, 1)]]), "non-finite"),
+    ("degenerate.stl", lambda: binary_stl(TETRA_FACETS[:3] + [[(1, 0, 0), (1, 0, 0), (0, 0, 1)]]), "repeats a corner"),
+    ("tab.stl", lambda: ascii_stl(TETRA_FACETS[:3] + [[(1, 0, 0), (0, "nan", 0), (0, 0, 1)]], sep="\t").encode(),
+     "non-finite"),
+    ("big.stl", lambda: ascii_stl(TETRA_FACETS[:3] + [[(1, 0, 0), (0, "1e39", 0), (0, 0, 1)]], sep="\t").encode(),
+     "non-finite"),
+    ("four.stl", lambda: ascii_stl(TETRA_FACETS[:3] + [[(1, 0, 0), (0, 1, 0), (0, 0, 1), (1, 1, 1)]]).encode(),
+     "has 4 corners"),
+    ("repeat.stl", lambda: ascii_stl(TETRA_FACETS[:3] + [[(1, 0, 0), (1, 0, 0), (0, 0, 1)]]).encode(), "repeats a corner"),
+])
+def test_stl_facets_the_reader_dropped_are_refused(tmp_path, name, make, match):
+    """A binary facet with a NaN, a facet with two equal corners and the fourth corner of an ASCII facet
+    were dropped silently; `vertex` followed by a tab skipped the pre-parse check (NaN dropped, 1e39
+    clamped to FLT_MAX)."""
+    p = tmp_path / name
+    data = make()
+    p.write_bytes(data if isinstance(data, bytes) else data.encode())
+    with pytest.raises(jndmesh.InputError, match=match):
+        jndmesh.Mesh.load(p)
+
+
+def test_a_clean_stl_still_loads(tmp_path):
+    for name, data in (("b.stl", binary_stl(TETRA_FACETS)), ("a.stl", ascii_stl(TETRA_FACETS, "\t").encode())):
+        p = tmp_path / name
+        p.write_bytes(data)
+        m = jndmesh.Mesh.load(p)
+        assert m.n_faces == 4 and m.n_vertices == 4
