@@ -221,7 +221,7 @@ void check_vertex_line(const std::string& path, const std::string& line, std::si
   }
   if (numbers < min_numbers)
     throw InvalidInput(quoted(path) + ": line " + std::to_string(line_no) + ": vertex " + std::to_string(vertex) +
-                       " has " + std::to_string(numbers) + " coordinates (3 are needed)");
+                       " has " + std::to_string(numbers) + " numbers (" + std::to_string(min_numbers) + " are needed)");
 }
 
 // A face line of a text OFF or PLY file: a corner count n, then n integer vertex indices in
@@ -473,6 +473,12 @@ void check_off_header(const std::string& path, std::uint64_t file_size) {
     throw IOError(quoted(path) + ": truncated or corrupt: the header declares " + std::to_string(nv) + " vertices and " +
                   std::to_string(nf) + " faces, more than the file's " + std::to_string(file_size) + " bytes can hold");
   }
+  // A vertex line holds x y z, then a normal (N prefix: 3 numbers) and texture coordinates (ST: 2) before
+  // any colour: a NOFF line without its normal desynchronized the reader, which then reported an index
+  // read from uninitialised memory.
+  const std::string prefix = word.substr(0, word.size() - 3);
+  const std::size_t vertex_numbers = 3 + (prefix.find('N') != std::string::npos ? 3 : 0) +
+                                     (prefix.find("ST") != std::string::npos ? 2 : 0);
   if (!binary) {
     in.seekg(counts_end);
     std::size_t line_no = line_number_at(path, counts_end);  // counts_end: the start of the line after the counts
@@ -480,7 +486,7 @@ void check_off_header(const std::string& path, std::uint64_t file_size) {
     for (std::int64_t v = 0; v < nv; ++line_no) {
       if (!std::getline(in, line)) throw IOError(quoted(path) + ": truncated: vertex " + std::to_string(v) + " is missing");
       if (blank(line)) continue;
-      check_vertex_line(path, line, line_no, static_cast<std::size_t>(v), 0, 3);
+      check_vertex_line(path, line, line_no, static_cast<std::size_t>(v), 0, vertex_numbers);
       ++v;
     }
     // Face lines may carry a colour after their indices (COFF), so extra values are allowed.

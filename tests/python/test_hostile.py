@@ -413,3 +413,14 @@ def test_a_clean_stl_still_loads(tmp_path):
         p.write_bytes(data)
         m = jndmesh.Mesh.load(p)
         assert m.n_faces == 4 and m.n_vertices == 4
+
+
+def test_a_noff_file_whose_lines_lack_the_normals_is_refused(tmp_path):
+    """NOFF promises a normal after each position; lines without one desynchronized the reader, which then
+    reported an index read from uninitialised memory."""
+    p = tmp_path / "n.off"
+    p.write_text("NOFF\n4 4 0\n" + TETRA_V + "3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n")
+    with pytest.raises(jndmesh.InputError, match=r"line 3: vertex 0 has 3 numbers \(6 are needed\)"):
+        jndmesh.Mesh.load(p)
+    p.write_text("NOFF\n4 4 0\n" + "".join(f"{l} 0 0 1\n" for l in TETRA_V.splitlines()) + "3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n")
+    assert jndmesh.Mesh.load(p).n_vertices == 4
