@@ -333,7 +333,10 @@ void check_ply_header(const std::string& path, std::uint64_t file_size) {
   auto close_element = [&]() {
     // Lower bound of an element's size: binary, its fixed-size properties plus the count of each
     // list; ASCII, two characters ("0 ") per scalar.
-    min_bytes += count * std::max<std::uint64_t>(min_record, 1);
+    // Saturating: "element vertex 2^62" times 12 bytes wrapped to 0 and passed the size check.
+    const std::uint64_t record = std::max<std::uint64_t>(min_record, 1), most = std::numeric_limits<std::uint64_t>::max();
+    const std::uint64_t bytes = count > (most - min_bytes) / record ? most - min_bytes : count * record;
+    min_bytes += bytes;
     min_record = 0;
     count = 0;
   };

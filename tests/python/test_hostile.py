@@ -424,3 +424,22 @@ def test_a_noff_file_whose_lines_lack_the_normals_is_refused(tmp_path):
         jndmesh.Mesh.load(p)
     p.write_text("NOFF\n4 4 0\n" + "".join(f"{l} 0 0 1\n" for l in TETRA_V.splitlines()) + "3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n")
     assert jndmesh.Mesh.load(p).n_vertices == 4
+
+
+@pytest.mark.parametrize("count", [2**62, 2**62 + 1, 10**19 - 1, 1537228672809129302])
+def test_ply_header_counts_that_overflow_the_size_check_are_refused(tmp_path, count):
+    """`element vertex 2^62` times 12 bytes wrapped to 0 mod 2^64: a 236-byte PLY passed the size check
+    and grew without limit."""
+    p = tmp_path / "wrap.ply"
+    p.write_text("ply\nformat binary_little_endian 1.0\n"
+                 f"element vertex {count}\nproperty float x\nproperty float y\nproperty float z\n"
+                 "element face 1\nproperty list uchar int vertex_indices\nend_header\n" + "\0" * 64)
+    r = run_child(f"""
+        import jndmesh
+        try:
+            jndmesh.Mesh.load({str(p)!r})
+        except jndmesh.MeshIOError as e:
+            assert "truncated or corrupt" in str(e), e
+            print("ok")
+    """, timeout=30)
+    assert r.returncode == 0 and r.stdout.strip() == "ok", (r.returncode, r.stderr[-2000:])
