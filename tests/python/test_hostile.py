@@ -443,3 +443,19 @@ def test_ply_header_counts_that_overflow_the_size_check_are_refused(tmp_path, co
             print("ok")
     """, timeout=30)
     assert r.returncode == 0 and r.stdout.strip() == "ok", (r.returncode, r.stderr[-2000:])
+
+
+def test_the_cli_on_a_fifo_answers_one_line_at_once(tmp_path, capsys):
+    """The CLI blocked opening a FIFO (Ctrl-C then gave two tracebacks): it is refused before opening."""
+    import os
+
+    from jndmesh.cli import main
+
+    fifo = tmp_path / "m.ply"
+    os.mkfifo(fifo)
+    conf = tmp_path / "s.toml"
+    os.mkfifo(conf)
+    for argv in (["analyze", str(fifo)], ["analyze", "--config", str(conf)]):
+        assert main(argv) == 1
+        err = capsys.readouterr().err
+        assert "not a regular file" in err and "Traceback" not in err and len(err.strip().splitlines()) == 1
