@@ -105,7 +105,8 @@ def mesh_key(settings: str, path: Union[str, os.PathLike]) -> str:
 
 def mesh_paths(source: Union[str, os.PathLike, Iterable[Union[str, os.PathLike]]]) -> List[Path]:
     """The meshes of a batch: a directory (its files with a supported extension, sorted), a manifest
-    (a text file naming one mesh per line, relative to the manifest; '#' starts a comment), or a list."""
+    (a text file naming one mesh per line, relative to the manifest; '#' starts a comment), a mesh file
+    (a batch of one), or a list."""
     if isinstance(source, (str, os.PathLike)):
         p = Path(source)
         if p.is_dir():
@@ -113,8 +114,14 @@ def mesh_paths(source: Union[str, os.PathLike, Iterable[Union[str, os.PathLike]]
             return sorted(f for f in p.iterdir() if f.is_file() and f.suffix.lower() in ext)
         if not p.is_file():
             raise _core.MeshIOError(f"{p}: no such manifest or directory")
+        if p.suffix.lower() in {e.lower() for e in _core.supported_extensions()}:
+            return [p]  # a mesh file itself: a batch of one
+        try:
+            text = p.read_text()
+        except UnicodeDecodeError:
+            raise _core.InputError(f"{p}: not a manifest (a UTF-8 text file naming one mesh per line)") from None
         out = []
-        for line in p.read_text().splitlines():
+        for line in text.splitlines():
             line = re.sub(r"(^|\s)#.*$", "", line).strip()  # a comment: '#' at the start or after a space
             if line:
                 q = Path(line)
@@ -284,6 +291,8 @@ def run(paths, task: str, scene: Optional[Scene] = None, client=None, out_dir=No
     cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
     settings = settings_key(task, scene, lights, bits, tau, dark_faces)
     out = os.path.abspath(out_dir) if out_dir is not None else None
+    if out is not None:
+        _check_writable(out)  # before the work: a folder that cannot be written lost every computed row
     jobs = [Job(str(p), task, n, scene, lights, tuple(bits), tau, dark_faces, out, 0, mesh_key(settings, p))
             for p, n in zip(files, _names(files))]
 
@@ -391,6 +400,18 @@ def _run_pool(jobs: List[Job], todo: List[int], workers: int, threads: int, fini
             if one_round([i], 1):
                 finished(i, _failed(jobs[i], RuntimeError("its worker process died (a crash in native code)")))
         return
+
+
+def _check_writable(out: str) -> None:
+    """Create ``out`` if needed and write (then remove) a file in it, or MeshIOError naming the folder."""
+    import tempfile
+
+    try:
+        os.makedirs(out, exist_ok=True)
+        with tempfile.TemporaryFile(dir=out, prefix=".jndmesh-probe-"):
+            pass
+    except OSError as exc:
+        raise _core.MeshIOError(f"batch: cannot write to the output folder '{out}': {exc.strerror or exc}") from None
 
 
 def write_summary(rows: List[dict], out_dir) -> None:

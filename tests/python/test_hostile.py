@@ -459,3 +459,38 @@ def test_the_cli_on_a_fifo_answers_one_line_at_once(tmp_path, capsys):
         assert main(argv) == 1
         err = capsys.readouterr().err
         assert "not a regular file" in err and "Traceback" not in err and len(err.strip().splitlines()) == 1
+
+
+def test_batch_into_a_folder_it_cannot_write_fails_before_the_work(tmp_path, real_path, capsys):
+    """`jndmesh batch` into an output folder it could not write computed every row, then lost them all
+    when the summary write failed, printing nothing useful."""
+    import os
+
+    if os.geteuid() == 0:
+        target = tmp_path / "file-not-folder"  # root writes anywhere: a path through a regular file cannot be a folder
+        target.write_text("x")
+        out = target / "results"
+    else:  # pragma: no cover - CI runs as root
+        out = tmp_path / "ro"
+        out.mkdir(mode=0o500)
+    from jndmesh import batch
+    from jndmesh.cli import main
+
+    mesh = real_path("bimba_2502.ply")
+    with pytest.raises(jndmesh.MeshIOError, match="cannot write to the output folder"):
+        batch.run([str(mesh)], "analyze", out_dir=out, workers=1)
+    assert main(["batch", str(mesh), "--task", "analyze", "--out", str(out), "--workers", "1"]) == 1
+    err = capsys.readouterr().err
+    assert "cannot write to the output folder" in err and "Traceback" not in err
+
+
+def test_batch_takes_a_mesh_file_and_refuses_a_binary_manifest(tmp_path, real_path):
+    """A mesh file given as the batch's input was read as a manifest: UnicodeDecodeError."""
+    from jndmesh import batch
+
+    mesh = real_path("bimba_2502.ply")
+    assert batch.mesh_paths(mesh) == [mesh]
+    bad = tmp_path / "list.txt"
+    bad.write_bytes(b"\x88\x89 not text")
+    with pytest.raises(jndmesh.InputError, match="not a manifest"):
+        batch.mesh_paths(bad)
