@@ -66,9 +66,7 @@ void bind_applications(py::module_& m) {
       [](const Mesh& mesh, const py::object& scene, const std::string& criterion, std::size_t max_faces, int max_rounds,
          double alpha, double contour_pixels, double min_pixels, const py::object& progress, const std::string& unseen_faces) {
         SubdivisionOptions o;
-        if (unseen_faces == "ignore") o.unseen_faces = UnseenFaces::Ignore;
-        else if (unseen_faces == "count") o.unseen_faces = UnseenFaces::Count;
-        else throw InvalidInput("unseen_faces must be 'count' or 'ignore', got '" + unseen_faces + "'");
+        o.unseen_faces = parse_unseen_faces(unseen_faces);
         if (criterion == "visibility") o.criterion = SubdivisionCriterion::Visibility;
         else if (criterion == "contour") o.criterion = SubdivisionCriterion::Contour;
         else throw InvalidInput("criterion must be 'visibility' or 'contour', got '" + criterion + "'");

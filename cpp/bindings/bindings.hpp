@@ -65,6 +65,13 @@ py::array readonly_view(const T* data, std::size_t rows, std::size_t cols, py::h
   return a;
 }
 
+/// `unseen_faces` from its Python spelling ("count" or "ignore"), for the JND and the subdivision.
+inline jndmesh::UnseenFaces parse_unseen_faces(const std::string& s) {
+  if (s == "count") return jndmesh::UnseenFaces::Count;
+  if (s == "ignore") return jndmesh::UnseenFaces::Ignore;
+  throw jndmesh::InvalidInput("unseen_faces must be 'count' or 'ignore', got '" + s + "'");
+}
+
 /// What a progress callback returned: None or True go on, False stops. Anything else raises
 /// jndmesh.InputError in Python, thrown as error_already_set (the callers keep it as the pending error):
 /// never a C++ cast error through the computation's threads, which would end the process.

@@ -16,12 +16,6 @@ using namespace jndmesh;
 
 namespace {
 // None: the scene's light; {"type": "band", "n", "lo", "hi", "refine"} or {"type": "hemisphere", "n"}.
-UnseenFaces parse_unseen_faces(const std::string& s) {
-  if (s == "count") return UnseenFaces::Count;
-  if (s == "ignore") return UnseenFaces::Ignore;
-  throw InvalidInput("unseen_faces must be 'count' or 'ignore', got '" + s + "'");
-}
-
 LightSet light_set(const py::object& o) {
   if (o.is_none()) return std::monostate{};
   if (!py::isinstance<py::dict>(o)) throw InvalidInput("lights must be None, GrazingBandLights or HemisphereLights");

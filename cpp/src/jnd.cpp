@@ -22,6 +22,17 @@
 
 namespace jndmesh {
 
+namespace {
+// -1 or +1: the sign of n's largest component (the first of equals). Frames and rotations built around n
+// are multiplied by it where they must be odd in n (a reversed winding flips every normal).
+double orientation_sign(const Eigen::Vector3d& n) {
+  int m = 0;
+  for (int i = 1; i < 3; ++i)
+    if (std::fabs(n[i]) > std::fabs(n[m])) m = i;
+  return n[m] < 0 ? -1.0 : 1.0;
+}
+}  // namespace
+
 namespace detail {
 
 std::vector<EdgePair> flat_base(const Context& ctx, const Light& light, std::int32_t v) {
@@ -263,13 +274,11 @@ detail::VertexThreshold reference_threshold(const Context& ctx, const FaceAnalys
   };
   const std::size_t n_set = lights.size();
   for (std::size_t j = 0; j < n_set; ++j) consider(j);
-  // A grazing band's refinement lights around its best light (GrazingBandLights::refine), then.
-  const auto* band = std::get_if<GrazingBandLights>(&options.lights);
-  if (band && band->refine > 0 && best.light >= 0) {
-    const Eigen::Vector3d n = mesh.vertex_normals().row(v).transpose();
-    const Eigen::Vector3d l = std::get<DirectionalLight>(lights[static_cast<std::size_t>(best.light)]).direction;
-    for (const Eigen::Vector3d& d : refinement_directions(n, l, static_cast<int>(n_set), band->refine))
-      lights.push_back(DirectionalLight{d, energy});
+  // A grazing band's refinement lights around its best light, then.
+  if (best.light >= 0) {
+    std::vector<Light> refined;
+    detail::refinement_lights(ctx, v, lights[static_cast<std::size_t>(best.light)], static_cast<int>(n_set), energy, refined);
+    lights.insert(lights.end(), refined.begin(), refined.end());
     for (std::size_t j = n_set; j < lights.size(); ++j) consider(j);
   }
   return best;
@@ -304,13 +313,11 @@ void LightSetSampler::directions(const Eigen::Vector3d& n, double reference_angl
   // sign with n (t2 through the sign of n's largest component), so the set around -n is exactly the
   // negation of the set around n and a mesh with reversed winding gets the same thresholds (Lambert's
   // max(0, n · l) is unchanged when both flip). A right-handed frame cannot be odd in n.
-  int k = 0, m = 0;
-  for (int i = 1; i < 3; ++i) {
+  int k = 0;
+  for (int i = 1; i < 3; ++i)
     if (std::fabs(n[i]) < std::fabs(n[k])) k = i;
-    if (std::fabs(n[i]) > std::fabs(n[m])) m = i;
-  }
   const Eigen::Vector3d t1 = n.cross(Eigen::Vector3d::Unit(k)).normalized();
-  const Eigen::Vector3d t2 = n[m] < 0 ? Eigen::Vector3d(-n.cross(t1)) : Eigen::Vector3d(n.cross(t1));
+  const Eigen::Vector3d t2 = orientation_sign(n) * n.cross(t1);
   const double phi_max = std::max(0.0, M_PI / 2 - reference_angle);
   for (std::size_t i = 0; i < cos_azimuth_.size(); ++i) {
     double cp, sp;
@@ -336,13 +343,10 @@ std::vector<Eigen::Vector3d> refinement_directions(const Eigen::Vector3d& n, con
                                                    int refine) {
   std::vector<Eigen::Vector3d> out;
   if (refine <= 0 || n_set <= 0) return out;
-  // The rotation's sense flips with n (the sign of n's largest component), so that the refinement of a
-  // mesh with reversed winding is the negation of this one, light for light.
-  int m = 0;
-  for (int i = 1; i < 3; ++i)
-    if (std::fabs(n[i]) > std::fabs(n[m])) m = i;
+  // The rotation's sense flips with n, so that the refinement of a mesh with reversed winding is the
+  // negation of this one, light for light.
   const double along = best.dot(n);
-  const Eigen::Vector3d radial = best - along * n, side = n[m] < 0 ? Eigen::Vector3d(-n.cross(best)) : Eigen::Vector3d(n.cross(best));
+  const Eigen::Vector3d radial = best - along * n, side = orientation_sign(n) * n.cross(best);
   const double step = 2.0 * M_PI / (static_cast<double>(n_set) * refine);
   for (int j = 1; j <= refine / 2; ++j)
     for (const int sgn : {1, -1}) {

@@ -105,6 +105,18 @@ inline void vertex_lights(const Context& ctx, std::int32_t v, double energy, std
   for (const Eigen::Vector3d& l : dirs) lights.push_back(DirectionalLight{l, energy});
 }
 
+// A grazing band's refinement lights (GrazingBandLights::refine) around light `best` of vertex v's set of
+// `n_set` lights, into `out`; none for other light sets. Both searches consider them after the set.
+inline void refinement_lights(const Context& ctx, std::int32_t v, const Light& best, int n_set, double energy,
+                              std::vector<Light>& out) {
+  out.clear();
+  const auto* band = std::get_if<GrazingBandLights>(&ctx.options.lights);
+  if (!band || band->refine <= 0) return;
+  const Eigen::Vector3d n = ctx.mesh.vertex_normals().row(v).transpose();
+  for (const Eigen::Vector3d& d : refinement_directions(n, std::get<DirectionalLight>(best).direction, n_set, band->refine))
+    out.push_back(DirectionalLight{d, energy});
+}
+
 inline std::vector<Light> vertex_lights(const Context& ctx, std::int32_t v, double energy) {
   std::vector<Light> lights;
   std::vector<Eigen::Vector3d> dirs;

@@ -1605,13 +1605,10 @@ void FastSearch::scan_lights(std::vector<double>& reached) {
 
 VertexThreshold FastSearch::run(std::int32_t v, const Eigen::Vector3d& u, const ScanGrid& grid, bool reuse_vertex) {
   VertexThreshold r = run_lights(v, u, grid, reuse_vertex, nullptr);
-  const auto* band = std::get_if<GrazingBandLights>(&ctx_.options.lights);
-  if (!band || band->refine <= 0 || r.light < 0) return r;
+  if (r.light < 0) return r;
   const int n_set = static_cast<int>(lights_.size());
-  const Eigen::Vector3d n = mesh_.vertex_normals().row(v).transpose();
-  const Eigen::Vector3d l = std::get<DirectionalLight>(lights_[static_cast<std::size_t>(r.light)]).direction;
-  refined_.clear();
-  for (const Eigen::Vector3d& d : refinement_directions(n, l, n_set, band->refine)) refined_.push_back(DirectionalLight{d, sh_.energy});
+  refinement_lights(ctx_, v, lights_[static_cast<std::size_t>(r.light)], n_set, sh_.energy, refined_);
+  if (refined_.empty()) return r;
   VertexThreshold q = run_lights(v, u, grid, false, &refined_);
   q.evaluations += r.evaluations;
   if (q.light >= 0 && q.threshold < r.threshold) {
