@@ -7,8 +7,10 @@ Draco and meshoptimizer do; the offsets are non-negative). The optimal level is 
 visibility score S <= 1 (Eq. 19), ϑ being each vertex's displacement over its JND along that
 displacement. By default the JND is the scene's: its light, and only the faces its camera sees (the paper's
 Figs. 10-12 are renderings from one viewpoint; docs/model.md, "Agreement with the paper", measures why).
-For unknown lighting, ``lights=GrazingBandLights()`` gives the light-independent JND: the cautious choice,
-two to four bits finer (docs/validation.md).
+For unknown lighting, ``lights=GrazingBandLights()`` gives the light-independent JND, which depends on no
+light direction; it is not the more cautious choice: on the paper's meshes it asks for about two bits fewer
+than the scene's front light, whose score is decided at the silhouette's terminator, which the band keeps
+out of every two-ring (docs/validation.md, docs/model.md).
 
 S falls as bits grow (the step halves with every bit), so the levels are searched, not scanned: each
 evaluation predicts the answer from S proportional to the step, the next level tried is that
@@ -183,7 +185,8 @@ def select_quantization(
 
     ``mesh``: one mesh or several sharing one grid (their bounding cube, or ``grid``), pooled into one
     score. ``lights``: None (default) uses the scene's own light; a light set (``GrazingBandLights()``)
-    the light-independent JND, the cautious choice for unknown lighting. ``unseen_faces``: "ignore"
+    the light-independent JND, for unknown lighting (see the module docstring: not the more cautious
+    choice). ``unseen_faces``: "ignore"
     (default) the faces the scene's camera does not see, or "count" them (an interactive viewer). See
     the module docstring for the search."""
     meshes = _as_list(mesh)
