@@ -108,7 +108,7 @@ def bad_inputs(tmp_path: Path) -> dict[str, tuple[Path, str]]:
     (tmp_path / "oor.obj").write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n")
     return {
         "missing": (tmp_path / "missing.ply", "no such file"),
-        "truncated": (tmp_path / "half.ply", "Unexpected end of file"),
+        "truncated": (tmp_path / "half.ply", "truncated or corrupt"),
         "unsupported": (tmp_path / "mesh.xyz", "unsupported file format '.xyz'"),
         "bad index": (tmp_path / "oor.obj", "face 0 refers to vertex 3"),
     }

@@ -4,6 +4,7 @@ taking the test run down."""
 
 from __future__ import annotations
 
+import struct
 import subprocess
 import sys
 import textwrap
@@ -494,3 +495,158 @@ def test_batch_takes_a_mesh_file_and_refuses_a_binary_manifest(tmp_path, real_pa
     bad.write_bytes(b"\x88\x89 not text")
     with pytest.raises(jndmesh.InputError, match="not a manifest"):
         batch.mesh_paths(bad)
+
+
+# ---- what the checkers accept and the readers read, compared -------------------------------------------
+
+def binary_ply(vertex_props: str, face_props: str, body: bytes, n_vertices: int = 3, n_faces: int = 1) -> bytes:
+    return ("ply\nformat binary_little_endian 1.0\n"
+            f"element vertex {n_vertices}\n{vertex_props}element face {n_faces}\n{face_props}end_header\n").encode() + body
+
+
+XYZ = "property float x\nproperty float y\nproperty float z\n"
+INDICES = "property list uchar int vertex_indices\n"
+TRI_V = struct.pack("<9f", 0, 0, 0, 1, 0, 0, 0, 1, 0)
+TRI_F = bytes([3]) + struct.pack("<3i", 0, 1, 2)
+
+
+def test_a_binary_ply_face_list_claiming_5e8_entries_is_refused_before_reading(tmp_path):
+    """The reader trusted the count: ~4 GB allocated and 20 s spent before failing on a 300-byte file.
+    Run in a child with a 1 GB address-space cap, so an allocation of that size cannot pass unseen."""
+    p = tmp_path / "list.ply"
+    p.write_bytes(binary_ply(XYZ, "property list int int vertex_indices\n",
+                             TRI_V + struct.pack("<i", 500_000_000) + struct.pack("<3i", 0, 1, 2)))
+    r = run_child(f"""
+        import resource, jndmesh
+        resource.setrlimit(resource.RLIMIT_AS, (1 << 30, 1 << 30))
+        try:
+            jndmesh.Mesh.load({str(p)!r})
+        except jndmesh.MeshIOError as e:
+            assert "face 0 declares a list of 500000000 entries" in str(e), e
+            print("ok")
+    """, timeout=30)
+    assert r.returncode == 0 and r.stdout.strip() == "ok", (r.returncode, r.stderr[-2000:])
+
+
+# Each was read as something else without an error (found by trying every type in every role).
+PLY_LAYOUTS = {
+    "vertex without z": (binary_ply("property float x\nproperty float y\n", INDICES,
+                                    struct.pack("<6f", 0, 0, 1, 0, 0, 1) + TRI_F), "the vertex element has no 'z'"),
+    "integer coordinates": (binary_ply("property uchar x\nproperty uchar y\nproperty uchar z\n", INDICES,
+                                       bytes([0, 0, 0, 1, 0, 0, 0, 1, 0]) + TRI_F), "'x' is stored as uchar"),
+    "integer normals": (binary_ply(XYZ + "property short nx\nproperty short ny\nproperty short nz\n", INDICES,
+                                   b"".join(struct.pack("<3f3h", *v, 0, 0, 1) for v in [(0, 0, 0), (1, 0, 0), (0, 1, 0)])
+                                   + TRI_F), "'nx' is stored as short"),
+    "double colours": (binary_ply(XYZ + "property double red\n", INDICES,
+                                  b"".join(struct.pack("<3fd", *v, 1) for v in [(0, 0, 0), (1, 0, 0), (0, 1, 0)]) + TRI_F),
+                       "colour 'red' is stored as double"),
+    "float indices": (binary_ply(XYZ, "property list uchar float vertex_indices\n",
+                                 TRI_V + bytes([3]) + struct.pack("<3f", 0, 1, 2)), "indices are stored as float"),
+    "float list length": (binary_ply(XYZ, "property list float int vertex_indices\n",
+                                     TRI_V + struct.pack("<f", 3) + struct.pack("<3i", 0, 1, 2)), "stores its length as float"),
+    "a duplicate property": (binary_ply("property float x\n" + XYZ, INDICES, struct.pack("<12f", *range(12)) + TRI_F),
+                             "declares the property 'x' twice"),
+    "a list on the vertex element": (binary_ply(XYZ + "property list uchar float w\n", INDICES,
+                                                b"".join(struct.pack("<3fB", *v, 0) for v in [(0, 0, 0), (1, 0, 0), (0, 1, 0)])
+                                                + TRI_F), "the vertex element has a list property 'w'"),
+    "two face elements": (binary_ply(XYZ, INDICES + "element face 1\n" + INDICES, TRI_V + TRI_F + TRI_F),
+                          "the element 'face' is declared twice"),
+    "faces before vertices": (b"ply\nformat binary_little_endian 1.0\nelement face 1\n" + INDICES.encode()
+                              + b"element vertex 3\n" + XYZ.encode() + b"end_header\n" + TRI_F + TRI_V,
+                              "the face element comes before the vertex element"),
+}
+
+
+@pytest.mark.parametrize("name", PLY_LAYOUTS)
+def test_ply_layouts_the_reader_misreads_are_refused(tmp_path, capfd, name):
+    data, match = PLY_LAYOUTS[name]
+    p = tmp_path / "layout.ply"
+    p.write_bytes(data)
+    with pytest.raises(jndmesh.MeshIOError, match=match):
+        jndmesh.Mesh.load(p)
+    assert capfd.readouterr().err == ""
+
+
+def test_supported_ply_layouts_still_load_exactly(tmp_path):
+    """The checks refuse only what is misread: colours as bytes, extra vertex scalars, texture lists on
+    faces and trailing elements all load the same three vertices."""
+    rows = [(0, 0, 0), (1, 0, 0), (0, 1, 0)]
+    cases = [
+        binary_ply(XYZ + "property uchar red\nproperty uchar green\nproperty uchar blue\n", INDICES,
+                   b"".join(struct.pack("<3f3B", *v, 1, 2, 3) for v in rows) + TRI_F),
+        binary_ply(XYZ + "property int flags\nproperty double quality\n", INDICES,
+                   b"".join(struct.pack("<3fid", *v, 7, 0.5) for v in rows) + TRI_F),
+        binary_ply(XYZ, INDICES + "property list uchar float texcoord\n",
+                   TRI_V + TRI_F + bytes([6]) + struct.pack("<6f", *range(6))),
+        binary_ply(XYZ, INDICES, TRI_V + TRI_F).replace(b"end_header", b"element edge 1\nproperty int a\nproperty int b\nend_header")
+        + struct.pack("<2i", 0, 1),
+    ]
+    for k, data in enumerate(cases):
+        p = tmp_path / f"ok{k}.ply"
+        p.write_bytes(data)
+        m = jndmesh.Mesh.load(p)
+        assert m.vertices.tolist() == [list(map(float, v)) for v in rows] and m.faces.tolist() == [[0, 1, 2]], k
+
+
+ASCII_PLY_HEAD = ("ply\nformat ascii 1.0\nelement vertex 3\n" + XYZ +
+                  "element face {nf}\nproperty list uchar int vertex_indices\nproperty uchar red\nend_header\n"
+                  "0 0 0\n1 0 0\n0 1 0\n")
+
+
+@pytest.mark.parametrize("name,text,match", [
+    # A face element with a second property skipped the line check: a missing face was read twice,
+    # and a non-number read as 0.
+    ("missing face", ASCII_PLY_HEAD.format(nf=2) + "3 0 1 2 5\n", r"truncated: face 1 is missing"),
+    ("non-number index", ASCII_PLY_HEAD.format(nf=1) + "3 0 1 x 5\n", r"line 14: face 0 has the int property 'vertex_indices' = 'x', not an integer"),
+    ("float colour", ASCII_PLY_HEAD.format(nf=1) + "3 0 1 2 0.5\n", r"the uchar property 'red' = '0.5', not an integer"),
+    ("missing colour", ASCII_PLY_HEAD.format(nf=1) + "3 0 1 2\n", r"face 0 ends before its property 'red'"),
+    ("extra value", ASCII_PLY_HEAD.format(nf=1) + "3 0 1 2 5 6\n", r"face 0 has 1 values after its last property"),
+])
+def test_ascii_ply_records_are_checked_whatever_the_layout(tmp_path, name, text, match):
+    p = tmp_path / "a.ply"
+    p.write_text(text)
+    with pytest.raises(jndmesh.Error, match=match):
+        jndmesh.Mesh.load(p)
+
+
+def text_files_with_coordinate(tok: str) -> dict[str, str]:
+    return {
+        "obj": f"v 0 0 0\nv {tok} 0 0\nv 0 1 0\nf 1 2 3\n",
+        "off": f"OFF\n3 1 0\n0 0 0\n{tok} 0 0\n0 1 0\n3 0 1 2\n",
+        "ply": "ply\nformat ascii 1.0\nelement vertex 3\n" + XYZ + "element face 1\n" + INDICES
+               + f"end_header\n0 0 0\n{tok} 0 0\n0 1 0\n3 0 1 2\n",
+        "stl": f"solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex {tok} 0 0\nvertex 0 1 0\nendloop\nendfacet\nendsolid t\n",
+    }
+
+
+@pytest.mark.parametrize("tok", ["0x1p1", "0x10", "0X1"])
+@pytest.mark.parametrize("fmt", ["obj", "off", "ply", "stl"])
+def test_hexadecimal_coordinates_are_refused_in_every_text_format(tmp_path, fmt, tok):
+    """strtod reads 0x10 as 16, the readers as 0 followed by "x10": every later number shifted (an OFF
+    file then reported a face index of 1193350376)."""
+    p = tmp_path / f"hex.{fmt}"
+    p.write_text(text_files_with_coordinate(tok)[fmt])
+    with pytest.raises(jndmesh.InputError, match=rf"vertex 1 has the coordinate '{tok}', which is not a decimal number"):
+        jndmesh.Mesh.load(p)
+
+
+@pytest.mark.parametrize("tok,value", [("+1", 1.0), ("-.5", -0.5), ("1.", 1.0), (".5", 0.5), ("+.5e1", 5.0),
+                                       ("1E+1", 10.0), ("00012", 12.0), ("1e38", 1e38)])
+@pytest.mark.parametrize("fmt", ["obj", "off", "ply", "stl"])
+def test_every_decimal_spelling_the_checker_accepts_is_read_as_written(tmp_path, fmt, tok, value):
+    p = tmp_path / f"num.{fmt}"
+    p.write_text(text_files_with_coordinate(tok)[fmt])
+    V = jndmesh.Mesh.load(p).vertices
+    assert V[1].tolist() == [pytest.approx(value, rel=1e-7), 0.0, 0.0], V.tolist()
+
+
+def test_stl_corners_the_reader_welds_are_a_repeated_corner(tmp_path):
+    """The reader welds corners closer than FLT_MIN per coordinate: (0, 0, 0) and (1e-38, 0, 0) made a
+    facet vanish silently. 1.2e-38 apart (above FLT_MIN) the two stay distinct and the facet loads."""
+    p = tmp_path / "weld.stl"
+    p.write_bytes(binary_stl(TETRA_FACETS[:3] + [[(0, 0, 0), (1e-38, 0, 0), (0, 0, 1)]]))
+    with pytest.raises(jndmesh.InputError, match="facet 3 repeats a corner"):
+        jndmesh.Mesh.load(p)
+    p.write_text(ascii_stl(TETRA_FACETS[:3] + [[(0, 0, 0), ("1e-38", 0, 0), (0, 0, 1)]]))
+    with pytest.raises(jndmesh.InputError, match="facet 3 repeats a corner"):
+        jndmesh.Mesh.load(p)

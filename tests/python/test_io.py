@@ -438,9 +438,15 @@ BAD_FILES = {
     "garbage om": ("garbage.om", lambda t: random_bytes(1000, seed=2), jndmesh.MeshIOError, r"not a valid OM file"),
     "ply with unknown header keyword": ("bad.ply", lambda t: b"ply\nformat ascii 1.0\nbogus 3\nend_header\n",
                                         jndmesh.MeshIOError, r"unknown header keyword 'bogus'"),
-    # Text after the OFF keyword that is not "V F [E]": OpenMesh read a 20-digit face size from one.
+    # Text after the OFF keyword: OpenMesh read a 20-digit face size from one, and finds no vertex in
+    # "OFF 3 1 0" (the counts on the keyword's line).
     "off with junk after the keyword": ("junk.off", lambda t: b"OFF\x0b2u 4\x01F\n\n0\n7777777777\n",
-                                        jndmesh.MeshIOError, r"not a valid OFF file: bad text after the OFF keyword"),
+                                        jndmesh.MeshIOError, r"not a valid OFF file: text after the OFF keyword on its line"),
+    "off with counts on the keyword line": ("kw.off", lambda t: b"OFF 3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n",
+                                            jndmesh.MeshIOError, r"the counts 'V F E' must be on a line of their own"),
+    # Without E the reader took the edge count from the first vertex line (every number shifted).
+    "off without its edge count": ("noe.off", lambda t: b"OFF\n3 1\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n",
+                                   jndmesh.MeshIOError, r"bad vertex and face counts '3 1' \(expected three integers 'V F E'\)"),
     "off with junk counts": ("junk2.off", lambda t: b"OFF\n3 1 x\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n",
                              jndmesh.MeshIOError, r"not a valid OFF file: bad vertex and face counts '3 1 x'"),
     # A property of no element crashed OpenMesh's PLY reader (found by the fuzzer in CI).
@@ -452,7 +458,7 @@ BAD_FILES = {
     "obj without faces": ("nofaces.obj", lambda t: SQUARE.encode(), jndmesh.InputError,
                           r"the file holds no faces \(empty mesh\)"),
     "ply cut in half": ("half.ply", lambda t: sample_bytes()[: len(sample_bytes()) // 2], jndmesh.MeshIOError,
-                        r"could not be parsed as ply \(OpenMesh: Unexpected end of file"),
+                        r"truncated or corrupt: face \d+ declares a list of 3 entries \(3 x 4 bytes\), but only \d+ bytes follow it"),
     "ply cut inside header": ("header.ply", lambda t: sample_bytes()[: header_end(sample_bytes()) // 2],
                               jndmesh.MeshIOError, r"the header ends before 'end_header' \(truncated file\)"),
     "ply cut after the header": ("bodyless.ply", lambda t: sample_bytes()[: header_end(sample_bytes())],
@@ -460,7 +466,7 @@ BAD_FILES = {
     "ply cut after the vertices": ("novfaces.ply", lambda t: sample_bytes()[: header_end(sample_bytes()) + 2930 * 12],
                                    jndmesh.MeshIOError, r"truncated or corrupt"),
     "ply missing its last byte": ("lastbyte.ply", lambda t: sample_bytes()[:-1], jndmesh.MeshIOError,
-                                  r"Unexpected end of file"),
+                                  r"face 5855 declares a list of 3 entries \(3 x 4 bytes\), but only 11 bytes follow it"),
     "ply header claims 2e9 vertices": (
         "huge.ply", lambda t: sample_bytes().replace(b"element vertex 2930", b"element vertex 2000000000", 1),
         jndmesh.MeshIOError, r"truncated or corrupt: the header declares elements needing at least 24000\d+ bytes"),
@@ -530,10 +536,23 @@ def test_mesh_io_error_is_an_os_error(tmp_path):
 
 
 def test_bad_files_do_not_print_to_stderr(tmp_path, capfd):
-    """OpenMesh's complaints go into the exception message, not to the console."""
-    (tmp_path / "half.ply").write_bytes(sample_bytes()[: len(sample_bytes()) // 2])
-    with pytest.raises(jndmesh.MeshIOError, match="OpenMesh: "):
-        Mesh.load(tmp_path / "half.ply")
+    """OpenMesh's complaints go into the exception message, not to the console (a texture coordinate
+    with one value is one the reader itself rejects)."""
+    (tmp_path / "vt.obj").write_bytes(SQUARE.encode() + b"f 1 2 3\nvt 1\n")
+    with pytest.raises(jndmesh.MeshIOError, match="OpenMesh: Only single 2D or 3D texture coordinate"):
+        Mesh.load(tmp_path / "vt.obj")
+    out, err = capfd.readouterr()
+    assert out == "" and err == ""
+
+
+@pytest.mark.parametrize("name, build, exc_type, message", BAD_FILES.values(), ids=BAD_FILES.keys())
+def test_no_bad_file_prints_to_stderr(tmp_path, capfd, name, build, exc_type, message):
+    """Nothing in the bad-file matrix reaches the console: every complaint is in the exception."""
+    path = tmp_path / name
+    if build is not None:
+        path.write_bytes(build(tmp_path))
+    with pytest.raises(exc_type):
+        Mesh.load(path)
     out, err = capfd.readouterr()
     assert out == "" and err == ""
 

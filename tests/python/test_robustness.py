@@ -170,7 +170,7 @@ TEXT_FACE_CASES = {
     "float.off": ("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2.5\n", jndmesh.InputError, "'2.5', not an integer"),
     "cut.ply": ("ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
                 "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1\n",
-                jndmesh.MeshIOError, "face 0 declares 3 corners but gives 2"),
+                jndmesh.MeshIOError, "face 0 declares 3 values in its list .vertex_indices. but gives 2"),
     "junk.obj": ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3 extra\n", jndmesh.InputError, "'extra', not an integer"),
 }
 
