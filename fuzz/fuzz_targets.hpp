@@ -16,4 +16,10 @@ void read_mesh_bytes(const std::uint8_t* data, std::size_t size);
 /// analyzed and its JND profile computed.
 void mesh_from_bytes(const std::uint8_t* data, std::size_t size);
 
+/// Differential: the bytes are nine number spellings (split at '|'), written as the coordinates of one
+/// triangle in OBJ, OFF, ASCII PLY and ASCII STL. A file either raises a jndmesh::Error or loads exactly
+/// the numbers it spells (strtod of the whole token, rounded to float); a mismatch aborts, so the fuzzer
+/// reports it as a crash. This is the class "the checker accepts a spelling the parser reads otherwise".
+void numbers_from_bytes(const std::uint8_t* data, std::size_t size);
+
 }  // namespace jndmesh_fuzz

@@ -11,13 +11,15 @@
 int main(int argc, char** argv) {
   if (argc < 2) return 2;
   int n = 0;
-  for (const auto& target : {"read_mesh", "mesh"}) {
+  for (const auto& target : {"read_mesh", "mesh", "numbers"}) {
     const auto dir = std::filesystem::path(argv[1]) / target;
     if (!std::filesystem::is_directory(dir)) continue;
     for (const auto& entry : std::filesystem::directory_iterator(dir)) {
       std::ifstream f(entry.path(), std::ios::binary);
       const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
-      if (std::string(target) == "read_mesh") jndmesh_fuzz::read_mesh_bytes(bytes.data(), bytes.size());
+      const std::string t = target;
+      if (t == "read_mesh") jndmesh_fuzz::read_mesh_bytes(bytes.data(), bytes.size());
+      else if (t == "numbers") jndmesh_fuzz::numbers_from_bytes(bytes.data(), bytes.size());
       else jndmesh_fuzz::mesh_from_bytes(bytes.data(), bytes.size());
       ++n;
     }

@@ -17,13 +17,14 @@ fi
 PATH="$VENV/bin:$PATH" CC=clang CXX=clang++ cmake -S "$ROOT" -B "$BUILD" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DJNDMESH_BUILD_TESTS=ON -DJNDMESH_BUILD_PYTHON=OFF -DJNDMESH_BUILD_FUZZERS=ON -DJNDMESH_USE_OPENMP=OFF \
   -DJNDMESH_SANITIZE=address,undefined >/dev/null
-PATH="$VENV/bin:$PATH" cmake --build "$BUILD" --target fuzz_read_mesh fuzz_mesh
+PATH="$VENV/bin:$PATH" cmake --build "$BUILD" --target fuzz_read_mesh fuzz_mesh fuzz_numbers
 mkdir -p "$ROOT/fuzz/crashes"
 export LSAN_OPTIONS="suppressions=$ROOT/cmake/lsan.supp" UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1"
-for target in read_mesh mesh; do
+for target in read_mesh mesh numbers; do
   work="$(mktemp -d)"; cp "$ROOT"/fuzz/corpus/$target/* "$work"/
+  dict=(); [[ -f "$ROOT/fuzz/$target.dict" ]] && dict=(-dict="$ROOT/fuzz/$target.dict")
   echo "== libFuzzer fuzz_$target for ${SECONDS_PER_TARGET}s"
-  "$BUILD/fuzz/fuzz_$target" "$work" -max_total_time="$SECONDS_PER_TARGET" -max_len=4096 -rss_limit_mb=2048 \
+  "$BUILD/fuzz/fuzz_$target" "$work" "${dict[@]}" -max_total_time="$SECONDS_PER_TARGET" -max_len=4096 -rss_limit_mb=2048 \
     -artifact_prefix="$ROOT/fuzz/crashes/${target}-" -print_final_stats=1 2>&1 | tail -12
   rm -rf "$work"
 done

@@ -1,6 +1,7 @@
 // jndmesh._core: the thin pybind11 layer over the C++ library. It converts arguments, releases the GIL
 // around C++ work, maps C++ exceptions to Python ones, and returns results as NumPy views of C++
 // storage. Behaviour belongs in the C++ library or in the Python package, not here.
+#include <limits>
 #include <pybind11/pybind11.h>
 
 #include <cstring>
@@ -73,7 +74,22 @@ PYBIND11_MODULE(_core, m) {
 
   m.def("num_threads", &jndmesh::num_threads,
         "Number of threads jndmesh's parallel loops use (OpenMP's default unless set).");
-  m.def("set_num_threads", &jndmesh::set_num_threads, py::arg("n"),
+  m.def(
+      "set_num_threads",
+      [](const py::object& n) {
+        // Any Python integer (a bool is not one): a value beyond int, or a float, gave pybind11's
+        // "incompatible function arguments" TypeError instead of the range message.
+        if (!PyLong_Check(n.ptr()) || PyBool_Check(n.ptr()))
+          throw jndmesh::InvalidInput("set_num_threads: the thread count must be an integer, got " +
+                                      py::repr(n).cast<std::string>());
+        int overflow = 0;
+        const long long v = PyLong_AsLongLongAndOverflow(n.ptr(), &overflow);
+        if (overflow || v < std::numeric_limits<int>::min() || v > std::numeric_limits<int>::max())
+          throw jndmesh::InvalidInput("set_num_threads: the thread count must be in 0..64 per core, got " +
+                                      py::repr(n).cast<std::string>());
+        jndmesh::set_num_threads(static_cast<int>(v));
+      },
+      py::arg("n"),
         "Set the thread count of jndmesh's parallel loops for the whole process (0: OpenMP's default). "
         "Results do not depend on it.");
   m.def("available_memory", &jndmesh::available_memory,

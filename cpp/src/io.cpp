@@ -23,6 +23,7 @@
 #include <OpenMesh/Core/Mesh/PolyMesh_ArrayKernelT.hh>
 #include <OpenMesh/Core/System/omstream.hh>
 #include <csignal>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -868,21 +869,60 @@ void write_obj(const Mesh& mesh, std::ostream& out) {
 
 // OM files store half-edge connectivity, which a soup importer cannot follow: they are read into an
 // OpenMesh polygon mesh and converted.
+void limit_address_space_now(std::uint64_t budget) {
+  std::ifstream statm("/proc/self/statm");
+  std::uint64_t pages = 0;
+  if (!(statm >> pages)) return;
+  const std::uint64_t now = pages * static_cast<std::uint64_t>(::sysconf(_SC_PAGESIZE));
+  struct rlimit lim {};
+  if (::getrlimit(RLIMIT_AS, &lim) != 0) return;
+  const rlim_t want = static_cast<rlim_t>(now + budget);
+  if (lim.rlim_cur == RLIM_INFINITY || lim.rlim_cur > want) {
+    lim.rlim_cur = want;
+    ::setrlimit(RLIMIT_AS, &lim);
+  }
+}
+
+// Caps this process's address space at what it maps now plus `budget` bytes (the OM reader's child:
+// other counts in a corrupt file than the header's can still make it allocate). Not under
+// AddressSanitizer, whose shadow memory is mapped on demand.
+void limit_address_space(std::uint64_t budget) {
+#if defined(__SANITIZE_ADDRESS__)
+  (void)budget;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+  (void)budget;
+#else
+  limit_address_space_now(budget);
+#endif
+#else
+  limit_address_space_now(budget);
+#endif
+}
+
 void read_om(const std::string& path, SoupImporter& soup, CapturedDiagnostics& diag) {
+  std::uint64_t om_budget = 1ull << 30;
   // Header: "OM", mesh type, version, then the vertex, face and edge counts (uint32, little-endian).
   {
     std::ifstream in(path, std::ios::binary);
     unsigned char h[16] = {};
     in.read(reinterpret_cast<char*>(h), sizeof h);
     if (in.gcount() < 16 || h[0] != 'O' || h[1] != 'M') throw IOError(quoted(path) + ": not a valid OM file");
-    std::uint32_t nv = 0, nf = 0;
+    std::uint32_t nv = 0, nf = 0, ne = 0;
     std::memcpy(&nv, h + 4, 4);
     std::memcpy(&nf, h + 8, 4);
-    // Reserve only what the file can hold (a position takes at least 12 bytes, a face 12): a header
-    // claiming billions of elements must not allocate them.
+    std::memcpy(&ne, h + 12, 4);
+    // OpenMesh's OM reader reserves what the header declares: a patched edge count made the child
+    // allocate gigabytes. A file holds at least 12 bytes per position and 4 per face and per edge (a
+    // handle each); a header declaring more is corrupt.
     in.seekg(0, std::ios::end);
     const auto bytes = static_cast<std::uint64_t>(std::max<std::streamoff>(0, in.tellg()));
-    if (12ull * nv <= bytes && 12ull * nf <= bytes) soup.reserve(nv, 0, nf);
+    if (12ull * nv > bytes || 4ull * nf > bytes || 4ull * ne > bytes)
+      throw IOError(quoted(path) + ": truncated or corrupt: the OM header declares " + std::to_string(nv) +
+                    " vertices, " + std::to_string(nf) + " faces and " + std::to_string(ne) + " edges, more than its " +
+                    std::to_string(bytes) + " bytes can hold");
+    soup.reserve(nv, 0, nf);
+    om_budget = std::max<std::uint64_t>(1ull << 30, 256 * bytes);
   }
   // OpenMesh's OM reader stops the process (an assert in read_binary_vertex_chunk, found by fuzzing)
   // on some malformed files: it runs in a child process, whose death becomes an IOError here. The
@@ -900,6 +940,7 @@ void read_om(const std::string& path, SoupImporter& soup, CapturedDiagnostics& d
     // a crash here must only end this child.
     for (const int sig : {SIGABRT, SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGALRM}) std::signal(sig, SIG_DFL);
     ::alarm(600);  // a reader caught in a loop ends too
+    limit_address_space(om_budget);  // and one that allocates without bound fails, as bad_alloc
     auto put = [&](const void* data, std::size_t n) {
       const char* c = static_cast<const char*>(data);
       while (n > 0) {

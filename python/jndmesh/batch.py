@@ -29,6 +29,7 @@ Everything sent to a worker (the ``Job``, ``Scene``, light sets) and every resul
 from __future__ import annotations
 
 import concurrent.futures as cf
+import contextlib
 import csv
 import dataclasses
 import hashlib
@@ -38,6 +39,7 @@ import multiprocessing
 import math
 import os
 import re
+import sys
 import time
 import traceback
 import uuid
@@ -164,7 +166,22 @@ def stored_row(job: Job) -> Optional[dict]:
         return None
     if doc.get("key") != job.key or doc.get("row", {}).get("status") != "ok" or not npath.is_file():
         return None
+    # The JSON names the digest of its own arrays: two runs writing one folder left one run's JSON beside
+    # the other's arrays, which counted as complete (40 of 200 tries). Such a pair is redone.
+    if doc.get("arrays_sha256") != _sha256(npath):
+        return None
     return {**doc["row"], "cached": True}
+
+
+def _sha256(path: Path) -> Optional[str]:
+    h = hashlib.sha256()
+    try:
+        with open(path, "rb") as f:
+            for block in iter(lambda: f.read(1 << 20), b""):
+                h.update(block)
+    except OSError:
+        return None
+    return h.hexdigest()
 
 
 def _stats(x: np.ndarray) -> tuple:
@@ -246,12 +263,14 @@ def _write_result(job: Job, row: dict, arrays: Dict[str, np.ndarray]) -> None:
     # The JSON marks a complete result: remove an earlier one first, so that new arrays never sit beside
     # an old JSON (of other settings) if this write is interrupted.
     jpath.unlink(missing_ok=True)
+    digest = None
     if row["status"] == "ok":
-        def write_npz(tmp: Path):
-            with open(tmp, "wb") as f:
-                np.savez(f, **{k: np.asarray(v) for k, v in arrays.items()})
-        atomic_write(npath, write_npz)
-    doc = {"key": job.key, "row": row, "scene": (job.scene or Scene()).to_dict(), "settings": {
+        buf = io.BytesIO()
+        np.savez(buf, **{k: np.asarray(v) for k, v in arrays.items()})
+        data = buf.getvalue()
+        digest = hashlib.sha256(data).hexdigest()
+        atomic_write(npath, lambda tmp: tmp.write_bytes(data))
+    doc = {"key": job.key, "arrays_sha256": digest, "row": row, "scene": (job.scene or Scene()).to_dict(), "settings": {
         "lights": _lights_dict(job.lights),
         "bits": list(job.bits), "tau": job.tau, "dark_faces": job.dark_faces}}
     atomic_write(jpath, lambda tmp: tmp.write_text(json.dumps(doc, indent=1, default=_json_default, allow_nan=False)))
@@ -266,6 +285,15 @@ def _json_default(x):
 
 
 def _pool_worker_init(threads: int) -> None:
+    # A worker must not outlive the batch: SIGKILL of the parent left workers running their queues.
+    if sys.platform.startswith("linux"):
+        import ctypes
+        import signal
+
+        try:
+            ctypes.CDLL(None, use_errno=True).prctl(1, int(signal.SIGTERM))  # PR_SET_PDEATHSIG
+        except (OSError, AttributeError):
+            pass
     if threads:
         _core.set_num_threads(threads)
 
@@ -289,63 +317,78 @@ def run(paths, task: str, scene: Optional[Scene] = None, client=None, out_dir=No
     if not files:
         raise _core.InputError(f"batch: no mesh found in {paths}")
     cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+    # Checked here, once: an invalid count failed in every worker's initializer instead, and each mesh was
+    # reported as "its worker process died".
+    # (Dask workers run on machines of their own, whose cores set_num_threads checks there.)
+    most = 64 * cores if client is None else 2**31 - 1
+    for name, value in (("workers", workers), ("threads", threads)):
+        if value is not None and (isinstance(value, bool) or not isinstance(value, (int, np.integer))
+                                  or not 1 <= value <= most):
+            raise _core.InputError(f"batch: {name} must be an integer in 1..{most}"
+                                   f"{' (64 per core)' if client is None else ''}, got {value!r}")
     settings = settings_key(task, scene, lights, bits, tau, dark_faces)
     out = os.path.abspath(out_dir) if out_dir is not None else None
     if out is not None:
         _check_writable(out)  # before the work: a folder that cannot be written lost every computed row
-    jobs = [Job(str(p), task, n, scene, lights, tuple(bits), tau, dark_faces, out, 0, mesh_key(settings, p))
-            for p, n in zip(files, _names(files))]
+    # Locked for the whole run, results and summary; SIGTERM takes Ctrl-C's way out.
+    with _folder_lock(out), _sigterm_as_interrupt():
+        jobs = [Job(str(p), task, n, scene, lights, tuple(bits), tau, dark_faces, out, 0, mesh_key(settings, p))
+                for p, n in zip(files, _names(files))]
 
-    rows: List[Optional[dict]] = [stored_row(j) for j in jobs]
-    todo = [i for i, r in enumerate(rows) if r is None]
-    if client is None:
-        workers = max(1, min(int(workers or cores), max(1, len(todo))))
-        threads = max(1, cores // workers) if threads is None else int(threads)
-    else:
-        threads = 1 if threads is None else int(threads)
-    for i in todo:
-        jobs[i] = dataclasses.replace(jobs[i], threads=threads)
-    done = 0
-    if progress:
-        for r in rows:
-            if r is not None:
-                done += 1
-                progress(done, len(jobs), r)
-    done = len(jobs) - len(todo)
-
-    def finished(i: int, row: dict) -> None:
-        nonlocal done
-        rows[i] = row
-        done += 1
+        rows: List[Optional[dict]] = [stored_row(j) for j in jobs]
+        todo = [i for i, r in enumerate(rows) if r is None]
+        if client is None:
+            workers = max(1, min(int(workers or cores), max(1, len(todo))))
+            threads = max(1, cores // workers) if threads is None else int(threads)
+        else:
+            threads = 1 if threads is None else int(threads)
+        for i in todo:
+            jobs[i] = dataclasses.replace(jobs[i], threads=threads)
+        done = 0
         if progress:
-            progress(done, len(jobs), row)
+            for r in rows:
+                if r is not None:
+                    done += 1
+                    progress(done, len(jobs), r)
+        done = len(jobs) - len(todo)
 
-    if todo and client is not None:
-        from distributed import as_completed
+        def finished(i: int, row: dict) -> None:
+            nonlocal done
+            rows[i] = row
+            done += 1
+            if progress:
+                progress(done, len(jobs), row)
 
-        token = uuid.uuid4().hex[:8]  # a fresh key per run: Dask must not hand back an earlier run's row
-        futures = {client.submit(process, jobs[i], pure=False, key=f"jndmesh-{task}-{jobs[i].name}-{token}"): i
-                   for i in todo}
-        for fut in as_completed(futures):
-            i = futures[fut]
+        if todo and client is not None:
+            from distributed import as_completed
+
+            token = uuid.uuid4().hex[:8]  # a fresh key per run: Dask must not hand back an earlier run's row
+            futures = {client.submit(process, jobs[i], pure=False, key=f"jndmesh-{task}-{jobs[i].name}-{token}"): i
+                       for i in todo}
             try:
-                finished(i, fut.result())
-            except Exception as exc:  # a worker died (the task itself records its errors)
-                finished(i, _failed(jobs[i], exc))
-    elif todo and workers == 1:
-        old = _core.num_threads()
-        try:
-            for i in todo:
-                finished(i, process(jobs[i]))
-        finally:
-            _core.set_num_threads(old)
-    elif todo:
-        _run_pool(jobs, todo, workers, threads, finished)
+                for fut in as_completed(futures):
+                    i = futures[fut]
+                    try:
+                        finished(i, fut.result())
+                    except Exception as exc:  # a worker died (the task itself records its errors)
+                        finished(i, _failed(jobs[i], exc))
+            except BaseException:
+                client.cancel(list(futures))  # interrupted: the cluster must not go on with this batch
+                raise
+        elif todo and workers == 1:
+            old = _core.num_threads()
+            try:
+                for i in todo:
+                    finished(i, process(jobs[i]))
+            finally:
+                _core.set_num_threads(old)
+        elif todo:
+            _run_pool(jobs, todo, workers, threads, finished)
 
-    result = [r for r in rows if r is not None]
-    if out is not None:
-        write_summary(result, out)
-    return result
+        result = [r for r in rows if r is not None]
+        if out is not None:
+            write_summary(result, out)
+        return result
 
 
 def _row(job: Job, **values) -> Dict[str, Any]:
@@ -357,6 +400,67 @@ def _row(job: Job, **values) -> Dict[str, Any]:
 
 def _failed(job: Job, exc: BaseException) -> dict:
     return _row(job, status="error", error=f"worker failed: {type(exc).__name__}: {exc}")
+
+
+@contextlib.contextmanager
+def _folder_lock(out: Optional[str]):
+    """Hold an exclusive lock on ``out`` (a lock file in it) while a batch writes there; a second batch
+    into the same folder is refused at once rather than mixing its results with this one's. (Workers on
+    other machines write through their own file systems; there the arrays' digest still keeps a mixed
+    pair from counting as complete.)"""
+    if out is None:
+        yield
+        return
+    import fcntl
+
+    fd = os.open(os.path.join(out, ".jndmesh-batch.lock"), os.O_RDWR | os.O_CREAT, 0o666)
+    try:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            raise _core.MeshIOError(f"batch: another batch is writing to the output folder '{out}' "
+                                    "(wait for it, or choose another folder)") from None
+        yield
+    finally:
+        os.close(fd)  # releases the lock
+
+
+@contextlib.contextmanager
+def _sigterm_as_interrupt():
+    """SIGTERM raises KeyboardInterrupt while a batch runs (main thread only), so that it takes the same
+    way out as Ctrl-C: queued meshes dropped, worker processes ended, nothing left behind."""
+    import signal
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def handler(signum, frame):
+        raise KeyboardInterrupt(f"signal {signum}")
+
+    old = signal.signal(signal.SIGTERM, handler)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, old)
+
+
+def _terminate(ex: cf.ProcessPoolExecutor) -> None:
+    """End a pool at once: cancel what is queued and terminate the workers. ``shutdown(wait=False)``
+    alone left them finishing their meshes, and the interpreter's exit then joined them (Ctrl-C printed
+    "interrupted" and the process went on). The executor keeps its processes in ``_processes``, the one
+    place they can be reached."""
+    processes = list(getattr(ex, "_processes", {}).values())
+    ex.shutdown(wait=False, cancel_futures=True)
+    for p in processes:
+        if p.is_alive():
+            p.terminate()
+    for p in processes:
+        p.join(timeout=5)
+        if p.is_alive():
+            p.kill()
+            p.join(timeout=5)
 
 
 def _run_pool(jobs: List[Job], todo: List[int], workers: int, threads: int, finished) -> None:
@@ -383,9 +487,9 @@ def _run_pool(jobs: List[Job], todo: List[int], workers: int, threads: int, fini
                 except Exception as exc:  # noqa: BLE001 - e.g. a result that cannot be sent back
                     finished(i, _failed(jobs[i], exc))
         except BaseException:
-            # Interrupted (Ctrl-C, or the progress callback raised): drop the queued meshes instead of
+            # Interrupted (Ctrl-C, SIGTERM, or the progress callback raised): end the workers instead of
             # waiting for them; complete results stay on disk for the next run.
-            ex.shutdown(wait=False, cancel_futures=True)
+            _terminate(ex)
             raise
         ex.shutdown(wait=True)
         return sorted(broken)

@@ -8,6 +8,7 @@ import struct
 import subprocess
 import sys
 import textwrap
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -650,3 +651,146 @@ def test_stl_corners_the_reader_welds_are_a_repeated_corner(tmp_path):
     p.write_text(ascii_stl(TETRA_FACETS[:3] + [[(0, 0, 0), ("1e-38", 0, 0), (0, 0, 1)]]))
     with pytest.raises(jndmesh.InputError, match="facet 3 repeats a corner"):
         jndmesh.Mesh.load(p)
+
+
+# ---- batch: result sets, locks, interrupts ---------------------------------------------------------------
+
+def _batch_library(tmp_path, n: int = 1) -> Path:
+    import shutil
+
+    d = tmp_path / "lib"
+    d.mkdir(exist_ok=True)
+    for k in range(n):
+        shutil.copy(jndmesh.data.sample_mesh_path(), d / f"spot{k}.ply")
+    return d
+
+
+def test_a_stored_json_beside_another_runs_arrays_is_not_a_complete_result(tmp_path):
+    """Two runs into one folder left one run's JSON beside the other's arrays, and a re-run reported the
+    pair as cached (40 of 200 tries): the JSON now names its arrays' digest."""
+    from jndmesh import batch
+
+    lib, out = _batch_library(tmp_path), tmp_path / "out"
+    first = batch.run(lib, "jnd", out_dir=out, workers=1)
+    assert first[0]["status"] == "ok" and not first[0]["cached"]
+    assert batch.run(lib, "jnd", out_dir=out, workers=1)[0]["cached"]  # premise: an intact pair is reused
+    npz = out / "spot0.jnd.npz"
+    with np.load(npz) as z:
+        other = {k: z[k] * 2 for k in z.files}  # another run's arrays, same names and shapes
+    np.savez(npz, **other)
+    again = batch.run(lib, "jnd", out_dir=out, workers=1)
+    assert not again[0]["cached"] and again[0]["status"] == "ok"
+    with np.load(npz) as z:
+        assert np.array_equal(z["threshold"], other["threshold"] / 2)
+
+
+def test_a_second_batch_into_a_locked_folder_is_refused_at_once(tmp_path):
+    import fcntl
+    import os
+
+    from jndmesh import batch
+
+    lib, out = _batch_library(tmp_path), tmp_path / "out"
+    out.mkdir()
+    fd = os.open(out / ".jndmesh-batch.lock", os.O_RDWR | os.O_CREAT)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX)
+        with pytest.raises(jndmesh.MeshIOError, match="another batch is writing to the output folder"):
+            batch.run(lib, "analyze", out_dir=out, workers=1)
+        assert not (out / "summary.json").exists()
+    finally:
+        os.close(fd)
+    assert batch.run(lib, "analyze", out_dir=out, workers=1)[0]["status"] == "ok"  # released: it runs
+
+
+@pytest.mark.parametrize("value", [0, -1, 10**9, 2.5, True, "2"])
+@pytest.mark.parametrize("option", ["workers", "threads"])
+def test_invalid_worker_and_thread_counts_are_refused_before_the_work(tmp_path, option, value):
+    """An invalid --threads failed in each worker's initializer, with tracebacks, and every mesh was
+    reported as 'its worker process died (a crash in native code)'."""
+    from jndmesh import batch
+
+    with pytest.raises(jndmesh.InputError, match=rf"batch: {option} must be an integer in 1\.\."):
+        batch.run(_batch_library(tmp_path), "analyze", out_dir=tmp_path / "out", **{option: value})
+
+
+def test_cli_batch_with_invalid_threads_is_one_line(tmp_path):
+    r = subprocess.run([sys.executable, "-m", "jndmesh", "batch", str(_batch_library(tmp_path)), "--task", "analyze",
+                        "--out", str(tmp_path / "out"), "--workers", "2", "--threads", "100000"],
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 1 and r.stderr.count("\n") == 1 and "threads must be an integer" in r.stderr, r.stderr
+
+
+@pytest.mark.parametrize("threads", [2**40, 2.5, True, -1])
+def test_set_num_threads_refuses_what_is_not_a_small_integer(threads):
+    before = jndmesh.num_threads()
+    with pytest.raises(jndmesh.InputError, match="set_num_threads: the thread count"):
+        jndmesh.set_num_threads(threads)
+    assert jndmesh.num_threads() == before
+
+
+def _processes_in_group(pgid: int) -> bool:
+    import os
+
+    try:
+        os.killpg(pgid, 0)
+    except ProcessLookupError:
+        return False
+    return True
+
+
+@pytest.mark.parametrize("how", ["SIGINT to the group (Ctrl-C)", "SIGINT to the parent", "SIGTERM to the parent"])
+def test_an_interrupted_pool_batch_stops_promptly_and_leaves_no_process(tmp_path, real_path, how):
+    """Ctrl-C printed "interrupted" but the process did not exit (shutdown joined the pool, whose workers
+    finished their meshes); SIGTERM left orphaned workers running. Each mesh here takes far longer than
+    the 10 s allowed for stopping (35,947 vertices, 64 band lights, one thread)."""
+    import os
+    import shutil
+    import signal
+    import time
+
+    lib = tmp_path / "lib"
+    lib.mkdir()
+    for k in range(4):
+        shutil.copy(real_path("bunny_35947.ply"), lib / f"bunny{k}.ply")
+    cmd = [sys.executable, "-m", "jndmesh", "batch", str(lib), "--task", "jnd", "--lights", "band", "--n-lights", "64",
+           "--out", str(tmp_path / "out"), "--workers", "2", "--threads", "1"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
+    try:
+        deadline = time.monotonic() + 60
+        # Wait until the pool's workers exist (children of the batch process).
+        while time.monotonic() < deadline:
+            kids = Path(f"/proc/{proc.pid}/task/{proc.pid}/children")
+            if kids.exists() and len(kids.read_text().split()) >= 2:
+                break
+            time.sleep(0.1)
+        time.sleep(1.0)  # into the work
+        assert proc.poll() is None, proc.communicate()
+        t0 = time.monotonic()
+        if how == "SIGINT to the group (Ctrl-C)":
+            os.killpg(proc.pid, signal.SIGINT)
+        else:
+            proc.send_signal(signal.SIGINT if how.startswith("SIGINT") else signal.SIGTERM)
+        _, err = proc.communicate(timeout=30)
+        assert time.monotonic() - t0 < 10, "the batch did not stop promptly"
+        assert proc.returncode == 130 and "interrupted" in err and "Traceback" not in err, err
+        deadline = time.monotonic() + 10
+        while _processes_in_group(proc.pid) and time.monotonic() < deadline:
+            time.sleep(0.1)
+        assert not _processes_in_group(proc.pid), "worker processes were left behind"
+    finally:
+        if _processes_in_group(proc.pid):
+            os.killpg(proc.pid, signal.SIGKILL)
+
+
+@pytest.mark.parametrize("offset,name", [(4, "vertices"), (8, "faces"), (12, "edges")])
+def test_an_om_header_declaring_more_than_the_file_holds_is_refused(tmp_path, offset, name):
+    """A patched edge count made the OM reader's child process allocate gigabytes."""
+    good = tmp_path / "s.om"
+    jndmesh.Mesh.load(jndmesh.data.sample_mesh_path()).save(good)
+    data = bytearray(good.read_bytes())
+    data[offset:offset + 4] = struct.pack("<I", 2**31)
+    bad = tmp_path / "patched.om"
+    bad.write_bytes(bytes(data))
+    with pytest.raises(jndmesh.MeshIOError, match=rf"the OM header declares .*2147483648 {name}, |2147483648 {name} "):
+        jndmesh.Mesh.load(bad)
