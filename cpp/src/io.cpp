@@ -1141,10 +1141,12 @@ Mesh read_mesh(const std::string& path, const ReadOptions& options) {
 void write_mesh(const Mesh& mesh, const std::string& path, const WriteOptions& options) {
   check_extension(path);
   const std::string ext = lower_extension(path);
-  const fs::path target(path);
+  std::error_code ec;
+  // Through a symbolic link to the file it names: the rename below replaced the link itself with a
+  // regular file, leaving the file the user pointed at unchanged.
+  const fs::path target = fs::is_symlink(fs::symlink_status(path, ec)) ? fs::weakly_canonical(path, ec) : fs::path(path);
   fs::path dir = target.parent_path();
   if (dir.empty()) dir = ".";
-  std::error_code ec;
   if (!fs::is_directory(dir, ec)) throw IOError(quoted(path) + ": the folder " + quoted(dir.string()) + " does not exist");
   if (fs::is_directory(target, ec)) throw IOError(quoted(path) + ": is a directory");
   // The rename below would replace a device, FIFO or socket (or a link to one) with a regular file.

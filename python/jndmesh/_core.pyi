@@ -431,7 +431,7 @@ def scene_defaults() -> dict:
     """
     The default scene as a dict: the paper's setup, from the C++ structs (the one source of the defaults).
     """
-def set_num_threads(n: typing.SupportsInt | typing.SupportsIndex) -> None:
+def set_num_threads(n: typing.Any) -> None:
     """
     Set the thread count of jndmesh's parallel loops for the whole process (0: OpenMP's default). Results do not depend on it.
     """

@@ -24,6 +24,9 @@ def atomic_write(path: Union[str, os.PathLike], write: Callable[[Path], None], p
     """Call ``write(tmp)`` to fill a temporary file beside ``path``, then rename it to ``path``.
     ``parents``: create missing parent folders first."""
     path = Path(path)
+    # Through a symbolic link to the file it names (the rename replaced the link itself).
+    if path.is_symlink():
+        path = Path(os.path.realpath(path))
     # The rename would replace a device, FIFO or socket (or a link to one) with a regular file.
     if path.exists() and not path.is_file() and not path.is_dir():
         from . import _core

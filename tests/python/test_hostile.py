@@ -280,6 +280,25 @@ def test_outputs_refuse_to_replace_devices_and_fifos(tmp_path, sample_mesh):
     assert stat.S_ISFIFO(os.stat(fifo_npz).st_mode)
 
 
+def test_outputs_through_a_symbolic_link_write_the_file_it_names(tmp_path, sample_mesh):
+    """The temporary file's rename replaced the link itself with a regular file, and the file the user
+    pointed at kept its old content."""
+    from jndmesh._files import atomic_write
+
+    real = tmp_path / "data"
+    real.mkdir()
+    for name, write in (("m.ply", lambda p: sample_mesh.save(p)), ("m.obj", lambda p: sample_mesh.save(p)),
+                        ("a.bin", lambda p: atomic_write(p, lambda tmp: tmp.write_bytes(b"new")))):
+        (real / name).write_bytes(b"old")
+        link = tmp_path / name
+        link.symlink_to(real / name)
+        write(link)
+        assert link.is_symlink() and (real / name).read_bytes() != b"old", name
+    assert jndmesh.Mesh.load(real / "m.ply").n_vertices == sample_mesh.n_vertices
+    assert (real / "a.bin").read_bytes() == b"new"
+    assert not [p for p in list(tmp_path.iterdir()) + list(real.iterdir()) if p.name.startswith(".jndmesh-tmp")]
+
+
 def test_error_messages_with_bytes_that_are_not_utf8_keep_their_reason(tmp_path):
     """A path (or a file's bytes) that is not UTF-8 in a C++ error message arrived as UnicodeDecodeError."""
     import os
