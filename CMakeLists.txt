@@ -62,10 +62,12 @@ add_library(jndmesh
   cpp/src/seen_faces.cpp
   cpp/src/simplification.cpp
   cpp/src/subdivision.cpp
+  cpp/src/visibility.cpp
   cpp/src/errors.cpp
   cpp/src/io.cpp
   cpp/src/jnd.cpp
   cpp/src/jnd_fast.cpp
+  cpp/src/light_set.cpp
   cpp/src/mesh.cpp
   cpp/src/normals.cpp
   cpp/src/parallel.cpp

@@ -59,10 +59,8 @@ def score_curve(name: str, bits: Sequence[int], reading: paper.Reading = paper.D
     """S at every level of ``bits`` (to check that S falls as bits grow)."""
     m = paper.mesh(name)
     grid = quantization_grid(m)
-    kw = reading.kwargs()
     scene = reading.scene(distance_cm, energy)
-    return {b: level_visibility([m], grid, b, scene, kw["lights"], 0.95, kw["dark_faces"], 2.0,
-                                unseen_faces=kw.get("unseen_faces", "ignore"))[0] for b in bits}
+    return {b: level_visibility([m], grid, b, scene, reading.settings())[0] for b in bits}
 
 
 def concentration(name: str, bits: int, reading: paper.Reading = paper.DEFAULT, distance_cm=None, energy=None):
@@ -70,9 +68,7 @@ def concentration(name: str, bits: int, reading: paper.Reading = paper.DEFAULT, 
     sensitivity)."""
     m = paper.mesh(name)
     grid = quantization_grid(m)
-    kw = reading.kwargs()
-    _, theta = level_visibility([m], grid, bits, reading.scene(distance_cm, energy), kw["lights"], 0.95,
-                                kw["dark_faces"], 2.0, unseen_faces=kw.get("unseen_faces", "ignore"))
+    _, theta = level_visibility([m], grid, bits, reading.scene(distance_cm, energy), reading.settings())
     th2 = np.sort(np.concatenate(theta) ** 2)[::-1]
     c = np.cumsum(th2) / th2.sum()
     return int(np.searchsorted(c, 0.5) + 1), float(c[max(1, th2.size // 100) - 1]), th2.size

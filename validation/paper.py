@@ -84,6 +84,13 @@ class Reading:
             kw["unseen_faces"] = self.unseen_faces
         return kw
 
+    def settings(self) -> jndmesh.JndSettings:
+        """The quantization search's JND settings under this reading."""
+        from jndmesh.quantization import DEFAULT_SETTINGS
+
+        return DEFAULT_SETTINGS.replace(lights=self.light_set() or "scene", dark_faces=self.dark_faces,
+                                        unseen_faces=self.unseen_faces)
+
     def replace(self, **kw) -> "Reading":
         return dataclasses.replace(self, **kw)
 

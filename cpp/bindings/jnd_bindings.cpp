@@ -40,6 +40,113 @@ LightSet light_set(const py::object& o) {
   }
   throw InvalidInput("lights: type must be 'band' or 'hemisphere', got '" + type + "'");
 }
+
+py::object light_set_dict(const LightSet& lights) {
+  if (const auto* b = std::get_if<GrazingBandLights>(&lights))
+    return py::dict(py::arg("type") = "band", py::arg("n") = b->n, py::arg("lo") = b->lo, py::arg("hi") = b->hi,
+                    py::arg("refine") = b->refine);
+  if (const auto* h = std::get_if<HemisphereLights>(&lights)) return py::dict(py::arg("type") = "hemisphere", py::arg("n") = h->n);
+  return py::none();
+}
+
+// The settings' enumerations and their Python names, both ways, in one table each.
+template <typename E>
+using Names = std::vector<std::pair<E, const char*>>;
+const Names<DarkFaces> kDarkFaces = {{DarkFaces::Count, "count"}, {DarkFaces::Ignore, "ignore"}};
+const Names<UnseenFaces> kUnseenFaces = {{UnseenFaces::Count, "count"}, {UnseenFaces::Ignore, "ignore"}};
+const Names<JndSearch> kSearch = {{JndSearch::Fast, "fast"}, {JndSearch::Reference, "reference"}};
+
+template <typename E>
+E parse_name(const Names<E>& names, const py::handle& value, const std::string& setting) {
+  std::string allowed;
+  for (const auto& [e, name] : names) {
+    if (py::isinstance<py::str>(value) && value.cast<std::string>() == name) return e;
+    allowed += (allowed.empty() ? "'" : " or '") + std::string(name) + "'";
+  }
+  throw InvalidInput(setting + " must be " + allowed + ", got " + py::repr(value).cast<std::string>());
+}
+
+template <typename E>
+const char* name_of(const Names<E>& names, E e) {
+  for (const auto& [x, name] : names)
+    if (x == e) return name;
+  return "";
+}
+
+// A JndSettings from the Python layer's dict (jndmesh.JndSettings.to_dict()): each key optional, an
+// unknown key or a value of the wrong kind refused, the whole checked by jndmesh::validate.
+JndSettings jnd_settings(const py::object& o) {
+  JndSettings s;
+  if (o.is_none()) return s;
+  if (!py::isinstance<py::dict>(o)) throw InvalidInput("settings must be a dict (jndmesh.JndSettings.to_dict())");
+  for (const auto& [key, value] : o.cast<py::dict>()) {
+    const std::string name = py::str(key);
+    auto number = [&]() {
+      if (PyBool_Check(value.ptr()) || !(PyFloat_Check(value.ptr()) || PyLong_Check(value.ptr()) ||
+                                         py::isinstance(value, py::module_::import("numbers").attr("Real"))))
+        throw InvalidInput(name + " must be a number, got " + py::repr(value).cast<std::string>());
+      const double x = PyFloat_AsDouble(value.ptr());  // an int beyond a double raises OverflowError
+      if (PyErr_Occurred()) {
+        PyErr_Clear();
+        throw InvalidInput(name + " must be a finite number, got " + py::repr(value).cast<std::string>());
+      }
+      return x;
+    };
+    if (name == "tau") s.tau = number();
+    else if (name == "scan_start") s.scan_start = number();
+    else if (name == "scan_end") s.scan_end = number();
+    else if (name == "bisection_tolerance") s.bisection_tolerance = number();
+    else if (name == "dark_faces") s.dark_faces = parse_name(kDarkFaces, value, name);
+    else if (name == "unseen_faces") s.unseen_faces = parse_name(kUnseenFaces, value, name);
+    else if (name == "search") s.search = parse_name(kSearch, value, name);
+    else if (name == "lights") s.lights = light_set(py::reinterpret_borrow<py::object>(value));
+    else
+      throw InvalidInput("settings: unknown setting '" + name +
+                         "' (tau, dark_faces, unseen_faces, lights, search, scan_start, scan_end, bisection_tolerance)");
+  }
+  validate(s);
+  return s;
+}
+
+py::dict jnd_settings_dict(const JndSettings& s) {
+  return py::dict(py::arg("tau") = s.tau, py::arg("dark_faces") = name_of(kDarkFaces, s.dark_faces),
+                  py::arg("unseen_faces") = name_of(kUnseenFaces, s.unseen_faces), py::arg("lights") = light_set_dict(s.lights),
+                  py::arg("search") = name_of(kSearch, s.search), py::arg("scan_start") = s.scan_start,
+                  py::arg("scan_end") = s.scan_end, py::arg("bisection_tolerance") = s.bisection_tolerance);
+}
+// Runs `call` with the GIL released, `opt.progress` wired to the Python callback: the callback takes the
+// GIL, calls the user's function and checks for signals; a pending KeyboardInterrupt (or an exception
+// of the callback's) cancels the C++ loop and is raised afterwards.
+template <typename F>
+auto with_progress(const py::object& progress, JndOptions& opt, F&& call) {
+  static PyObject* const cancelled = py::module_::import("jndmesh._core").attr("Cancelled").ptr();
+  std::unique_ptr<py::error_already_set> pending;
+  opt.progress = [&](std::size_t done, std::size_t total) {
+    py::gil_scoped_acquire gil;
+    try {
+      if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+      if (!progress.is_none()) {
+        if (!keep_going(progress(done, total), "the progress callback")) return false;
+      }
+    } catch (py::error_already_set& e) {
+      pending = std::make_unique<py::error_already_set>(std::move(e));
+      return false;
+    } catch (const std::exception& e) {  // nothing may leave the callback into the computation's threads
+      PyErr_SetString(PyExc_RuntimeError, (std::string("the progress callback failed: ") + e.what()).c_str());
+      pending = std::make_unique<py::error_already_set>();
+      return false;
+    }
+    return true;
+  };
+  try {
+    py::gil_scoped_release release;
+    return call();
+  } catch (const Cancelled& e) {
+    if (pending) throw std::move(*pending);
+    PyErr_SetString(cancelled, e.what());
+    throw py::error_already_set();
+  }
+}
 }  // namespace
 
 void bind_jnd(py::module_& m) {
@@ -90,39 +197,11 @@ void bind_jnd(py::module_& m) {
 
   // jnd and jnd_many: the options from their Python arguments, and the call with progress, Ctrl-C and
   // cancellation handled (the GIL released meanwhile).
-  auto run_jnd = [](const Mesh& mesh, const py::object& scene, const std::vector<py::object>& direction_sets, double tau,
-                    const std::string& dark_faces, const py::object& progress, const py::object& lights,
-                    const std::string& search, const py::object& vertices, const py::object& grid,
-                    const std::string& unseen_faces) {
+  auto run_jnd = [](const Mesh& mesh, const py::object& scene, const std::vector<py::object>& direction_sets,
+                    const py::object& settings, const py::object& progress, const py::object& vertices) {
     const Scene s = scene_or_default(scene);
     JndOptions opt;
-    opt.tau = tau;
-    opt.unseen_faces = parse_unseen_faces(unseen_faces);
-    // The search grid (MODEL_NOTES §7): {"scan_start", "scan_end", "bisection_tolerance"}, each optional;
-    // jnd() validates the values.
-    if (!grid.is_none()) {
-      if (!py::isinstance<py::dict>(grid)) throw InvalidInput("grid must be a dict of scan_start, scan_end, bisection_tolerance");
-      for (const auto& [key, value] : grid.cast<py::dict>()) {
-        const std::string name = py::str(key);
-        double* field = name == "scan_start"            ? &opt.scan_start
-                        : name == "scan_end"            ? &opt.scan_end
-                        : name == "bisection_tolerance" ? &opt.bisection_tolerance
-                                                        : nullptr;
-        if (!field) throw InvalidInput("grid: unknown setting '" + name + "' (scan_start, scan_end, bisection_tolerance)");
-        try {
-          *field = value.cast<double>();
-        } catch (const py::cast_error&) {
-          throw InvalidInput("grid: " + name + " must be a number");
-        }
-      }
-    }
-    if (search == "fast") opt.search = JndSearch::Fast;
-    else if (search == "reference") opt.search = JndSearch::Reference;
-    else throw InvalidInput("search must be 'fast' or 'reference', got '" + search + "'");
-    opt.lights = light_set(lights);
-    if (dark_faces == "count") opt.dark_faces = DarkFaces::Count;
-    else if (dark_faces == "ignore") opt.dark_faces = DarkFaces::Ignore;
-    else throw InvalidInput("dark_faces must be 'count' or 'ignore', got '" + dark_faces + "'");
+    static_cast<JndSettings&>(opt) = jnd_settings(settings);
     if (!vertices.is_none()) {
       const auto a = py::array_t<std::int32_t, py::array::c_style | py::array::forcecast>::ensure(vertices);
       if (!a || a.ndim() != 1) throw InvalidInput("vertices must be a 1-D array of vertex indices");
@@ -141,71 +220,38 @@ void bind_jnd(py::module_& m) {
       dirs[d] = Eigen::Map<const RowMatrixX3d>(a.data(), a.shape(0), 3);
       fields.push_back(&dirs[d]);
     }
-    // Progress and Ctrl-C: the callback takes the GIL, calls the user's function and checks for
-    // signals; a pending KeyboardInterrupt cancels the C++ loop and is raised afterwards.
-    std::unique_ptr<py::error_already_set> pending;
-    opt.progress = [&](std::size_t done, std::size_t total) {
-      py::gil_scoped_acquire gil;
-      try {
-        if (PyErr_CheckSignals() != 0) throw py::error_already_set();
-        if (!progress.is_none()) {
-          if (!keep_going(progress(done, total), "the progress callback")) return false;
-        }
-      } catch (py::error_already_set& e) {
-        pending = std::make_unique<py::error_already_set>(std::move(e));
-        return false;
-      } catch (const std::exception& e) {  // nothing may leave the callback into the computation's threads
-        PyErr_SetString(PyExc_RuntimeError, (std::string("the progress callback failed: ") + e.what()).c_str());
-        pending = std::make_unique<py::error_already_set>();
-        return false;
-      }
-      return true;
-    };
-    try {
-      py::gil_scoped_release release;
-      return jnd_many(mesh, s, fields, opt);
-    } catch (const Cancelled& e) {
-      if (pending) throw std::move(*pending);
-      PyErr_SetString(cancelled, e.what());
-      throw py::error_already_set();
-    }
+    return with_progress(progress, opt, [&] { return jnd_many(mesh, s, fields, opt); });
   };
-  // The search's defaults (JndOptions), the one source of them for the Python layer.
-  const JndOptions jd;
-  m.attr("jnd_defaults") = py::dict(py::arg("tau") = jd.tau, py::arg("scan_start") = jd.scan_start,
-                                    py::arg("scan_end") = jd.scan_end,
-                                    py::arg("bisection_tolerance") = jd.bisection_tolerance);
+  // The settings' defaults, the one source of them for the Python layer (jndmesh.JndSettings).
+  m.attr("jnd_defaults") = jnd_settings_dict(JndSettings{});
+  m.def(
+      "check_jnd_settings", [](const py::object& settings) { (void)jnd_settings(settings); }, py::arg("settings"),
+      "InputError naming the first setting of the dict (JndSettings.to_dict()) out of its range.");
+  m.attr("light_set_defaults") = py::dict(py::arg("band") = light_set_dict(GrazingBandLights{}),
+                                          py::arg("hemisphere") = light_set_dict(HemisphereLights{}));
   m.def(
       "jnd",
-      [run_jnd](const Mesh& mesh, const py::object& scene, const py::object& directions, double tau, const std::string& dark_faces,
-                const py::object& progress, const py::object& lights, const std::string& search, const py::object& vertices,
-                const py::object& grid, const std::string& unseen_faces) {
-        std::vector<JndResult> r =
-            run_jnd(mesh, scene, {directions}, tau, dark_faces, progress, lights, search, vertices, grid, unseen_faces);
+      [run_jnd](const Mesh& mesh, const py::object& scene, const py::object& directions, const py::object& settings,
+                const py::object& progress, const py::object& vertices) {
+        std::vector<JndResult> r = run_jnd(mesh, scene, {directions}, settings, progress, vertices);
         return std::make_unique<JndResult>(std::move(r.front()));
       },
-      py::arg("mesh"), py::arg("scene") = py::none(), py::arg("directions") = py::none(), py::arg("tau") = 0.95,
-      py::arg("dark_faces") = "count", py::arg("progress") = py::none(), py::arg("lights") = py::none(),
-      py::arg("search") = "fast", py::arg("vertices") = py::none(), py::arg("grid") = py::none(),
-      py::arg("unseen_faces") = "count",
-      "JND profile (MODEL_NOTES §7) by the fast or the reference search (the scene's light, or the minimum over a light set),\n"
-      "of every vertex or of the listed ``vertices`` only.");
+      py::arg("mesh"), py::arg("scene") = py::none(), py::arg("directions") = py::none(), py::arg("settings") = py::none(),
+      py::arg("progress") = py::none(), py::arg("vertices") = py::none(),
+      "JND profile (MODEL_NOTES §7) under `settings` (JndSettings.to_dict(); None: the defaults), of every vertex or of\n"
+      "the listed ``vertices`` only.");
   m.def(
       "jnd_many",
-      [run_jnd](const Mesh& mesh, const py::object& scene, const std::vector<py::object>& directions, double tau,
-                const std::string& dark_faces, const py::object& progress, const py::object& lights, const std::string& search,
-                const py::object& vertices, const py::object& grid, const std::string& unseen_faces) {
+      [run_jnd](const Mesh& mesh, const py::object& scene, const std::vector<py::object>& directions, const py::object& settings,
+                const py::object& progress, const py::object& vertices) {
         if (directions.empty()) throw InvalidInput("jnd_many: give at least one direction field");
-        std::vector<JndResult> r =
-            run_jnd(mesh, scene, directions, tau, dark_faces, progress, lights, search, vertices, grid, unseen_faces);
+        std::vector<JndResult> r = run_jnd(mesh, scene, directions, settings, progress, vertices);
         py::list out;
         for (JndResult& x : r) out.append(py::cast(std::make_unique<JndResult>(std::move(x))));
         return out;
       },
-      py::arg("mesh"), py::arg("scene") = py::none(), py::arg("directions") = std::vector<py::object>{}, py::arg("tau") = 0.95,
-      py::arg("dark_faces") = "count", py::arg("progress") = py::none(), py::arg("lights") = py::none(),
-      py::arg("search") = "fast", py::arg("vertices") = py::none(), py::arg("grid") = py::none(),
-      py::arg("unseen_faces") = "count",
+      py::arg("mesh"), py::arg("scene") = py::none(), py::arg("directions") = std::vector<py::object>{},
+      py::arg("settings") = py::none(), py::arg("progress") = py::none(), py::arg("vertices") = py::none(),
       "JND profiles along several direction fields at once (None: the vertex normals), one result per field; the\n"
       "fast search shares each vertex's direction-independent state between them.");
   m.def(
@@ -238,35 +284,51 @@ void bind_jnd(py::module_& m) {
       "The largest angle between the vertex's normal and its two-ring's vertex normals (the grazing band's phi_max = pi/2 - it).");
 
   m.def(
-      "displacement_probabilities",
-      [](const Mesh& mesh, const Eigen::Ref<const RowMatrixX3d>& displacements, const py::object& scene,
-         const std::string& dark_faces, const std::string& unseen_faces) {
+      "visibility",
+      [](const Mesh& mesh, const Eigen::Ref<const RowMatrixX3d>& displaced, const py::object& scene,
+         const py::object& settings, double p, const py::object& progress) {
         const Scene s = scene_or_default(scene);
         JndOptions opt;
-        opt.dark_faces = dark_faces == "ignore" ? DarkFaces::Ignore : DarkFaces::Count;
-        opt.unseen_faces = parse_unseen_faces(unseen_faces);
+        static_cast<JndSettings&>(opt) = jnd_settings(settings);
+        const RowMatrixX3d d = displaced;
+        const Visibility v = with_progress(progress, opt, [&] { return visibility(mesh, d, s, opt, p); });
+        return py::dict(py::arg("theta") = v.theta, py::arg("threshold") = v.threshold, py::arg("score") = v.score,
+                        py::arg("p") = v.p);
+      },
+      py::arg("mesh"), py::arg("displaced"), py::arg("scene") = py::none(), py::arg("settings") = py::none(),
+      py::arg("p") = kMinkowskiExponent, py::arg("progress") = py::none(),
+      "Eqs. 18-19: {theta, threshold, score, p} of moving the vertices to `displaced` (same connectivity).");
+  m.def(
+      "minkowski_score",
+      [](const Eigen::Ref<const Eigen::VectorXd>& theta, double p) { return minkowski_score(theta, p); },
+      py::arg("theta"), py::arg("p") = kMinkowskiExponent, "S = (mean theta^p)^(1/p) (Eq. 19), overflow-free.");
+  m.def(
+      "displacement_probabilities",
+      [](const Mesh& mesh, const Eigen::Ref<const RowMatrixX3d>& displacements, const py::object& scene,
+         const py::object& settings) {
+        const Scene s = scene_or_default(scene);
+        JndOptions opt;
+        static_cast<JndSettings&>(opt) = jnd_settings(settings);
         const RowMatrixX3d d = displacements;
         py::gil_scoped_release release;
         return displacement_probabilities(mesh, s, d, opt);
       },
-      py::arg("mesh"), py::arg("displacements"), py::arg("scene") = py::none(), py::arg("dark_faces") = "count",
-      py::arg("unseen_faces") = "count",
-      "Per-vertex detection probability of each vertex's own displacement, moved alone.");
+      py::arg("mesh"), py::arg("displacements"), py::arg("scene") = py::none(), py::arg("settings") = py::none(),
+      "Per-vertex detection probability of each vertex's own displacement, moved alone (settings: tau unused).");
   m.def(
       "displacement_probability",
       [](const Mesh& mesh, std::int32_t v, const Eigen::Vector3d& u, double t, const py::object& scene,
-         const std::string& dark_faces, const std::string& unseen_faces) {
+         const py::object& settings) {
         const Scene s = scene_or_default(scene);
         JndOptions opt;
-        opt.dark_faces = dark_faces == "ignore" ? DarkFaces::Ignore : DarkFaces::Count;
-        opt.unseen_faces = parse_unseen_faces(unseen_faces);
+        static_cast<JndSettings&>(opt) = jnd_settings(settings);
         const FaceAnalysis base = analyze(mesh, s);
         std::int32_t face = -1;
         const double p = displacement_probability(mesh, s, base, v, u.normalized(), t, opt, &face);
         return py::make_tuple(p, face);
       },
       py::arg("mesh"), py::arg("vertex"), py::arg("direction"), py::arg("t"), py::arg("scene") = py::none(),
-      py::arg("dark_faces") = "count", py::arg("unseen_faces") = "count",
+      py::arg("settings") = py::none(),
       "(p, face): detection probability of moving one vertex by t along direction, and the deciding face.");
 }
 

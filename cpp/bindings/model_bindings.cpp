@@ -49,7 +49,11 @@ void read_section(const py::handle& section_value, const char* section, std::ini
     for (const char* f : fields) known = known || key == f;
     if (!known) throw InvalidInput(std::string("invalid scene: unknown key '") + key + "' in [" + section + "]");
     if (item.second.is_none()) continue;
-    // A value of the wrong type (a string for a number, 1600.5 for a pixel count) names its field.
+    // A value of the wrong type (a string for a number, 1600.5 for a pixel count, True for either:
+    // pybind11 reads a bool as 1) names its field.
+    if (PyBool_Check(item.second.ptr()))
+      throw InvalidInput(std::string("invalid scene: ") + section + "." + key + " must be a number, got " +
+                         py::repr(item.second).cast<std::string>());
     try {
       set(key, item.second);
     } catch (const py::cast_error&) {

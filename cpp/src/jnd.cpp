@@ -22,16 +22,6 @@
 
 namespace jndmesh {
 
-namespace {
-// -1 or +1: the sign of n's largest component (the first of equals). Frames and rotations built around n
-// are multiplied by it where they must be odd in n (a reversed winding flips every normal).
-double orientation_sign(const Eigen::Vector3d& n) {
-  int m = 0;
-  for (int i = 1; i < 3; ++i)
-    if (std::fabs(n[i]) > std::fabs(n[m])) m = i;
-  return n[m] < 0 ? -1.0 : 1.0;
-}
-}  // namespace
 
 namespace detail {
 
@@ -286,91 +276,6 @@ detail::VertexThreshold reference_threshold(const Context& ctx, const FaceAnalys
 
 }  // namespace
 
-namespace detail {
-
-LightSetSampler::LightSetSampler(const LightSet& lights) {
-  if (std::holds_alternative<std::monostate>(lights)) return;
-  const double golden = M_PI * (3.0 - std::sqrt(5.0));  // golden angle
-  const auto* band = std::get_if<GrazingBandLights>(&lights);
-  const int count = band ? band->n : std::get<HemisphereLights>(lights).n;
-  for (int i = 0; i < count; ++i) {
-    cos_azimuth_.push_back(std::cos(golden * i));
-    sin_azimuth_.push_back(std::sin(golden * i));
-    if (band) {
-      band_fraction_.push_back(band->lo + (band->hi - band->lo) * (i + 0.5) / band->n);
-    } else {  // spherical Fibonacci: the polar angles do not depend on the vertex
-      const double polar = std::acos(1.0 - (i + 0.5) / count);
-      cos_polar_.push_back(std::cos(polar));
-      sin_polar_.push_back(std::sin(polar));
-    }
-  }
-}
-
-void LightSetSampler::directions(const Eigen::Vector3d& n, double reference_angle, std::vector<Eigen::Vector3d>& out) const {
-  out.clear();
-  if (cos_azimuth_.empty()) return;
-  // A tangent frame from the axis least aligned with n (deterministic), odd in n: t1 and t2 both change
-  // sign with n (t2 through the sign of n's largest component), so the set around -n is exactly the
-  // negation of the set around n and a mesh with reversed winding gets the same thresholds (Lambert's
-  // max(0, n · l) is unchanged when both flip). A right-handed frame cannot be odd in n.
-  int k = 0;
-  for (int i = 1; i < 3; ++i)
-    if (std::fabs(n[i]) < std::fabs(n[k])) k = i;
-  const Eigen::Vector3d t1 = n.cross(Eigen::Vector3d::Unit(k)).normalized();
-  const Eigen::Vector3d t2 = orientation_sign(n) * n.cross(t1);
-  const double phi_max = std::max(0.0, M_PI / 2 - reference_angle);
-  for (std::size_t i = 0; i < cos_azimuth_.size(); ++i) {
-    double cp, sp;
-    if (band_fraction_.empty()) {
-      cp = cos_polar_[i], sp = sin_polar_[i];
-    } else {
-      const double polar = phi_max * band_fraction_[i];
-      cp = std::cos(polar), sp = std::sin(polar);
-    }
-    out.emplace_back(cp * n + sp * (cos_azimuth_[i] * t1 + sin_azimuth_[i] * t2));
-  }
-}
-
-}  // namespace detail
-
-std::vector<Eigen::Vector3d> light_directions(const LightSet& lights, const Eigen::Vector3d& n, double reference_angle) {
-  std::vector<Eigen::Vector3d> out;
-  detail::LightSetSampler(lights).directions(n, reference_angle, out);
-  return out;
-}
-
-std::vector<Eigen::Vector3d> refinement_directions(const Eigen::Vector3d& n, const Eigen::Vector3d& best, int n_set,
-                                                   int refine) {
-  std::vector<Eigen::Vector3d> out;
-  if (refine <= 0 || n_set <= 0) return out;
-  // The rotation's sense flips with n, so that the refinement of a mesh with reversed winding is the
-  // negation of this one, light for light.
-  const double along = best.dot(n);
-  const Eigen::Vector3d radial = best - along * n, side = orientation_sign(n) * n.cross(best);
-  const double step = 2.0 * M_PI / (static_cast<double>(n_set) * refine);
-  for (int j = 1; j <= refine / 2; ++j)
-    for (const int sgn : {1, -1}) {
-      const double a = sgn * j * step;
-      out.emplace_back(along * n + std::cos(a) * radial + std::sin(a) * side);
-    }
-  return out;
-}
-
-// The grazing band's reference angle (docs/model.md, "Agreement with the paper"): with phi_max = pi/2
-// minus it, no light of the band reaches the horizon of a two-ring vertex normal, so the terminator
-// stays out of the two-ring, as MODEL_NOTES §7's reason for the band requires. The predecessor's mean
-// angle to the incident face normals let it in: a light that barely lit one corner of a two-ring face
-// gave a threshold a hundred times below its neighbours' in azimuth, and the minimum over n lights
-// kept falling as n grew (median -25 to -30 % from 64 to 256 lights on lion_vase_2502 and bimba_2502).
-double band_reference_angle(const Mesh& mesh, std::int32_t v) {
-  const auto VN = mesh.vertex_normals();
-  const auto& F = mesh.faces();
-  const Eigen::Vector3d n = VN.row(v).transpose();
-  double smallest = 1.0;  // cosine
-  for (const std::int32_t g : mesh.two_ring_faces()[static_cast<std::size_t>(v)])
-    for (int k = 0; k < 3; ++k) smallest = std::min(smallest, n.dot(VN.row(F(g, k)).transpose()));
-  return std::acos(std::clamp(smallest, -1.0, 1.0));
-}
 
 double displacement_probability(const Mesh& mesh, const Scene& scene, const FaceAnalysis& base, std::int32_t v,
                                 const Eigen::Vector3d& u, double t, const JndOptions& options, std::int32_t* face) {
@@ -399,20 +304,16 @@ Eigen::VectorXd displacement_probabilities(const Mesh& mesh, const Scene& scene,
   return p;
 }
 
-JndResult jnd(const Mesh& mesh, const Scene& scene, const RowMatrixX3d* directions, const JndOptions& options) {
-  return std::move(jnd_many(mesh, scene, {directions}, options).front());
+namespace {
+std::string num(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", x);
+  return std::string(buf);
 }
+}  // namespace
 
-std::vector<JndResult> jnd_many(const Mesh& mesh, const Scene& scene, const std::vector<const RowMatrixX3d*>& direction_sets,
-                                const JndOptions& options) {
-  const auto start = std::chrono::steady_clock::now();
-  if (direction_sets.empty()) throw InvalidInput("jnd: no direction field given");
-  if (!(options.tau > 0.0 && options.tau < 1.0)) throw InvalidInput("jnd: tau must be in (0, 1)");
-  auto num = [](double x) {
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%.6g", x);
-    return std::string(buf);
-  };
+void validate(const JndSettings& options) {
+  if (!(options.tau > 0.0 && options.tau < 1.0)) throw InvalidInput("jnd: tau must be in (0, 1), got " + num(options.tau));
   // The grid is relative to the diagonal D; a cap above D would be a displacement larger than the mesh.
   if (!(options.scan_start > 0 && options.scan_start < options.scan_end && options.scan_end <= 1))
     throw InvalidInput("jnd: need 0 < scan_start < scan_end <= 1 (relative to the bounding-box diagonal), got scan_start = " +
@@ -421,6 +322,14 @@ std::vector<JndResult> jnd_many(const Mesh& mesh, const Scene& scene, const std:
   // the bisection would never end.
   if (!(options.bisection_tolerance >= 1e-12 && options.bisection_tolerance < 1))
     throw InvalidInput("jnd: bisection_tolerance must be in [1e-12, 1), got " + num(options.bisection_tolerance));
+  // At most 10,000 lights (150 times the default): HemisphereLights(n = 600,000) passed the memory
+  // estimate and ended the process with bad_alloc inside the parallel loop; a band of a million ran for
+  // minutes. The minimum converges long before (docs/model.md, "Agreement with the paper").
+  const int n_lights = std::holds_alternative<GrazingBandLights>(options.lights) ? std::get<GrazingBandLights>(options.lights).n
+                       : std::holds_alternative<HemisphereLights>(options.lights) ? std::get<HemisphereLights>(options.lights).n
+                                                                                  : 1;
+  if (n_lights > kMaxLights)
+    throw InvalidInput("jnd: a light set holds at most " + std::to_string(kMaxLights) + " lights, got " + std::to_string(n_lights));
   if (const auto* b = std::get_if<GrazingBandLights>(&options.lights)) {
     if (b->n < 1 || !(0 < b->lo && b->lo <= b->hi && b->hi < 1)) throw InvalidInput("jnd: GrazingBandLights needs n >= 1, 0 < lo <= hi < 1");
     if (b->refine < 0 || b->refine % 2 != 0 || b->refine > 64)
@@ -428,6 +337,17 @@ std::vector<JndResult> jnd_many(const Mesh& mesh, const Scene& scene, const std:
   } else if (const auto* h = std::get_if<HemisphereLights>(&options.lights)) {
     if (h->n < 1) throw InvalidInput("jnd: HemisphereLights needs n >= 1");
   }
+}
+
+JndResult jnd(const Mesh& mesh, const Scene& scene, const RowMatrixX3d* directions, const JndOptions& options) {
+  return std::move(jnd_many(mesh, scene, {directions}, options).front());
+}
+
+std::vector<JndResult> jnd_many(const Mesh& mesh, const Scene& scene, const std::vector<const RowMatrixX3d*>& direction_sets,
+                                const JndOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  if (direction_sets.empty()) throw InvalidInput("jnd: no direction field given");
+  validate(static_cast<const JndSettings&>(options));
   const auto nv = static_cast<Eigen::Index>(mesh.n_vertices());
   for (const RowMatrixX3d* directions : direction_sets)
     if (directions && (directions->rows() != nv || !directions->allFinite()))

@@ -24,17 +24,6 @@
 
 namespace jndmesh::detail {
 
-// light_directions (MODEL_NOTES §7) with what does not depend on the vertex computed once: the
-// azimuths' cosines and sines (golden angle), the band's polar fractions or the hemisphere's polar angles.
-class LightSetSampler {
- public:
-  explicit LightSetSampler(const LightSet& lights);
-  // The set's directions around unit normal n (none for the scene's own light), into `out`.
-  void directions(const Eigen::Vector3d& n, double reference_angle, std::vector<Eigen::Vector3d>& out) const;
-
- private:
-  std::vector<double> cos_azimuth_, sin_azimuth_, band_fraction_, cos_polar_, sin_polar_;
-};
 
 // What every probability evaluation needs of the scene, computed once.
 struct Context {

@@ -18,8 +18,10 @@ namespace jndmesh {
 static_assert(sizeof(OpenMesh::Vec3d) == 3 * sizeof(double), "the views assume packed OpenMesh points");
 
 namespace {
-constexpr double kMaxCoordinate = 1e150;  // squares stay finite
-constexpr double kMinDiagonal = 1e-150;   // squares of edge lengths stay normal
+// Squares of squares stay finite and normal: the analysis compares squared areas (fourth powers of
+// lengths) with each other; at 1e140 every face came out degenerate and every threshold NaN, silently.
+constexpr double kMaxCoordinate = 1e75;
+constexpr double kMinDiagonal = 1e-75;
 }  // namespace
 
 namespace {
@@ -167,10 +169,10 @@ void Mesh::build_openmesh(const ArrayView2D& V) {
       msg << "vertex " << i << " has a non-finite coordinate (" << p[0] << ", " << p[1] << ", " << p[2] << ")";
       throw InvalidInput(msg.str());
     }
-    // Cross products square the coordinates: beyond 1e150 they overflow to inf (and normals to NaN).
+    // Squared areas are fourth powers of the coordinates: beyond 1e75 they overflow to inf.
     if (std::fabs(p[0]) > kMaxCoordinate || std::fabs(p[1]) > kMaxCoordinate || std::fabs(p[2]) > kMaxCoordinate) {
       std::ostringstream msg;
-      msg << "vertex " << i << " has a coordinate beyond 1e150 in magnitude (" << p[0] << ", " << p[1] << ", " << p[2]
+      msg << "vertex " << i << " has a coordinate beyond 1e75 in magnitude (" << p[0] << ", " << p[1] << ", " << p[2]
           << "); rescale the mesh";
       throw InvalidInput(msg.str());
     }
@@ -305,7 +307,7 @@ void Mesh::compute_geometry() {
   bbox_.min = V.colwise().minCoeff().transpose();
   bbox_.max = V.colwise().maxCoeff().transpose();
   if (!(bbox_.diagonal() > kMinDiagonal))
-    throw InvalidInput("the mesh spans less than 1e-150 (all vertices coincide, or nearly): rescale it");
+    throw InvalidInput("the mesh spans less than 1e-75 (all vertices coincide, or nearly): rescale it");
 }
 
 Eigen::Map<const RowMatrixX3d> Mesh::vertices() const {

@@ -4,7 +4,9 @@
 #include <limits>
 #include <string>
 
+#include "jndmesh/csf.hpp"
 #include "jndmesh/errors.hpp"
+#include "jndmesh/masking.hpp"
 #include "jndmesh/mesh.hpp"
 
 namespace jndmesh {
@@ -14,6 +16,7 @@ void require(bool ok, const std::string& what) {
   if (!ok) throw InvalidInput("invalid scene: " + what);
 }
 bool finite3(const Eigen::Vector3d& v) { return v.allFinite(); }
+void require_finite_model(const Scene& s);
 }  // namespace
 
 // Below a millionth of a cd/m² (a thousand times darker than a moonless night sky) the fitted CSF
@@ -67,20 +70,48 @@ void validate(const Scene& s) {
   require(m.gamma > 0 && m.delta < 1, "masking slope range [gamma, 1 - delta] must be positive: gamma > 0, delta < 1");
   require(std::isfinite(s.psychometric.exponent) && s.psychometric.exponent > 0, "psychometric exponent must be positive");
   // What the computation derives must be finite too (values that pass one by one can overflow together:
-  // a viewer 1e300 cm away, a light of energy 1e-320): the pixels per degree, and for a directional
-  // light the global luminance and the CSF's factors at it (a point light's depends on the mesh:
-  // effective_energy checks it).
-  const double ppd = std::sqrt(double(d.width_px) * d.width_px + double(d.height_px) * d.height_px) /
-                     (d.diagonal_in * 2.54) * s.viewer.distance_cm * std::tan(M_PI / 180.0);
-  require(std::isfinite(ppd) && ppd > 0, "the display and viewer give " + std::to_string(ppd) +
-                                             " pixels per degree (must be finite and positive)");
+  // a viewer 1e300 cm away, a light of energy 1e-320): for a directional light the global luminance and
+  // the CSF's factors at it (a point light's depends on the mesh: effective_energy checks it), and
+  // below, the pixels per degree and the model's functions over their working range.
   if (const auto* dl = std::get_if<DirectionalLight>(&s.light)) require_global_luminance(s, std::min(dl->energy, 1.0));
   const SakrisonCSF& fc = s.flat_csf;
   require(all_finite({fc.a, fc.f0, fc.p}) && fc.f0 > 0 && fc.p > 0, "flat_csf parameters must be finite, with f0, p > 0");
   const DalyMasking& fm = s.flat_masking;
   require(all_finite({fm.k1, fm.k2, fm.s, fm.b}) && fm.k1 > 0 && fm.k2 > 0 && fm.s > 0 && fm.b > 0,
           "flat_masking parameters must be finite and positive");
+  require_finite_model(s);
 }
+
+namespace {
+// Finite parameters can still make what the model computes overflow or vanish: a viewer at 1e30 cm
+// (1e28 pixels per degree), a CSF a0 of 1e-320, masking k1 of 1e308 each made every threshold NaN,
+// silently. The derived values are checked where the model works: the pixels per degree, and the CSF,
+// masking and threshold over the frequencies, contrasts and regularities it meets.
+void require_finite_model(const Scene& s) {
+  const double w = s.display.width_px, h = s.display.height_px;
+  const double ppd = s.viewer.distance_cm * std::tan(M_PI / 180.0) * std::sqrt(w * w + h * h) / (s.display.diagonal_in * 2.54);
+  require(std::isfinite(ppd) && ppd >= 1e-3 && ppd <= 1e6,
+          "the viewer distance and the display give " + std::to_string(ppd) +
+              " pixels per degree, outside [1e-3, 1e6] (check distance_cm and the display's size and resolution)");
+  // (Not at the Nyquist frequency: far above the peak the CSF rightly underflows to 0, nothing visible.)
+  const double l = s.display.peak_luminance;
+  for (const double f : {std::min(s.f_min, 1.0), 1.0, 4.0}) {
+    const double S = csf(f, l, s.csf);
+    require(std::isfinite(S) && S > 0, "the CSF (Eq. 9) is " + std::to_string(S) + " at " + std::to_string(f) +
+                                           " cpd: its parameters overflow or vanish");
+    for (const double c : {1e-4, 0.5})
+      for (const double r : {0.0, 1.0}) {
+        const double T = threshold(c, f, l, r, s.csf, s.masking);
+        require(std::isfinite(T) && T > 0, "the threshold (Eqs. 13-14) is " + std::to_string(T) + " at contrast " +
+                                               std::to_string(c) + ", " + std::to_string(f) + " cpd, regularity " +
+                                               std::to_string(r) + ": the masking parameters overflow or vanish");
+      }
+    const double Tf = threshold_flat(0.5, f, s.flat_csf, s.flat_masking);
+    require(std::isfinite(Tf) && Tf > 0, "the flat model's threshold is " + std::to_string(Tf) + " at " +
+                                             std::to_string(f) + " cpd: its CSF or masking parameters overflow or vanish");
+  }
+}
+}  // namespace
 
 ViewGeometry view_geometry(const Scene& s, const Mesh& mesh) {
   ViewGeometry g;

@@ -25,7 +25,9 @@ from ._core import (
     supported_extensions,
 )
 from . import data
-from .jnd import GrazingBandLights, HemisphereLights, jnd, jnd_defaults, jnd_many
+from .lights import GrazingBandLights, HemisphereLights, LightSet
+from .settings import JndSettings
+from .jnd import jnd, jnd_defaults, jnd_many
 from .visibility import Visibility, minkowski_score, visibility
 from .distance import SurfaceDistance, hausdorff, mrms, sample_surface, surface_distance
 from .noise import Noise, NoiseCalibration, angle_deficit, calibrate_noise, inject_noise, noise_pattern, roughness
@@ -67,6 +69,8 @@ __all__ = [
     "jnd_defaults",
     "jnd_many",
     "GrazingBandLights",
+    "JndSettings",
+    "LightSet",
     "HemisphereLights",
     "Visibility",
     "visibility",

@@ -13,7 +13,7 @@ import numpy
 import numpy.typing
 import os
 import typing
-__all__: list[str] = ['Adjacency', 'Cancelled', 'EdgeAnalysis', 'Error', 'FaceAnalysis', 'InputError', 'InputIndexError', 'JndResult', 'Mesh', 'MeshIOError', 'OutOfMemoryError', 'adaptive_subdivide', 'analyze_edges', 'analyze_faces', 'angle_deficit', 'available_memory', 'band_reference_angle', 'camera_facing_faces', 'csf', 'csf_flat', 'csf_peak', 'detection_probability', 'discrimination', 'displacement_probabilities', 'displacement_probability', 'extremes', 'face_extremes', 'has_openmp', 'jnd', 'jnd_defaults', 'jnd_many', 'light_directions', 'masking_slope', 'normalized_contrast', 'num_threads', 'point_light_defaults', 'quadric_decimate', 'refinement_directions', 'render', 'require_memory', 'roughness', 'roughness_defaults', 'scene_defaults', 'set_num_threads', 'simplify', 'simplify_defaults', 'subdivision_defaults', 'supported_extensions', 'threshold', 'threshold_flat', 'validate_scene', 'view_geometry']
+__all__: list[str] = ['Adjacency', 'Cancelled', 'EdgeAnalysis', 'Error', 'FaceAnalysis', 'InputError', 'InputIndexError', 'JndResult', 'Mesh', 'MeshIOError', 'OutOfMemoryError', 'adaptive_subdivide', 'analyze_edges', 'analyze_faces', 'angle_deficit', 'available_memory', 'band_reference_angle', 'camera_facing_faces', 'check_jnd_settings', 'csf', 'csf_flat', 'csf_peak', 'detection_probability', 'discrimination', 'displacement_probabilities', 'displacement_probability', 'extremes', 'face_extremes', 'has_openmp', 'jnd', 'jnd_defaults', 'jnd_many', 'light_directions', 'light_set_defaults', 'masking_slope', 'minkowski_score', 'normalized_contrast', 'num_threads', 'point_light_defaults', 'quadric_decimate', 'refinement_directions', 'render', 'require_memory', 'roughness', 'roughness_defaults', 'scene_defaults', 'set_num_threads', 'simplify', 'simplify_defaults', 'subdivision_defaults', 'supported_extensions', 'threshold', 'threshold_flat', 'validate_scene', 'view_geometry', 'visibility']
 class Adjacency:
     """
     Neighbourhood table in compressed sparse rows: row ``i`` is ``indices[offsets[i]:offsets[i + 1]]``,
@@ -349,6 +349,10 @@ def camera_facing_faces(mesh: Mesh, scene: typing.Any = None) -> numpy.typing.ND
     (M,) bool: the faces whose front the scene's camera sees ((camera - centroid) · n_f > 0); what
     unseen_faces='ignore' leaves out of the JND.
     """
+def check_jnd_settings(settings: typing.Any) -> None:
+    """
+    InputError naming the first setting of the dict (JndSettings.to_dict()) out of its range.
+    """
 def csf(f: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], l: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], scene: typing.Any = None) -> typing.Any:
     ...
 def csf_flat(f: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], scene: typing.Any = None) -> typing.Any:
@@ -359,11 +363,11 @@ def detection_probability(dc: typing.Annotated[numpy.typing.ArrayLike, numpy.flo
     ...
 def discrimination(c: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], r: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], scene: typing.Any = None) -> typing.Any:
     ...
-def displacement_probabilities(mesh: Mesh, displacements: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]", "flags.c_contiguous"], scene: typing.Any = None, dark_faces: str = 'count', unseen_faces: str = 'count') -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+def displacement_probabilities(mesh: Mesh, displacements: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]", "flags.c_contiguous"], scene: typing.Any = None, settings: typing.Any = None) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
     """
-    Per-vertex detection probability of each vertex's own displacement, moved alone.
+    Per-vertex detection probability of each vertex's own displacement, moved alone (settings: tau unused).
     """
-def displacement_probability(mesh: Mesh, vertex: typing.SupportsInt | typing.SupportsIndex, direction: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], t: typing.SupportsFloat | typing.SupportsIndex, scene: typing.Any = None, dark_faces: str = 'count', unseen_faces: str = 'count') -> tuple[float, int]:
+def displacement_probability(mesh: Mesh, vertex: typing.SupportsInt | typing.SupportsIndex, direction: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], t: typing.SupportsFloat | typing.SupportsIndex, scene: typing.Any = None, settings: typing.Any = None) -> tuple[float, int]:
     """
     (p, face): detection probability of moving one vertex by t along direction, and the deciding face.
     """
@@ -379,12 +383,12 @@ def has_openmp() -> bool:
     """
     True when the core was built with OpenMP.
     """
-def jnd(mesh: Mesh, scene: typing.Any = None, directions: typing.Any = None, tau: typing.SupportsFloat | typing.SupportsIndex = 0.95, dark_faces: str = 'count', progress: typing.Any = None, lights: typing.Any = None, search: str = 'fast', vertices: typing.Any = None, grid: typing.Any = None, unseen_faces: str = 'count') -> JndResult:
+def jnd(mesh: Mesh, scene: typing.Any = None, directions: typing.Any = None, settings: typing.Any = None, progress: typing.Any = None, vertices: typing.Any = None) -> JndResult:
     """
-    JND profile (MODEL_NOTES §7) by the fast or the reference search (the scene's light, or the minimum over a light set),
-    of every vertex or of the listed ``vertices`` only.
+    JND profile (MODEL_NOTES §7) under `settings` (JndSettings.to_dict(); None: the defaults), of every vertex or of
+    the listed ``vertices`` only.
     """
-def jnd_many(mesh: Mesh, scene: typing.Any = None, directions: collections.abc.Sequence[typing.Any] = [], tau: typing.SupportsFloat | typing.SupportsIndex = 0.95, dark_faces: str = 'count', progress: typing.Any = None, lights: typing.Any = None, search: str = 'fast', vertices: typing.Any = None, grid: typing.Any = None, unseen_faces: str = 'count') -> list:
+def jnd_many(mesh: Mesh, scene: typing.Any = None, directions: collections.abc.Sequence[typing.Any] = [], settings: typing.Any = None, progress: typing.Any = None, vertices: typing.Any = None) -> list:
     """
     JND profiles along several direction fields at once (None: the vertex normals), one result per field; the
     fast search shares each vertex's direction-independent state between them.
@@ -395,6 +399,10 @@ def light_directions(lights: typing.Any, normal: typing.Annotated[numpy.typing.A
     """
 def masking_slope(r: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], scene: typing.Any = None) -> typing.Any:
     ...
+def minkowski_score(theta: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], p: typing.SupportsFloat | typing.SupportsIndex = 2.0) -> float:
+    """
+    S = (mean theta^p)^(1/p) (Eq. 19), overflow-free.
+    """
 def normalized_contrast(vertices: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 3]"], faces: typing.Annotated[numpy.typing.ArrayLike, numpy.int32, "[m, 3]"], scene: typing.Any, reference: Mesh, normals: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 3]"] | None = None) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
     """
     Per-face c · csf(f, l) with the given vertex normals (None: area-weighted), camera and luminance fixed by `reference`.
@@ -455,8 +463,13 @@ def view_geometry(mesh: Mesh, scene: typing.Any = None) -> dict:
     """
     Derived viewing geometry (MODEL_NOTES §3).
     """
+def visibility(mesh: Mesh, displaced: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]", "flags.c_contiguous"], scene: typing.Any = None, settings: typing.Any = None, p: typing.SupportsFloat | typing.SupportsIndex = 2.0, progress: typing.Any = None) -> dict:
+    """
+    Eqs. 18-19: {theta, threshold, score, p} of moving the vertices to `displaced` (same connectivity).
+    """
 __version__: str = '0.1.0'
-jnd_defaults: dict = {'tau': 0.95, 'scan_start': 1e-06, 'scan_end': 0.1, 'bisection_tolerance': 0.0001}
+jnd_defaults: dict = {'tau': 0.95, 'dark_faces': 'count', 'unseen_faces': 'count', 'lights': None, 'search': 'fast', 'scan_start': 1e-06, 'scan_end': 0.1, 'bisection_tolerance': 0.0001}
+light_set_defaults: dict = {'band': {'type': 'band', 'n': 64, 'lo': 0.8, 'hi': 0.85, 'refine': 8}, 'hemisphere': {'type': 'hemisphere', 'n': 64}}
 roughness_defaults: dict = {'min_half_weight': 0.001, 'max_half_weight': 1000.0}
 simplify_defaults: dict = {'margin': 1.0, 'max_normal_deviation_deg': 90.0}
 subdivision_defaults: dict = {'max_rounds': 10, 'alpha': 0.75, 'contour_pixels': 1.0, 'min_pixels': 1.0}

@@ -51,7 +51,10 @@ import numpy as np
 
 from . import _core
 from ._files import atomic_write
+from .quantization import DEFAULT_BITS
+from .quantization import DEFAULT_SETTINGS as QUANTIZATION_SETTINGS
 from .scene import Scene
+from .settings import JndSettings, known_settings, resolve
 
 TASKS = ("analyze", "jnd", "quantize")
 SUMMARY_FIELDS = ["mesh", "name", "task", "status", "error", "vertices", "faces", "seconds", "threads", "cached"]
@@ -70,24 +73,16 @@ class Job:
     task: str
     name: str
     scene: Optional[Scene] = None
-    lights: Optional[Any] = None  # GrazingBandLights / HemisphereLights, None: the scene's light
-    bits: Sequence[int] = tuple(range(6, 21))
-    tau: float = 0.95
-    dark_faces: str = "count"
+    settings: JndSettings = JndSettings()  # the JND's: every task's, the light set included
+    bits: Sequence[int] = tuple(DEFAULT_BITS)
     out_dir: Optional[str] = None
     threads: int = 0  # OpenMP threads in the worker (0: leave as is)
     key: str = ""  # the settings' digest: a stored result counts only under the same settings
 
 
-def _lights_dict(lights) -> Optional[dict]:
-    """A light set as plain data (None: the scene's light)."""
-    return None if lights is None else {"kind": type(lights).__name__, **dataclasses.asdict(lights)}
-
-
-def settings_key(task: str, scene: Optional[Scene], lights, bits, tau: float, dark_faces: str) -> str:
+def settings_key(task: str, scene: Optional[Scene], settings: JndSettings, bits) -> str:
     """A digest of everything that determines a task's result (and the library version)."""
-    d = {"task": task, "scene": (scene or Scene()).to_dict(), "lights": _lights_dict(lights), "tau": tau,
-         "dark_faces": dark_faces, "version": _core.__version__}
+    d = {"task": task, "scene": (scene or Scene()).to_dict(), "settings": settings.to_dict(), "version": _core.__version__}
     if task == "quantize":
         d["bits"] = sorted(int(b) for b in bits)
     return hashlib.sha256(json.dumps(d, sort_keys=True, default=str).encode()).hexdigest()[:16]
@@ -209,14 +204,15 @@ def _run_task(job: Job, mesh) -> tuple:
                    "degenerate_faces": int(a.n_degenerate)}
         return figures, {"contrast": a.contrast, "frequency": a.frequency, "regularity": a.regularity,
                          "threshold": a.threshold}
+    lights = job.settings.lights
     if job.task == "jnd":
-        r = jnd(mesh, job.scene, lights=job.lights, tau=job.tau, dark_faces=job.dark_faces)
+        r = jnd(mesh, job.scene, settings=job.settings)
         t = np.asarray(r.threshold)
         med, lo, mean = _stats(t[~np.asarray(r.saturated)])
         figures = {"median_jnd": med, "min_jnd": lo, "mean_jnd": mean, "saturated": int(np.sum(r.saturated)),
-                   "lights": "scene" if job.lights is None else f"{type(job.lights).__name__}(n={job.lights.n})"}
+                   "lights": "scene" if lights is None else f"{type(lights).__name__}(n={lights.n})"}
         return figures, {"threshold": r.threshold, "saturated": r.saturated, "light_index": r.light_index}
-    q = select_quantization(mesh, job.scene, bits=job.bits, lights=job.lights, tau=job.tau, dark_faces=job.dark_faces)
+    q = select_quantization(mesh, job.scene, bits=job.bits, settings=job.settings)
     figures = {"bits": q.bits, "score": q.score, "step": q.step, "gltfpack_vp": q.gltfpack_vp,
                "levels": " ".join(f"{b}:{s:.4g}" for b, s in q.scores.items())}
     return figures, {"theta": q.theta[0] if q.bits is not None else np.zeros(0),
@@ -270,9 +266,8 @@ def _write_result(job: Job, row: dict, arrays: Dict[str, np.ndarray]) -> None:
         data = buf.getvalue()
         digest = hashlib.sha256(data).hexdigest()
         atomic_write(npath, lambda tmp: tmp.write_bytes(data))
-    doc = {"key": job.key, "arrays_sha256": digest, "row": row, "scene": (job.scene or Scene()).to_dict(), "settings": {
-        "lights": _lights_dict(job.lights),
-        "bits": list(job.bits), "tau": job.tau, "dark_faces": job.dark_faces}}
+    doc = {"key": job.key, "arrays_sha256": digest, "row": row, "scene": (job.scene or Scene()).to_dict(),
+           "settings": {**job.settings.to_dict(), "bits": list(job.bits)}}
     atomic_write(jpath, lambda tmp: tmp.write_text(json.dumps(doc, indent=1, default=_json_default, allow_nan=False)))
 
 
@@ -299,20 +294,26 @@ def _pool_worker_init(threads: int) -> None:
 
 
 def run(paths, task: str, scene: Optional[Scene] = None, client=None, out_dir=None, workers: Optional[int] = None,
-        threads: Optional[int] = None, lights: Any = "default", bits: Sequence[int] = range(6, 21), tau: float = 0.95,
-        dark_faces: str = "count", progress: Optional[Callable[[int, int, dict], None]] = None) -> List[dict]:
+        threads: Optional[int] = None, settings: Optional[JndSettings] = None, bits: Sequence[int] = DEFAULT_BITS,
+        progress: Optional[Callable[[int, int, dict], None]] = None, **conveniences) -> List[dict]:
     """Run ``task`` on every mesh of ``paths`` (a directory, a manifest or a list; see ``mesh_paths``) and
     return one summary row per mesh, in input order (also written to ``out_dir``/summary.csv and .json).
 
     ``client``: a ``distributed.Client`` to run on Dask; otherwise a local process pool of ``workers``
     processes (default: one per core; 1: in this process). ``threads``: OpenMP threads per worker (default:
-    the cores divided among the local workers; under Dask, 1). ``lights``: the JND's light set (default:
-    the scene's light, as the CLI; ``quantize`` uses `select_quantization`'s defaults).
+    the cores divided among the local workers; under Dask, 1). ``settings``: the JND's (default: the
+    task's own, ``JndSettings()`` for ``jnd``, `select_quantization`'s ``DEFAULT_SETTINGS`` for
+    ``quantize``), or its fields as keywords.
     ``progress(done, total, row)`` is called as each mesh finishes."""
     if task not in TASKS:
         raise _core.InputError(f"batch: task must be one of {', '.join(TASKS)}, got {task!r}")
-    if lights == "default":
-        lights = None
+    if isinstance(scene, dict):
+        scene = Scene.from_dict(scene)  # as every other function takes it (a dict failed with AttributeError)
+    elif scene is not None and not isinstance(scene, Scene):
+        raise _core.InputError(f"batch: scene must be a jndmesh.Scene or a dict, got {type(scene).__name__}")
+    settings = resolve(settings, QUANTIZATION_SETTINGS if task == "quantize" else JndSettings(),
+                       **known_settings(conveniences))
+    bits = _checked_bits(bits)
     files = _unique(mesh_paths(paths))
     if not files:
         raise _core.InputError(f"batch: no mesh found in {paths}")
@@ -326,13 +327,13 @@ def run(paths, task: str, scene: Optional[Scene] = None, client=None, out_dir=No
                                   or not 1 <= value <= most):
             raise _core.InputError(f"batch: {name} must be an integer in 1..{most}"
                                    f"{' (64 per core)' if client is None else ''}, got {value!r}")
-    settings = settings_key(task, scene, lights, bits, tau, dark_faces)
+    key = settings_key(task, scene, settings, bits)
     out = os.path.abspath(out_dir) if out_dir is not None else None
     if out is not None:
         _check_writable(out)  # before the work: a folder that cannot be written lost every computed row
     # Locked for the whole run, results and summary; SIGTERM takes Ctrl-C's way out.
     with _folder_lock(out), _sigterm_as_interrupt():
-        jobs = [Job(str(p), task, n, scene, lights, tuple(bits), tau, dark_faces, out, 0, mesh_key(settings, p))
+        jobs = [Job(str(p), task, n, scene, settings, tuple(bits), out, 0, mesh_key(key, p))
                 for p, n in zip(files, _names(files))]
 
         rows: List[Optional[dict]] = [stored_row(j) for j in jobs]
@@ -389,6 +390,23 @@ def run(paths, task: str, scene: Optional[Scene] = None, client=None, out_dir=No
         if out is not None:
             write_summary(result, out)
         return result
+
+
+def _checked_bits(bits) -> tuple:
+    """The levels as a sorted tuple, each an integer in [1, 30], or InputError before any work: a
+    range(6, 10**8) was walked whole first, and ['a'] or [nan] raised ValueError per mesh."""
+    if isinstance(bits, range) and (len(bits) > 30 or (len(bits) and (bits[0] < 1 or bits[-1] > 30))):
+        raise _core.InputError(f"batch: bits must be levels in [1, 30], got {bits!r}")
+    try:
+        levels = list(bits)
+    except TypeError:
+        raise _core.InputError(f"batch: bits must be a sequence of levels, got {bits!r}") from None
+    if not levels or len(levels) > 30:
+        raise _core.InputError(f"batch: bits must name 1 to 30 levels in [1, 30], got {len(levels)}")
+    for b in levels:
+        if isinstance(b, bool) or not isinstance(b, (int, np.integer)) or not 1 <= b <= 30:
+            raise _core.InputError(f"batch: bits must be integers in [1, 30], got {b!r}")
+    return tuple(sorted({int(b) for b in levels}))
 
 
 def _row(job: Job, **values) -> Dict[str, Any]:

@@ -22,8 +22,10 @@ import numpy as np
 from . import Error, InputError, Mesh, __version__, num_threads
 from ._files import atomic_write
 from .data import sample_mesh_path
+from .lights import GrazingBandLights, HemisphereLights
 from .model import analyze
 from .scene import Camera, DirectionalLight, Display, PointLight, Scene, Viewer
+from .settings import JndSettings
 
 
 def _load(path: str | None) -> tuple[Path, Mesh]:
@@ -67,12 +69,28 @@ def _scene(args: argparse.Namespace) -> Scene:
     return scene
 
 
-def _lights(args: argparse.Namespace):
-    from .jnd import GrazingBandLights, HemisphereLights
+def _settings(args: argparse.Namespace, default: JndSettings) -> JndSettings:
+    """The JND settings of a command: its application's ``default``, with each option given replacing its
+    field (--lights, --n-lights, --tau, --dark-faces, --unseen-faces; an option left out keeps the
+    default's value, so no default is retyped here)."""
+    lights = default.lights
+    kind, n = getattr(args, "lights", None), getattr(args, "n_lights", None)
+    if kind == "scene":
+        lights = None
+    elif kind in ("band", "hemisphere"):
+        lights = GrazingBandLights() if kind == "band" else HemisphereLights()
+    if n is not None:
+        if lights is None:
+            raise InputError("--n-lights needs a light set: --lights band or hemisphere")
+        lights = dataclasses.replace(lights, n=n)
+    return default.replace(lights="scene" if lights is None else lights, tau=getattr(args, "tau", None),
+                           dark_faces=getattr(args, "dark_faces", None),
+                           unseen_faces=getattr(args, "unseen_faces", None)).check()
 
-    kind = getattr(args, "lights", "scene")
-    n = getattr(args, "n_lights", 64)
-    return None if kind == "scene" else GrazingBandLights(n=n) if kind == "band" else HemisphereLights(n=n)
+
+def _lights_name(settings: JndSettings) -> str:
+    lights = settings.lights
+    return "scene" if lights is None else f"{'band' if isinstance(lights, GrazingBandLights) else 'hemisphere'} {lights.n}"
 
 
 def _progress(args: argparse.Namespace, label: str, unit: str = "vertex"):
@@ -133,11 +151,11 @@ def cmd_jnd(args: argparse.Namespace) -> int:
 
     path, mesh = _load(args.mesh)
     t0 = time.perf_counter()
-    r = jnd(mesh, _scene(args), lights=_lights(args), tau=args.tau, dark_faces=args.dark_faces,
-            progress=_progress(args, "jnd"))
+    settings = _settings(args, JndSettings())
+    r = jnd(mesh, _scene(args), settings=settings, progress=_progress(args, "jnd"))
     seconds = time.perf_counter() - t0
     t = np.asarray(r.threshold)
-    info = {"mesh": str(path), "vertices": mesh.n_vertices, "lights": args.lights, "seconds": seconds,
+    info = {"mesh": str(path), "vertices": mesh.n_vertices, "lights": _lights_name(settings), "seconds": seconds,
             "saturated": int(np.count_nonzero(r.saturated)), "threshold": _summary(t),
             "threshold_relative": _summary(t / mesh.diagonal), "decided_by_dark_face": int(np.count_nonzero(r.decided_by_dark_face))}
     if args.npz:
@@ -152,7 +170,7 @@ def cmd_jnd(args: argparse.Namespace) -> int:
                                      "saturated": np.asarray(r.saturated, dtype=np.float64)})
         info["ply"] = args.ply
     st = info["threshold_relative"]
-    return _emit(args, info, [f"{path}: {mesh.n_vertices:,} vertices, {args.lights} light(s), {seconds:.2f} s",
+    return _emit(args, info, [f"{path}: {mesh.n_vertices:,} vertices, {info['lights']} light(s), {seconds:.2f} s",
                               f"JND / D: median {st['median']:.3g}, p5 {st['p5']:.3g}, p95 {st['p95']:.3g}; "
                               f"{info['saturated']:,} saturated"])
 
@@ -164,8 +182,7 @@ def cmd_visibility(args: argparse.Namespace) -> int:
     other = Mesh.load(args.distorted)
     distorted = np.asarray(other.vertices) if (other.n_vertices == mesh.n_vertices and
                                                 np.array_equal(other.faces, mesh.faces)) else other
-    v = visibility(mesh, distorted, _scene(args), p=args.p, tau=args.tau, dark_faces=args.dark_faces,
-                   lights=_lights(args), probabilities=False)
+    v = visibility(mesh, distorted, _scene(args), p=args.p, settings=_settings(args, JndSettings()), probabilities=False)
     info = {"mesh": str(path), "distorted": args.distorted, "score": v.score, "visible": v.visible,
             "same_connectivity": not isinstance(distorted, Mesh), "theta": _summary(v.theta)}
     if args.npz:
@@ -185,9 +202,10 @@ def cmd_noise(args: argparse.Namespace) -> int:
 
     path, mesh = _load(args.mesh)
     scene = _scene(args)
+    settings = _settings(args, JndSettings())
     if args.calibrate:
         cal = calibrate_noise(mesh, args.mode or "all", scene, direction=args.direction,
-                              seed=args.seed, lights=_lights(args), verify=True, progress=_progress(args, "noise (JND)"))
+                              seed=args.seed, settings=settings, verify=True, progress=_progress(args, "noise (JND)"))
         info = {"mesh": str(path), "calibration": {m: {"beta": c.beta, "score": c.score, "mrms": c.mrms,
                                                         "mrms_relative": c.mrms_relative, "hausdorff": c.hausdorff}
                                                     for m, c in cal.items()}}
@@ -198,7 +216,7 @@ def cmd_noise(args: argparse.Namespace) -> int:
         raise InputError("noise: --mode all needs --calibrate")
     args.mode = args.mode or "jnd"
     noise = inject_noise(mesh, args.mode, args.beta, direction=args.direction, seed=args.seed, scene=scene,
-                         lights=_lights(args), progress=_progress(args, "noise (JND)"))
+                         settings=settings, progress=_progress(args, "noise (JND)"))
     info = {"mesh": str(path), "mode": args.mode, "beta": args.beta, "seed": args.seed,
             "magnitude": _summary(noise.magnitude)}
     if args.out:
@@ -208,23 +226,22 @@ def cmd_noise(args: argparse.Namespace) -> int:
 
 
 def cmd_quantize(args: argparse.Namespace) -> int:
-    from .quantization import select_quantization
+    from .quantization import DEFAULT_SETTINGS, select_quantization
 
     path, mesh = _load(args.mesh)
+    settings = _settings(args, DEFAULT_SETTINGS)
     if args.bits is not None:
         # One given level: its score, and the quantized mesh.
         from .quantization import level_visibility, quantization_grid
 
         grid = quantization_grid(mesh)
-        score, _ = level_visibility([mesh], grid, args.bits, _scene(args), _lights(args), 0.95, args.dark_faces, 2.0,
-                                    unseen_faces=args.unseen_faces)
+        score, _ = level_visibility([mesh], grid, args.bits, _scene(args), settings)
         info = {"mesh": str(path), "bits": args.bits, "score": score, "visible": score > 1.0, "step": grid.step(args.bits)}
         if args.out:
             info["out"] = _save_mesh(args.out, grid.quantize(mesh.vertices, args.bits), mesh.faces)
         return _emit(args, info, [f"{args.bits} bits per coordinate: S = {score:.4g} ({'visible' if score > 1 else 'invisible'})"])
-    q = select_quantization(mesh, _scene(args), bits=range(args.min_bits, args.max_bits + 1), lights=_lights(args),
-                            dark_faces=args.dark_faces, progress=_progress(args, "quantize (JND per level)"),
-                            unseen_faces=args.unseen_faces)
+    q = select_quantization(mesh, _scene(args), bits=_bits(args), settings=settings,
+                            progress=_progress(args, "quantize (JND per level)"))
     info = {"mesh": str(path), "bits": q.bits, "scores": {str(b): s for b, s in q.scores.items()},
             "step": q.step, "origin": q.grid.origin.tolist(), "side": q.grid.side, "gltfpack_vp": q.gltfpack_vp}
     if args.out and q.bits is not None:
@@ -232,8 +249,7 @@ def cmd_quantize(args: argparse.Namespace) -> int:
     if args.draco and q.bits is not None:
         from .draco import encode_draco
 
-        d = encode_draco(mesh, args.draco, _scene(args), bits=q.bits, lights=_lights(args), grid=q.grid,
-                         dark_faces=args.dark_faces, unseen_faces=args.unseen_faces)
+        d = encode_draco(mesh, args.draco, _scene(args), bits=q.bits, settings=settings, grid=q.grid)
         info["draco"] = {"path": args.draco, "bytes": d.size, "score": d.score}
     if args.plot:
         from .plots import plot_quantization
@@ -264,7 +280,7 @@ def cmd_simplify(args: argparse.Namespace) -> int:
     from .simplification import simplify
 
     path, mesh = _load(args.mesh)
-    s = simplify(mesh, _scene(args), target_faces=args.target_faces, lights=_lights(args), dark_faces=args.dark_faces,
+    s = simplify(mesh, _scene(args), target_faces=args.target_faces, settings=_settings(args, JndSettings()),
                  progress=_progress(args, "simplify (JND)"))
     info = {"mesh": str(path), "faces": s.mesh.n_faces, "score": s.score, "margin": s.margin}
     if args.out:
@@ -286,7 +302,8 @@ def cmd_render(args: argparse.Namespace) -> int:
     if args.values == "jnd":
         from .jnd import jnd
 
-        values = np.asarray(jnd(mesh, scene, lights=_lights(args), progress=_progress(args, "jnd")).threshold) / mesh.diagonal
+        values = np.asarray(jnd(mesh, scene, settings=_settings(args, JndSettings()),
+                                progress=_progress(args, "jnd")).threshold) / mesh.diagonal
         label = "JND / D"
     elif args.values != "shading":
         values = np.asarray(getattr(analyze(mesh, scene), args.values))
@@ -412,10 +429,11 @@ def cmd_analyze(args: argparse.Namespace) -> int:
 def cmd_batch(args: argparse.Namespace) -> int:
     from . import batch
 
+    from .quantization import DEFAULT_SETTINGS
+
     scene = _scene(args)
-    lights = "default" if args.lights == "default" else _lights(args)
-    if args.min_bits > args.max_bits:
-        raise InputError("--min-bits must not exceed --max-bits")
+    settings = _settings(args, DEFAULT_SETTINGS if args.task == "quantize" else JndSettings())
+    bits = _bits(args)
     bar = _progress(args, f"batch {args.task}", unit="mesh")
 
     def progress(done, total, row):
@@ -434,8 +452,7 @@ def cmd_batch(args: argparse.Namespace) -> int:
                                        dashboard_address=None)
                 client = Client(cluster)
         rows = batch.run(args.input, args.task, scene, client=client, out_dir=args.out, workers=args.workers,
-                         threads=args.threads, lights=lights, bits=range(args.min_bits, args.max_bits + 1),
-                         tau=args.tau, dark_faces=args.dark_faces, progress=progress)
+                         threads=args.threads, settings=settings, bits=bits, progress=progress)
     finally:
         if bar is not None:
             bar.close()
@@ -501,11 +518,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_noise)
     p = sub.add_parser("quantize", help="lowest invisible quantization level (paper §5.2)")
     _common(p, model=True)
-    p.add_argument("--unseen-faces", choices=["count", "ignore"], default="ignore",
-                   help="the faces the camera does not see: ignored (a fixed view, the paper's figures) or counted "
-                        "(default: %(default)s)")
-    p.add_argument("--min-bits", type=int, default=6)
-    p.add_argument("--max-bits", type=int, default=20)
+    _bit_options(p)
     p.add_argument("--bits", type=int, help="evaluate only this level (score, and --out the quantized mesh)")
     p.add_argument("--out", help="write the quantized mesh here")
     p.add_argument("--draco", help="also write a Draco file at that level (checked after decoding)")
@@ -545,9 +558,8 @@ def build_parser() -> argparse.ArgumentParser:
     x = e.add_mutually_exclusive_group()
     x.add_argument("--dask", choices=["local"], help="run on a Dask LocalCluster of --workers processes")
     x.add_argument("--scheduler", help="run on the Dask scheduler at this address (tcp://host:port)")
-    _scene_options(p, model=True, default_lights="default")
-    p.add_argument("--min-bits", type=int, default=6)
-    p.add_argument("--max-bits", type=int, default=20)
+    _scene_options(p, model=True)
+    _bit_options(p)
     p.set_defaults(func=cmd_batch)
     p = sub.add_parser("csf", help="plot the contrast sensitivity (Eq. 9) and, with --masking, the masking (Eq. 13)")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout and nothing else")
@@ -561,14 +573,32 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _common(p: argparse.ArgumentParser, model: bool = False, default_lights: str = "scene") -> None:
+def _common(p: argparse.ArgumentParser, model: bool = False) -> None:
     """The mesh, --json and the scene options every model command takes."""
     p.add_argument("mesh", nargs="?", help="mesh file (default: the bundled sample mesh)")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout and nothing else")
-    _scene_options(p, model, default_lights)
+    _scene_options(p, model)
 
 
-def _scene_options(p: argparse.ArgumentParser, model: bool = False, default_lights: str = "scene") -> None:
+def _bit_options(p: argparse.ArgumentParser) -> None:
+    """The quantization levels tried (default: jndmesh.quantization.DEFAULT_BITS)."""
+    from .quantization import DEFAULT_BITS
+
+    p.add_argument("--min-bits", type=int, help=f"lowest level tried (default {min(DEFAULT_BITS)})")
+    p.add_argument("--max-bits", type=int, help=f"highest level tried (default {max(DEFAULT_BITS)})")
+
+
+def _bits(args: argparse.Namespace) -> range:
+    from .quantization import DEFAULT_BITS
+
+    lo = min(DEFAULT_BITS) if args.min_bits is None else args.min_bits
+    hi = max(DEFAULT_BITS) if args.max_bits is None else args.max_bits
+    if lo > hi:
+        raise InputError("--min-bits must not exceed --max-bits")
+    return range(lo, hi + 1)
+
+
+def _scene_options(p: argparse.ArgumentParser, model: bool = False) -> None:
     g = p.add_argument_group("scene (over --config)")
     g.add_argument("--config", help="scene file (.toml or .json, see jndmesh.Scene.save)")
     g.add_argument("--distance-cm", type=float, help="eye to display distance")
@@ -578,14 +608,16 @@ def _scene_options(p: argparse.ArgumentParser, model: bool = False, default_ligh
     g.add_argument("--energy", type=float, help="light energy")
     g.add_argument("--fov", type=float, help="camera vertical field of view, degrees")
     if model:
-        choices = ["scene", "band", "hemisphere"] + (["default"] if default_lights == "default" else [])
-        g.add_argument("--lights", choices=choices, default=default_lights,
-                       help="the JND's lights: the scene's, or light-independent (default: "
-                            + ("scene; batch quantize also ignores the faces the camera does not see"
-                               if default_lights == "default" else default_lights) + ")")
-        g.add_argument("--n-lights", type=int, default=64)
-        g.add_argument("--tau", type=float, default=0.95)
-        g.add_argument("--dark-faces", choices=["count", "ignore"], default="count")
+        # Left out, each keeps the command's own default (jndmesh.JndSettings, or the application's:
+        # quantize ignores the faces the camera does not see).
+        j = p.add_argument_group("JND settings (default: the command's, see jndmesh.JndSettings)")
+        j.add_argument("--lights", choices=["scene", "band", "hemisphere"],
+                       help="the JND's lights: the scene's, or a light-independent set")
+        j.add_argument("--n-lights", type=int, help="lights in the set (default: GrazingBandLights' / HemisphereLights')")
+        j.add_argument("--tau", type=float, help="detection probability of the threshold")
+        j.add_argument("--dark-faces", choices=["count", "ignore"], help="faces unlit before the move")
+        j.add_argument("--unseen-faces", choices=["count", "ignore"],
+                       help="faces the camera does not see (quantize and batch quantize ignore them)")
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -596,8 +628,10 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print(f"jndmesh {args.command}: interrupted", file=sys.stderr)
         return 130
-    except (Error, OSError, ValueError) as exc:
+    except (Error, OSError, ValueError, TypeError, OverflowError) as exc:
+        # One line whatever failed (an option beyond what the core takes gave pybind11's many-line
+        # "incompatible function arguments", with the whole scene); --debug shows the traceback.
         if args.debug:
             raise
-        print(f"jndmesh {args.command}: error: {exc}", file=sys.stderr)
+        print(f"jndmesh {args.command}: error: {' '.join(str(exc).split())[:500]}", file=sys.stderr)
         return 1

@@ -13,6 +13,8 @@ from typing import Optional, Tuple, Union
 import numpy as np
 
 from . import _core
+from ._checks import integer
+from ._checks import seed as checked_seed
 
 SurfaceLike = Union[_core.Mesh, Tuple[np.ndarray, np.ndarray]]
 
@@ -36,8 +38,18 @@ def _arrays(surface: SurfaceLike, what: str) -> Tuple[np.ndarray, np.ndarray]:
 def sample_surface(vertices: np.ndarray, faces: np.ndarray, n: int, seed: int = 0) -> np.ndarray:
     """n points drawn uniformly over the surface (faces chosen by area, uniform barycentrics by the
     square-root rule), from a seeded generator. Zero-area faces are never chosen."""
+    n = integer("n (samples)", n, 1, 10**10)
+    seed = checked_seed(seed)
     V = np.asarray(vertices, dtype=np.float64)
-    F = np.asarray(faces, dtype=np.int64)
+    F = np.asarray(faces)
+    if V.ndim != 2 or V.shape[1] != 3 or not np.all(np.isfinite(V)):
+        raise _core.InputError(f"vertices must be a finite (N, 3) array, got shape {V.shape}")
+    if F.ndim != 2 or F.shape[1] != 3 or (F.size and F.dtype.kind not in "iu"):
+        raise _core.InputError(f"faces must be an (M, 3) integer array, got shape {F.shape} dtype {F.dtype}")
+    F = F.astype(np.int64)
+    if F.size and (F.min() < 0 or F.max() >= len(V)):  # numpy's IndexError before
+        bad = int(np.flatnonzero((F < 0).any(axis=1) | (F >= len(V)).any(axis=1))[0])
+        raise _core.InputIndexError(f"face {bad} refers to vertex {F[bad].tolist()}, but there are {len(V)} vertices")
     a, b, c = V[F[:, 0]], V[F[:, 1]], V[F[:, 2]]
     area = 0.5 * np.linalg.norm(np.cross(b - a, c - a), axis=1)
     total = area.sum()
@@ -87,9 +99,11 @@ def surface_distance(a: SurfaceLike, b: SurfaceLike, samples: Optional[int] = No
     each (default: 10 per face of the larger mesh, at least 100 000), plus every vertex for the maxima."""
     Va, Fa = _arrays(a, "a")
     Vb, Fb = _arrays(b, "b")
-    n = samples if samples is not None else max(DEFAULT_MIN_SAMPLES, DEFAULT_SAMPLES_PER_FACE * max(len(Fa), len(Fb)))
-    if n < 1:
-        raise _core.InputError(f"samples must be positive, got {n}")
+    n = (integer("samples", samples, 1, 10**10) if samples is not None
+         else max(DEFAULT_MIN_SAMPLES, DEFAULT_SAMPLES_PER_FACE * max(len(Fa), len(Fb))))
+    seed = checked_seed(seed)
+    if seed == 2**63 - 1:
+        raise _core.InputError("seed must be below 2**63 - 1 (the second surface uses seed + 1)")
     Pa = sample_surface(Va, Fa, n, seed)
     Pb = sample_surface(Vb, Fb, n, seed + 1)
     rms_ab, max_ab = _one_sided(Pa, Vb, Fb)

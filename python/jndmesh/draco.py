@@ -19,10 +19,10 @@ import numpy as np
 
 from . import _core
 from ._files import atomic_write
-from .jnd import GrazingBandLights, HemisphereLights
-from .model import SceneLike
-from .quantization import (GLTFPACK_MAX_BITS, QuantizationGrid, QuantizationResult, _check_bits, quantization_grid,
-                           select_quantization)
+from .scene import SceneLike
+from .quantization import (DEFAULT_BITS, DEFAULT_SETTINGS, GLTFPACK_MAX_BITS, QuantizationGrid, QuantizationResult,
+                           _check_bits, quantization_grid, select_quantization)
+from .settings import JndSettings, known_settings, resolve
 from .visibility import visibility
 
 
@@ -70,8 +70,11 @@ def draco_roundtrip(mesh: _core.Mesh, bits: int, grid: QuantizationGrid, compres
     ``bits`` in [1, 30] (Draco's 0 would store the positions unquantized), ``compression_level`` in [0, 10]."""
     bits = _check_bits(bits)
     compression_level = _check_compression_level(compression_level)
+    if not isinstance(grid, QuantizationGrid):
+        raise _core.InputError(f"grid must be a jndmesh.QuantizationGrid, got {type(grid).__name__}")
     DracoPy = _draco()
     V = np.asarray(mesh.vertices, dtype=np.float64)
+    grid.quantize(V, bits)  # InputError for a grid that does not hold the mesh (Draco clamped it silently)
     F = np.asarray(mesh.faces, dtype=np.uint32)
     data = DracoPy.encode(V, F, quantization_bits=int(bits), compression_level=int(compression_level),
                           quantization_range=float(grid.side), quantization_origin=[float(x) for x in grid.origin],
@@ -89,19 +92,18 @@ def encode_draco(
     path: Union[str, os.PathLike],
     scene: SceneLike = None,
     bits: Optional[int] = None,
-    lights: Optional[Union[GrazingBandLights, HemisphereLights]] = None,
+    settings: Optional[JndSettings] = None,
     grid: Optional[QuantizationGrid] = None,
     compression_level: int = 7,
-    tau: float = 0.95,
-    dark_faces: str = "count",
     p: float = 2.0,
-    levels=range(6, 21),
+    levels=DEFAULT_BITS,
     progress=None,
-    unseen_faces: str = "ignore",
+    **conveniences,
 ) -> DracoResult:
     """Write ``mesh`` as a Draco file at the lowest invisible quantization level (or at ``bits``) and
-    check the decoded positions with `visibility` under the same scene, lights and ``unseen_faces``
-    (defaults as for `select_quantization`)."""
+    check the decoded positions with `visibility` under the same scene and JND ``settings`` (default
+    `select_quantization`'s, ``DEFAULT_SETTINGS``; or their fields as keywords)."""
+    settings = resolve(settings, DEFAULT_SETTINGS, **known_settings(conveniences))
     path = Path(path)
     compression_level = _check_compression_level(compression_level)
     if bits is not None:
@@ -109,8 +111,7 @@ def encode_draco(
     grid = grid or quantization_grid(mesh)
     selection = None
     if bits is None:
-        selection = select_quantization(mesh, scene, bits=levels, lights=lights, tau=tau, dark_faces=dark_faces, p=p,
-                                        grid=grid, progress=progress, unseen_faces=unseen_faces)
+        selection = select_quantization(mesh, scene, bits=levels, settings=settings, p=p, grid=grid, progress=progress)
         if selection.bits is None:
             raise _core.Error(f"no quantization level in {min(levels)}..{max(levels)} bits is invisible "
                               f"(S = {selection.scores[max(levels)]:.3g} at {max(levels)} bits)")
@@ -118,8 +119,7 @@ def encode_draco(
     bumped = 0
     while True:
         data, decoded = draco_roundtrip(mesh, bits, grid, compression_level)
-        score = visibility(mesh, decoded, scene, p=p, tau=tau, dark_faces=dark_faces, lights=lights,
-                           probabilities=False, progress=progress, unseen_faces=unseen_faces).score
+        score = visibility(mesh, decoded, scene, p=p, settings=settings, probabilities=False, progress=progress).score
         if score <= 1.0 or selection is None or bits >= 30:
             break
         bits, bumped = bits + 1, bumped + 1

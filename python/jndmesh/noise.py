@@ -19,13 +19,15 @@ from typing import Dict, Iterable, Optional, Tuple, Union
 import numpy as np
 
 from . import _core
+from ._checks import real
+from ._checks import seed as checked_seed
 from .distance import surface_distance
-from .jnd import GrazingBandLights, HemisphereLights, jnd
-from .model import SceneLike
+from .jnd import jnd
+from .scene import SceneLike
+from .settings import JndSettings, known_settings, resolve
 from .visibility import minkowski_score, visibility
 
 MODES = ("uniform", "roughness", "jnd")
-LightSetLike = Optional[Union[GrazingBandLights, HemisphereLights]]
 
 
 def roughness(mesh: _core.Mesh, min_half_weight: Optional[float] = None, max_half_weight: Optional[float] = None) -> np.ndarray:
@@ -33,8 +35,8 @@ def roughness(mesh: _core.Mesh, min_half_weight: Optional[float] = None, max_hal
     with K the angle deficit and w the cotangent weights, each half cot/2 clamped to
     [min_half_weight, max_half_weight] (defaults from C++: 0.001, 1000). 0 for unreferenced vertices."""
     d = _core.roughness_defaults
-    lo = d["min_half_weight"] if min_half_weight is None else float(min_half_weight)
-    hi = d["max_half_weight"] if max_half_weight is None else float(max_half_weight)
+    lo = d["min_half_weight"] if min_half_weight is None else real("min_half_weight", min_half_weight, 0.0, None)
+    hi = d["max_half_weight"] if max_half_weight is None else real("max_half_weight", max_half_weight, 0.0, None)
     return _core.roughness(mesh, lo, hi)
 
 
@@ -66,7 +68,7 @@ def noise_pattern(mesh: _core.Mesh, direction: Union[str, np.ndarray] = "normal"
     triples). ``direction`` is "normal" (the vertex normals), "random" or an (N, 3) array (normalized
     here). Unreferenced vertices (zero normal) get a zero direction: they never move."""
     n = mesh.n_vertices
-    rng = np.random.default_rng(seed)
+    rng = np.random.default_rng(checked_seed(seed))
     sign = (rng.integers(0, 2, size=n) * 2 - 1).astype(np.float64)
     if isinstance(direction, str):
         if direction == "normal":
@@ -100,19 +102,17 @@ def _unit_magnitude(mode: str, mesh: _core.Mesh, thresholds: Optional[np.ndarray
 
 
 def _check_beta(beta: float) -> float:
-    beta = float(beta)
-    if not (np.isfinite(beta) and beta >= 0):
-        raise _core.InputError(f"beta must be a finite non-negative number, got {beta}")
-    return beta
+    # At most 1e6 times the modulation (beta = 1e308 put vertices near 1e307, with an overflow warning).
+    return real("beta", beta, 0.0, 1e6)
 
 
-def _pattern_thresholds(mesh, scene, sign, d, lights, tau, dark_faces, progress) -> np.ndarray:
+def _pattern_thresholds(mesh, scene, sign, d, settings: JndSettings, progress) -> np.ndarray:
     """jnd(v_i; rnd_i dir_i): each vertex's JND along the direction it moves (normal for the unmoved)."""
     u = sign[:, None] * d
     still = ~u.any(axis=1)
     u[still] = np.asarray(mesh.vertex_normals)[still]
     u[still & ~u.any(axis=1)] = (0.0, 0.0, 1.0)  # unreferenced: any direction, the threshold is unused
-    return np.array(jnd(mesh, scene, direction=u, tau=tau, dark_faces=dark_faces, lights=lights, progress=progress).threshold)
+    return np.array(jnd(mesh, scene, direction=u, settings=settings, progress=progress).threshold)
 
 
 def inject_noise(
@@ -122,19 +122,20 @@ def inject_noise(
     direction: Union[str, np.ndarray] = "normal",
     seed: int = 0,
     scene: SceneLike = None,
-    lights: LightSetLike = None,
-    tau: float = 0.95,
-    dark_faces: str = "count",
+    settings: Optional[JndSettings] = None,
     progress=None,
+    **conveniences,
 ) -> Noise:
     """Eqs. 16-17: displace every vertex by ``rnd * M(v) * dir``; ``M`` is ``beta`` ("uniform"),
     ``beta * roughness(v)`` ("roughness") or ``beta * jnd(v; rnd dir)`` ("jnd", under ``scene`` and
-    ``lights`` as in `jnd`). ``direction`` and ``seed`` as in `noise_pattern`. The mesh is not modified."""
+    the JND ``settings`` as in `jnd`, or their fields as keywords). ``direction`` and ``seed`` as in
+    `noise_pattern`. The mesh is not modified."""
+    settings = resolve(settings, JndSettings(), **known_settings(conveniences))
     if mode not in MODES:
         raise _core.InputError(f"mode must be one of {', '.join(MODES)}, got {mode!r}")
     beta = _check_beta(beta)
     sign, d = noise_pattern(mesh, direction, seed)
-    thresholds = _pattern_thresholds(mesh, scene, sign, d, lights, tau, dark_faces, progress) if mode == "jnd" else None
+    thresholds = _pattern_thresholds(mesh, scene, sign, d, settings, progress) if mode == "jnd" else None
     magnitude = beta * _unit_magnitude(mode, mesh, thresholds)
     V = np.asarray(mesh.vertices, dtype=np.float64)
     displaced = V + (sign * magnitude)[:, None] * d
@@ -162,24 +163,24 @@ def calibrate_noise(
     scene: SceneLike = None,
     direction: Union[str, np.ndarray] = "normal",
     seed: int = 0,
-    lights: LightSetLike = None,
-    tau: float = 0.95,
-    dark_faces: str = "count",
+    settings: Optional[JndSettings] = None,
     p: float = 2.0,
     samples: Optional[int] = None,
     verify: bool = True,
     progress=None,
+    **conveniences,
 ) -> Dict[str, NoiseCalibration]:
     """For each mode ("all": uniform, roughness, jnd), the beta at which the injected noise reaches
     S = 1 (the paper's Fig. 9 protocol with the model as observer) and the MRMS it then injects.
-    All modes share the seed's pattern of signs and directions, hence one JND profile. Returns
-    {mode: NoiseCalibration}."""
+    All modes share the seed's pattern of signs and directions, hence one JND profile (under the JND
+    ``settings``, or their fields as keywords). Returns {mode: NoiseCalibration}."""
+    settings = resolve(settings, JndSettings(), **known_settings(conveniences))
     modes = MODES if mode == "all" else ((mode,) if isinstance(mode, str) else tuple(mode))
     for m in modes:
         if m not in MODES:
             raise _core.InputError(f"mode must be one of {', '.join(MODES)} or 'all', got {m!r}")
     sign, d = noise_pattern(mesh, direction, seed)
-    thresholds = _pattern_thresholds(mesh, scene, sign, d, lights, tau, dark_faces, progress)
+    thresholds = _pattern_thresholds(mesh, scene, sign, d, settings, progress)
     moving = d.any(axis=1)
     V = np.asarray(mesh.vertices, dtype=np.float64)
     out = {}
@@ -195,8 +196,7 @@ def calibrate_noise(
                       mode=m, beta=beta, seed=seed)
         score = float("nan")
         if verify:
-            score = visibility(mesh, noise.vertices, scene, p=p, tau=tau, dark_faces=dark_faces, lights=lights,
-                               probabilities=False).score
+            score = visibility(mesh, noise.vertices, scene, p=p, settings=settings, probabilities=False).score
         dist = surface_distance(mesh, (noise.vertices, np.asarray(mesh.faces)), samples=samples, seed=seed)
         out[m] = NoiseCalibration(mode=m, beta=beta, score=score, mrms=dist.mrms, mrms_relative=dist.mrms / mesh.diagonal,
                                   hausdorff=dist.hausdorff, noise=noise)

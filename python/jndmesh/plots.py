@@ -11,7 +11,8 @@ from typing import Optional, Sequence, Union
 import numpy as np
 
 from ._files import atomic_write
-from .model import SceneLike, csf, discrimination
+from .scene import SceneLike
+from .model import csf, discrimination
 
 
 def _figure():

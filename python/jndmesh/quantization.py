@@ -34,8 +34,10 @@ from typing import Dict, List, Optional, Sequence, Union
 import numpy as np
 
 from . import _core
-from .jnd import GrazingBandLights, HemisphereLights, jnd_many
-from .model import SceneLike
+from .jnd import jnd_many
+from .scene import SceneLike
+from .settings import JndSettings, known_settings, resolve
+from ._checks import integer, real
 from .visibility import check_minkowski_exponent, minkowski_score
 
 MeshOrMeshes = Union[_core.Mesh, Sequence[_core.Mesh]]
@@ -54,10 +56,11 @@ class QuantizationGrid:
         origin = np.asarray(self.origin, dtype=np.float64).reshape(-1)
         if origin.shape != (3,) or not np.all(np.isfinite(origin)):
             raise _core.InputError(f"grid origin must be 3 finite numbers, got {self.origin!r}")
-        if not (np.isfinite(self.side) and self.side > 0):
-            raise _core.InputError(f"grid side must be a positive finite number, got {self.side!r}")
+        side = real("grid side", self.side, 0.0, None, lo_open=True)
+        if not side >= 1e-150 * max(1.0, float(np.abs(origin).max())):
+            raise _core.InputError(f"grid side {side!r} is too small for its origin {origin.tolist()} (steps would round to 0)")
         object.__setattr__(self, "origin", origin)
-        object.__setattr__(self, "side", float(self.side))
+        object.__setattr__(self, "side", side)
 
     def step(self, bits: int) -> float:
         """Grid spacing at ``bits`` per coordinate: side / (2^bits - 1)."""
@@ -74,9 +77,7 @@ class QuantizationGrid:
 
 
 def _check_bits(bits) -> int:
-    if isinstance(bits, (bool, np.bool_)) or int(bits) != bits or not 1 <= int(bits) <= 30:
-        raise _core.InputError(f"bits must be an integer in [1, 30], got {bits!r}")
-    return int(bits)
+    return integer("bits", bits, 1, 30)
 
 
 def _as_list(meshes: MeshOrMeshes) -> List[_core.Mesh]:
@@ -129,16 +130,24 @@ class QuantizationResult:
         return None if self.bits is None else self.scores[self.bits]
 
 
-def level_visibility(meshes: List[_core.Mesh], grid: QuantizationGrid, bits: int, scene, lights, tau, dark_faces, p,
-                     progress=None, sample: Optional[List[np.ndarray]] = None, unseen_faces: str = "ignore"):
+#: The levels tried by default, bits per coordinate (the paper's Fig. 10 axis and beyond).
+DEFAULT_BITS = range(6, 21)
+
+#: The JND settings of the quantization search: JndSettings' defaults, except that the faces the scene's
+#: camera does not see are ignored (the paper's Figs. 10-12 are fixed views; docs/model.md, "Agreement
+#: with the paper"). Pass ``settings=`` (or ``unseen_faces="count"``) for an interactive viewer.
+DEFAULT_SETTINGS = JndSettings(unseen_faces="ignore")
+
+
+def level_visibility(meshes: List[_core.Mesh], grid: QuantizationGrid, bits: int, scene, settings: JndSettings,
+                     p: float = 2.0, progress=None, sample: Optional[List[np.ndarray]] = None):
     """S (pooled over all vertices of all meshes) and per-mesh ϑ at one level; with ``sample`` (vertex
     indices per mesh), S and ϑ of those vertices only."""
-    return levels_visibility(meshes, grid, [bits], scene, lights, tau, dark_faces, p, progress, sample, unseen_faces)[0]
+    return levels_visibility(meshes, grid, [bits], scene, settings, p, progress, sample)[0]
 
 
-def levels_visibility(meshes: List[_core.Mesh], grid: QuantizationGrid, bits: Sequence[int], scene, lights, tau,
-                      dark_faces, p, progress=None, sample: Optional[List[np.ndarray]] = None,
-                      unseen_faces: str = "ignore"):
+def levels_visibility(meshes: List[_core.Mesh], grid: QuantizationGrid, bits: Sequence[int], scene,
+                      settings: JndSettings, p: float = 2.0, progress=None, sample: Optional[List[np.ndarray]] = None):
     """``level_visibility`` of several levels, [(S, per-mesh ϑ)] in the order of ``bits``: their JND
     profiles come from one pass over each mesh (``jnd_many``), which shares each vertex's
     direction-independent state between the levels."""
@@ -155,8 +164,7 @@ def levels_visibility(meshes: List[_core.Mesh], grid: QuantizationGrid, bits: Se
             u[~u.any(axis=1)] = (0.0, 0.0, 1.0)  # an unmoved, unreferenced vertex: its threshold is unused
             fields.append(u)
             moves.append((mag, moved) if idx is None else (mag[idx], moved[idx]))
-        results = jnd_many(mesh, scene, directions=fields, tau=tau, dark_faces=dark_faces, lights=lights,
-                           progress=progress, vertices=idx, unseen_faces=unseen_faces)
+        results = jnd_many(mesh, scene, directions=fields, settings=settings, progress=progress, vertices=idx)
         for level, (r, (mag, moved)) in enumerate(zip(results, moves)):
             t = np.array(r.threshold)
             thetas[level].append(np.where(moved, mag / t, 0.0))
@@ -172,25 +180,25 @@ def _even_sample(n: int, fraction: float = 0.05, least: int = 2000) -> np.ndarra
 def select_quantization(
     mesh: MeshOrMeshes,
     scene: SceneLike = None,
-    bits: Sequence[int] = range(6, 21),
-    lights: Optional[Union[GrazingBandLights, HemisphereLights]] = None,
-    tau: float = 0.95,
-    dark_faces: str = "count",
+    bits: Sequence[int] = DEFAULT_BITS,
+    settings: Optional[JndSettings] = None,
     p: float = 2.0,
     grid: Optional[QuantizationGrid] = None,
     progress=None,
-    unseen_faces: str = "ignore",
+    **conveniences,
 ) -> QuantizationResult:
     """The lowest quantization level in ``bits`` whose distortion is invisible (S <= 1).
 
     ``mesh``: one mesh or several sharing one grid (their bounding cube, or ``grid``), pooled into one
-    score. ``lights``: None (default) uses the scene's own light; a light set (``GrazingBandLights()``)
-    the light-independent JND, for unknown lighting (see the module docstring: not the more cautious
-    choice). ``unseen_faces``: "ignore"
-    (default) the faces the scene's camera does not see, or "count" them (an interactive viewer). See
-    the module docstring for the search."""
+    score. ``settings``: the JND's (default ``DEFAULT_SETTINGS``: the scene's own light, the faces the
+    camera does not see ignored), or its fields as keywords: ``lights=GrazingBandLights()`` for the
+    light-independent JND, for unknown lighting (see the module docstring: not the more cautious
+    choice); ``unseen_faces="count"`` for an interactive viewer. See the module docstring for the search."""
+    settings = resolve(settings, DEFAULT_SETTINGS, **known_settings(conveniences))
     meshes = _as_list(mesh)
     p = check_minkowski_exponent(p)
+    if isinstance(bits, (str, bytes)) or not hasattr(bits, "__iter__"):
+        raise _core.InputError(f"bits must be a sequence of levels in [1, 30], got {bits!r}")
     levels = sorted({_check_bits(b) for b in bits})
     if not levels:
         raise _core.InputError("bits must name at least one level")
@@ -200,8 +208,7 @@ def select_quantization(
 
     def evaluate(*indices: int) -> List[float]:
         bs = [levels[i] for i in indices]
-        for b, (score, theta) in zip(bs, levels_visibility(meshes, grid, bs, scene, lights, tau, dark_faces, p, progress,
-                                                          unseen_faces=unseen_faces)):
+        for b, (score, theta) in zip(bs, levels_visibility(meshes, grid, bs, scene, settings, p, progress)):
             scores[b], thetas[b] = score, theta
         return [scores[b] for b in bs]
 
@@ -221,8 +228,7 @@ def select_quantization(
     sample = [_even_sample(m.n_vertices) for m in meshes]
     first: Optional[int] = None
     if len(levels) > 2 and sum(map(len, sample)) * 4 < sum(m.n_vertices for m in meshes):
-        s_sample, _ = level_visibility(meshes, grid, levels[middle], scene, lights, tau, dark_faces, p, progress, sample,
-                                       unseen_faces)
+        s_sample, _ = level_visibility(meshes, grid, levels[middle], scene, settings, p, progress, sample)
         b0 = levels[middle]
         first = next((b for b in levels if s_sample * ((1 << b0) - 1) / ((1 << b) - 1) <= 1.0), levels[-1] + 1)
     if first is not None and hi - lo > 1:

@@ -14,8 +14,9 @@ from typing import Optional, Union
 import numpy as np
 
 from . import _core
+from ._checks import integer, real
 from ._files import atomic_write
-from .model import SceneLike
+from .scene import SceneLike
 from .scene import Scene, as_scene_dict
 
 
@@ -23,8 +24,18 @@ def rasterize(mesh: _core.Mesh, scene: SceneLike = None, width: Optional[int] = 
               normals: Optional[np.ndarray] = None) -> dict:
     """The raw rendering: ``shading`` (H, W) Y in [0, 1] (NaN: background), ``face`` (H, W) (-1: background),
     ``barycentric`` (H, W, 3), ``seconds``."""
-    return _core.render(mesh, as_scene_dict(scene), int(width or 0), int(height or 0),
-                        None if normals is None else np.asarray(normals, dtype=np.float64))
+    # Checked here: a negative size rendered at the display's silently, 1e30 gave pybind11's TypeError.
+    w = 0 if width is None else integer("width", width, 1, 2**31 - 1)  # the core checks the image size
+    h = 0 if height is None else integer("height", height, 1, 2**31 - 1)
+    return _core.render(mesh, as_scene_dict(scene), w, h, None if normals is None else _normals(mesh, normals))
+
+
+def _normals(mesh: _core.Mesh, normals) -> np.ndarray:
+    """Per-vertex shading normals, (N, 3) finite, or InputError."""
+    n = np.asarray(normals, dtype=np.float64)
+    if n.shape != (mesh.n_vertices, 3) or not np.all(np.isfinite(n)):
+        raise _core.InputError(f"normals must be a finite ({mesh.n_vertices}, 3) array, got shape {n.shape}")
+    return n
 
 
 def _colormap(name: str):
@@ -58,6 +69,10 @@ def render(
     modulated by the shading, with a colour bar. Saved as PNG to ``path`` when given."""
     from PIL import Image, ImageDraw
 
+    vmin = None if vmin is None else real("vmin", vmin)
+    vmax = None if vmax is None else real("vmax", vmax)
+    if vmin is not None and vmax is not None and not vmin < vmax:
+        raise _core.InputError(f"vmin must be below vmax, got {vmin!r} and {vmax!r}")
     cmap = _colormap(colormap) if values is not None else None
     sc = scene if isinstance(scene, Scene) else (Scene.from_dict(scene) if isinstance(scene, dict) else Scene())
     r = rasterize(mesh, sc, width, height, normals)

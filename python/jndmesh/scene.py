@@ -15,6 +15,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Optional, Union
 
+import numpy as np
+
 from . import _core
 from ._files import atomic_write
 
@@ -43,7 +45,7 @@ class _Section:
         _check(self._section, self.to_dict())
 
     def to_dict(self) -> dict:
-        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+        return {f.name: _plain(getattr(self, f.name)) for f in dataclasses.fields(self)}
 
 
 @dataclass
@@ -105,7 +107,7 @@ class DirectionalLight(_Section):
         super().__post_init__()
 
     def to_dict(self) -> dict:
-        return {"type": "directional", "direction": list(self.direction), "energy": self.energy}
+        return {"type": "directional", "direction": _plain(list(self.direction)), "energy": _plain(self.energy)}
 
 
 @dataclass
@@ -121,7 +123,7 @@ class PointLight(_Section):
         super().__post_init__()
 
     def to_dict(self) -> dict:
-        return {"type": "point", "position": list(self.position), "energy": self.energy}
+        return {"type": "point", "position": _plain(list(self.position)), "energy": _plain(self.energy)}
 
 
 def _params(name: str, section: str, doc: str):
@@ -271,7 +273,26 @@ def _drop_none(d):
     return d
 
 
-def as_scene_dict(scene: Optional[Union[Scene, dict]]) -> Optional[dict]:
+def _plain(x):
+    """A numpy scalar (or a sequence of them) as the Python number it holds: Scene.to_json and to_toml
+    failed on np.float32(50) and np.int64(800)."""
+    if isinstance(x, (bool, np.bool_)):
+        return bool(x)
+    if isinstance(x, np.integer):
+        return int(x)
+    if isinstance(x, np.floating):
+        return float(x)
+    if isinstance(x, (tuple, list, np.ndarray)):
+        return [_plain(v) for v in x]
+    return x
+
+
+#: What every function taking a scene accepts: a Scene, a dict as ``Scene.to_dict()`` gives, or None
+#: (the paper's setup).
+SceneLike = Optional[Union[Scene, dict]]
+
+
+def as_scene_dict(scene: SceneLike) -> Optional[dict]:
     """What the compiled functions take: None (defaults), or a dict."""
     if scene is None:
         return None
@@ -279,4 +300,4 @@ def as_scene_dict(scene: Optional[Union[Scene, dict]]) -> Optional[dict]:
         return scene.to_dict()
     if isinstance(scene, dict):
         return scene
-    raise TypeError(f"scene must be a jndmesh.Scene or a dict, got {type(scene).__name__}")
+    raise _core.InputError(f"scene must be a jndmesh.Scene or a dict, got {type(scene).__name__}")

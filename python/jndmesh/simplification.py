@@ -19,8 +19,10 @@ from typing import List, Optional, Union
 import numpy as np
 
 from . import _core
-from .jnd import GrazingBandLights, HemisphereLights, jnd
-from .model import SceneLike
+from ._checks import integer, real
+from .jnd import jnd
+from .scene import SceneLike
+from .settings import JndSettings, known_settings, resolve
 from .visibility import visibility
 
 _D = _core.simplify_defaults
@@ -40,13 +42,14 @@ class Simplification:
     seconds: float
 
 
-def normal_jnd(mesh: _core.Mesh, scene: SceneLike = None, lights=None, tau: float = 0.95,
-               dark_faces: str = "count", progress=None) -> np.ndarray:
+def normal_jnd(mesh: _core.Mesh, scene: SceneLike = None, settings: Optional[JndSettings] = None, progress=None,
+               **conveniences) -> np.ndarray:
     """Per-vertex min(jnd along +n, jnd along -n)."""
+    settings = resolve(settings, JndSettings(), **known_settings(conveniences))
     n = np.asarray(mesh.vertex_normals, dtype=np.float64).copy()
     n[~n.any(axis=1)] = (0.0, 0.0, 1.0)
-    up = np.asarray(jnd(mesh, scene, direction=n, tau=tau, dark_faces=dark_faces, lights=lights, progress=progress).threshold)
-    down = np.asarray(jnd(mesh, scene, direction=-n, tau=tau, dark_faces=dark_faces, lights=lights, progress=progress).threshold)
+    up = np.asarray(jnd(mesh, scene, direction=n, settings=settings, progress=progress).threshold)
+    down = np.asarray(jnd(mesh, scene, direction=-n, settings=settings, progress=progress).threshold)
     return np.minimum(up, down)
 
 
@@ -54,25 +57,31 @@ def simplify(
     mesh: _core.Mesh,
     scene: SceneLike = None,
     target_faces: Optional[int] = None,
-    lights: Optional[Union[GrazingBandLights, HemisphereLights]] = None,
-    tau: float = 0.95,
-    dark_faces: str = "count",
+    settings: Optional[JndSettings] = None,
     margin: float = _D["margin"],
     max_normal_deviation_deg: float = _D["max_normal_deviation_deg"],
     verify: bool = True,
     max_attempts: int = 8,
     progress=None,
+    **conveniences,
 ) -> Simplification:
     """Remove as many faces as stay invisible (or down to ``target_faces``, never past margin x JND).
 
     With ``verify`` the result's score S against the original (Eq. 19, closest points) is measured: while
     S > 1 the margin shrinks by 0.7 and the decimation runs again; without a target, the margin then
     widens (doubling, then bisecting) while S stays <= 1, keeping the smallest invisible result
-    (``max_attempts`` decimations in all)."""
+    (``max_attempts`` decimations in all). ``settings``: the JND's (default ``JndSettings()``), or its
+    fields as keywords."""
+    settings = resolve(settings, JndSettings(), **known_settings(conveniences))
+    # A bound on the decimations: max_attempts = 10**30 ran the retry loop past any time limit.
+    if isinstance(max_attempts, bool) or not isinstance(max_attempts, (int, np.integer)) or not 1 <= max_attempts <= 64:
+        raise _core.InputError(f"max_attempts must be an integer in [1, 64], got {max_attempts!r}")
+    margin = real("margin", margin, 0.0, 100.0, lo_open=True)  # 1e308 returned a visible 4-face mesh
+    max_normal_deviation_deg = real("max_normal_deviation_deg", max_normal_deviation_deg, 0.0, 180.0)
     if target_faces is not None and (isinstance(target_faces, bool) or not isinstance(target_faces, (int, np.integer))
                                      or not 1 <= target_faces <= 2**62):
         raise _core.InputError(f"target_faces must be an integer in [1, 2**62], got {target_faces!r}")
-    thresholds = normal_jnd(mesh, scene, lights, tau, dark_faces, progress)
+    thresholds = normal_jnd(mesh, scene, settings, progress)
     attempts: List[float] = []
 
     def attempt(m: float):
@@ -81,7 +90,7 @@ def simplify(
         out = _core.Mesh(d["vertices"], d["faces"])
         score = float("nan")
         if verify:
-            score = visibility(mesh, out, scene, tau=tau, dark_faces=dark_faces, lights=lights, probabilities=False).score
+            score = visibility(mesh, out, scene, settings=settings, probabilities=False).score
         return out, score, d["seconds"]
 
     budget = max(1, int(max_attempts))
@@ -110,7 +119,7 @@ def simplify(
 def quadric_decimate(mesh: _core.Mesh, target_faces: int,
                      max_normal_deviation_deg: float = _D["max_normal_deviation_deg"]) -> _core.Mesh:
     """Plain quadric-error decimation (OpenMesh's ModQuadricT) to ``target_faces``: the baseline."""
-    if int(target_faces) != target_faces or target_faces < 1:
-        raise _core.InputError(f"target_faces must be a positive integer, got {target_faces!r}")
-    d = _core.quadric_decimate(mesh, int(target_faces), float(max_normal_deviation_deg))
+    target_faces = integer("target_faces", target_faces, 1, 2**62)
+    max_normal_deviation_deg = real("max_normal_deviation_deg", max_normal_deviation_deg, 0.0, 180.0)
+    d = _core.quadric_decimate(mesh, target_faces, max_normal_deviation_deg)
     return _core.Mesh(d["vertices"], d["faces"])

@@ -18,7 +18,8 @@ from typing import Callable, List, Optional
 import numpy as np
 
 from . import _core
-from .model import SceneLike
+from ._checks import real
+from .scene import SceneLike
 from .scene import as_scene_dict
 
 _D = _core.subdivision_defaults
@@ -69,8 +70,13 @@ def adaptive_subdivide(
     extra = {} if unseen_faces is None else {"unseen_faces": unseen_faces}
     if unseen_faces is not None and not isinstance(unseen_faces, str):
         raise _core.InputError(f"unseen_faces must be 'count' or 'ignore', got {unseen_faces!r}")
+    # A contour width below a thousandth of a pixel refines without a visible stop (1e-320 made 7.8
+    # million faces of a 5,856-face mesh); min_pixels = 0 is the paper's criterion without the pixel stop.
+    alpha = real("alpha", alpha, 0.0, 1.0)
+    contour_pixels = real("contour_pixels", contour_pixels, 1e-3, 1e6)
+    min_pixels = real("min_pixels", min_pixels, 0.0, 1e6)
     d = _core.adaptive_subdivide(mesh, as_scene_dict(scene), criterion, int(max_faces or 0), int(max_rounds),
-                                 float(alpha), float(contour_pixels), float(min_pixels), progress, **extra)
+                                 alpha, contour_pixels, min_pixels, progress, **extra)
     return Subdivision(mesh=_core.Mesh(d["vertices"], d["faces"]), normals=d["normals"],
                        faces_per_round=list(d["faces_per_round"]), rounds=d["rounds"],
                        budget_reached=d["budget_reached"], selected_faces=d["selected_faces"],
@@ -82,6 +88,11 @@ def normalized_contrast(mesh: _core.Mesh, scene: SceneLike = None, reference: Op
     """Per-face ``c · csf(f, l)`` (Eq. 20's criterion) with the camera and luminance fitted to ``reference``
     (default: the mesh itself), shaded with ``normals`` (default: the mesh's area-weighted normals). For a
     refined mesh, pass the original as reference and ``Subdivision.normals``."""
+    if reference is not None and not isinstance(reference, _core.Mesh):
+        raise _core.InputError(f"reference must be a jndmesh.Mesh, got {type(reference).__name__}")
+    if normals is not None:
+        normals = np.asarray(normals, dtype=np.float64)
+        if normals.shape != (mesh.n_vertices, 3) or not np.all(np.isfinite(normals)):
+            raise _core.InputError(f"normals must be a finite ({mesh.n_vertices}, 3) array (NaN normals gave zeros)")
     return _core.normalized_contrast(np.asarray(mesh.vertices), np.asarray(mesh.faces), as_scene_dict(scene),
-                                     reference if reference is not None else mesh,
-                                     None if normals is None else np.asarray(normals, dtype=np.float64))
+                                     reference if reference is not None else mesh, normals)

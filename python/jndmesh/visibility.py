@@ -9,9 +9,8 @@ from typing import Optional, Union
 import numpy as np
 
 from . import _core
-from .jnd import GrazingBandLights, HemisphereLights, jnd
-from .model import SceneLike
-from .scene import as_scene_dict
+from .scene import SceneLike, as_scene_dict
+from .settings import JndSettings, known_settings, resolve
 
 
 @dataclass(frozen=True)
@@ -49,16 +48,15 @@ def check_minkowski_exponent(p) -> float:
 
 
 def minkowski_score(theta: np.ndarray, p: float = 2.0) -> float:
-    """S = (mean ϑ^p)^(1/p) (Eq. 19) over all vertices, unmoved ones (ϑ = 0) included; computed as
-    m (mean (ϑ/m)^p)^(1/p) with m the largest ϑ, which no p in [1, 1e6] over- or underflows."""
+    """S = (mean ϑ^p)^(1/p) (Eq. 19) over all vertices, unmoved ones (ϑ = 0) included; computed (in C++,
+    ``jndmesh::minkowski_score``) as m (mean (ϑ/m)^p)^(1/p) with m the largest ϑ, which no p in
+    [1, 1e6] over- or underflows."""
     p = check_minkowski_exponent(p)
-    theta = np.asarray(theta, dtype=np.float64)
-    if not theta.size:
-        return 0.0
-    if not np.all(np.isfinite(theta)) or np.any(theta < 0):
-        raise _core.InputError("ϑ must be finite and non-negative")
-    m = float(theta.max())
-    return m * float(np.mean((theta / m) ** p) ** (1.0 / p)) if m > 0 else 0.0
+    try:
+        theta = np.asarray(theta, dtype=np.float64).ravel()
+    except (TypeError, ValueError):
+        raise _core.InputError("ϑ must be an array of numbers") from None
+    return _core.minkowski_score(theta, p)
 
 
 def visibility(
@@ -66,12 +64,10 @@ def visibility(
     distorted: Union[np.ndarray, _core.Mesh],
     scene: SceneLike = None,
     p: float = 2.0,
-    tau: float = 0.95,
-    dark_faces: str = "count",
-    lights: Optional[Union[GrazingBandLights, HemisphereLights]] = None,
+    settings: Optional[JndSettings] = None,
     probabilities: bool = True,
     progress=None,
-    unseen_faces: str = "count",
+    **conveniences,
 ) -> Visibility:
     """How visible the change from ``mesh`` to ``distorted`` is.
 
@@ -79,12 +75,12 @@ def visibility(
     with any connectivity, in which case each reference vertex's closest point on its surface (libigl)
     stands for v'.
 
-    ``lights``: None (the scene's light) or a light set for the light-independent JND (as in `jnd`).
-    ``unseen_faces``: "count" (every face visible) or "ignore" the faces the camera does not see (as in `jnd`;
-    `select_quantization` ignores them by default).
+    ``settings``: the JND's :class:`JndSettings` (default ``JndSettings()``: the scene's light, every face
+    counted; `select_quantization` ignores the faces the camera does not see), or its fields as keywords.
     ``probabilities=False`` skips the per-vertex detection probabilities (a second pass over the mesh)
     when only ϑ and S are needed.
     """
+    settings = resolve(settings, JndSettings(), **known_settings(conveniences))
     V = np.asarray(mesh.vertices)
     if isinstance(distorted, _core.Mesh):
         try:
@@ -101,15 +97,10 @@ def visibility(
         if not np.all(np.isfinite(displaced)):
             raise _core.InputError("displaced vertices contain non-finite values")
     p = check_minkowski_exponent(p)
+    # ϑ, the thresholds along each displacement and S: jndmesh::visibility (Eqs. 18-19), in C++.
+    v = _core.visibility(mesh, displaced, as_scene_dict(scene), settings.to_dict(), p, progress)
+    theta, thresholds, score = np.asarray(v["theta"]), np.asarray(v["threshold"]), float(v["score"])
     d = displaced - V
-    mag = np.linalg.norm(d, axis=1)
-    moved = mag > 0
-    direction = np.where(moved[:, None], d / np.where(moved, mag, 1.0)[:, None], np.asarray(mesh.vertex_normals))
-    result = jnd(mesh, scene, direction=direction, tau=tau, dark_faces=dark_faces, lights=lights, progress=progress,
-                 unseen_faces=unseen_faces)
-    thresholds = np.array(result.threshold)
-    theta = np.where(moved, mag / thresholds, 0.0)
-    score = minkowski_score(theta, p)
-    prob = (np.asarray(_core.displacement_probabilities(mesh, d, as_scene_dict(scene), dark_faces, unseen_faces))
+    prob = (np.asarray(_core.displacement_probabilities(mesh, d, as_scene_dict(scene), settings.to_dict()))
             if probabilities else None)
     return Visibility(theta=theta, score=score, probability=prob, threshold=thresholds, displaced=displaced, p=p)

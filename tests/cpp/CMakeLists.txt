@@ -12,6 +12,7 @@ add_executable(jndmesh_tests
   test_render.cpp
   test_bad_input.cpp
   test_memory.cpp
+  test_visibility.cpp
 )
 target_link_libraries(jndmesh_tests PRIVATE jndmesh::jndmesh Catch2::Catch2)
 # Real meshes: JNDMESH_MESHES at test time, else ../shared/meshes beside the source tree.

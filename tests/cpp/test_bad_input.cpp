@@ -68,7 +68,8 @@ std::vector<Case> cases() {
   c.push_back({"two components", stack(tv, tv3), stack(tf, tf4), Expect::Works});
   c.push_back({"huge coordinates", tv * 1e30, tf, Expect::Works});
   c.push_back({"tiny mesh", tv * 1e-9, tf, Expect::Works});
-  c.push_back({"beyond 1e150", tv * 1e200, tf, Expect::Error});
+  c.push_back({"beyond 1e75", tv * 1e200, tf, Expect::Error});
+  c.push_back({"beyond 1e75 (fourth powers overflow)", tv * 1e140, tf, Expect::Error});
   c.push_back({"empty", V3(0, 3), F3(0, 3), Expect::Error});
   V3 nan = tv, inf = tv;
   nan(1, 1) = std::numeric_limits<double>::quiet_NaN();

@@ -203,10 +203,26 @@ def test_a_zero_direction_row_is_refused(sample_mesh):
     {"light": {"type": "directional", "direction": [0, 0, 1], "energy": 1e-320}},
     {"display": {"peak_luminance": 1e-9, "black_luminance": 0.0}},
     {"display": {"diagonal_in": 1e-320}},
+    # Found by the audit of every numeric argument: each made every threshold NaN, silently.
+    {"viewer": {"distance_cm": 1e30}},
+    {"viewer": {"distance_cm": 1e-320}},
+    {"csf": {"a0": 1e-320}},
+    {"csf": {"a0": 1e308}},
+    {"csf": {"b0": 1e308}},
+    {"csf": {"c": 1e308}},
+    {"masking": {"k1": 1e308}},
+    {"masking": {"k2": 1e308}},
+    {"masking": {"b": 1e-320}},
+    {"masking": {"b": 1e308}},
+    {"flat_csf": {"a": 1e308}},
+    {"flat_csf": {"f0": 1e-320}},
+    {"flat_masking": {"k1": 1e308}},
+    {"flat_masking": {"b": 1e308}},
 ])
 def test_scenes_whose_derived_values_vanish_or_overflow_are_refused(scene):
     """Each value passed alone, but the global luminance underflowed (every threshold infinite: nothing
-    visible) or the pixels per degree overflowed."""
+    visible), the pixels per degree overflowed, or the CSF, masking or threshold overflowed or vanished
+    over the model's working range (every threshold NaN)."""
     with pytest.raises(jndmesh.InputError, match="invalid scene"):
         jndmesh.Scene.from_dict(scene)
 
@@ -374,14 +390,15 @@ def test_cli_max_faces_beyond_the_cpp_type_is_one_line(capsys):
 
 @pytest.mark.parametrize("lights", [jndmesh.GrazingBandLights(n=2**31 - 1), jndmesh.HemisphereLights(n=2**31 - 1)])
 def test_a_huge_light_set_goes_through_the_memory_estimate(sample_mesh, lights):
-    """2^31 - 1 lights were allocated without the memory check: a raw std::bad_alloc or the OOM killer."""
+    """2^31 - 1 lights were allocated without the memory check: a raw std::bad_alloc or the OOM killer.
+    Such a set is now refused outright (at most 10,000 lights); smaller ones still go through the estimate."""
     r = run_child(f"""
         import jndmesh
         m = jndmesh.Mesh.load(jndmesh.data.sample_mesh_path())
         try:
             jndmesh.jnd(m, lights=jndmesh.{lights!r})
-        except jndmesh.OutOfMemoryError as e:
-            assert "light set of" in str(e), e
+        except jndmesh.InputError as e:
+            assert "at most 10000 lights" in str(e), e
             print("ok")
     """, timeout=60)
     assert r.returncode == 0 and r.stdout.strip() == "ok", (r.returncode, r.stderr[-2000:])
@@ -813,3 +830,127 @@ def test_an_om_header_declaring_more_than_the_file_holds_is_refused(tmp_path, of
     bad.write_bytes(bytes(data))
     with pytest.raises(jndmesh.MeshIOError, match=rf"the OM header declares .*2147483648 {name}, |2147483648 {name} "):
         jndmesh.Mesh.load(bad)
+
+
+@pytest.mark.parametrize("lights", [jndmesh.HemisphereLights(n=600_000), jndmesh.GrazingBandLights(n=10**6)])
+def test_light_sets_beyond_ten_thousand_lights_are_refused(sample_mesh, lights):
+    """HemisphereLights(n=600000) passed the memory estimate and aborted the interpreter (std::bad_alloc
+    inside the parallel loop); a band of 1e6 lights ran for minutes."""
+    with pytest.raises(jndmesh.InputError, match="at most 10000 lights"):
+        jndmesh.jnd(sample_mesh, lights=lights)
+
+
+@pytest.mark.parametrize("attempts", [10**30, 1e308, 2**63, 0, -1, 1.5, True])
+def test_simplify_attempts_outside_1_to_64_are_refused(sample_mesh, attempts):
+    """max_attempts = 10**30 ran the retry loop past any time limit."""
+    with pytest.raises(jndmesh.InputError, match="max_attempts must be an integer in"):
+        jndmesh.simplify(sample_mesh, max_attempts=attempts)
+
+
+@pytest.mark.parametrize("bits", [range(6, 10**8), [], ["a"], [float("nan")], [31], [0]])
+def test_batch_bits_are_checked_before_the_work(tmp_path, bits):
+    """bits=range(6, 10**8) was walked whole (minutes) before any check; ['a'] and [nan] raised ValueError."""
+    from jndmesh import batch
+
+    with pytest.raises(jndmesh.InputError, match="bits"):
+        batch.run(_batch_library(tmp_path), "quantize", out_dir=tmp_path / "out", workers=1, bits=bits)
+
+
+def test_cli_errors_of_any_kind_are_one_line(capsys):
+    """render --width 1e30 printed pybind11's "incompatible function arguments" with the whole scene."""
+    from jndmesh.cli import main
+
+    assert main(["render", "--width", str(10**30), "--height", "50", "--out", "/tmp/never.png"]) == 1
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("jndmesh render: error:"), err
+
+
+# ---- the audit of every numeric argument (issue #20): each raised a raw TypeError, ValueError or
+# OverflowError, ran unbounded, or returned NaN or a nonsense result; now InputError naming the argument.
+
+def _audit_cases():
+    import jndmesh as j
+
+    M = j.Mesh.load(j.data.sample_mesh_path())
+    V, F = np.asarray(M.vertices), np.asarray(M.faces)
+    g = j.quantization_grid(M)
+    return {
+        "csf_peak('1')": (lambda: j.csf_peak("1"), "l must be a number"),
+        "csf_peak(10**400)": (lambda: j.csf_peak(10**400), "l must be a number|finite"),
+        "csf of strings": (lambda: j.csf(np.array(["a"]), 100.0), "f must be a number"),
+        "csf complex": (lambda: j.csf(1 + 1j, 100.0), "f must be a number"),
+        "csf(1e308)": (lambda: j.csf(1e308, 100.0), r"f must lie in"),
+        "csf shapes": (lambda: j.csf(np.ones(3), np.ones(2)), "do not broadcast"),
+        "discrimination(1e308)": (lambda: j.discrimination(1e308, 0.5), "c must lie in"),
+        "masking_slope(-1)": (lambda: j.masking_slope(-1.0), "r must lie in"),
+        "quadric_decimate(10**30)": (lambda: j.quadric_decimate(M, 10**30), "target_faces must be an integer"),
+        "quadric_decimate(True)": (lambda: j.quadric_decimate(M, True), "target_faces must be an integer"),
+        "rasterize width 1e308": (lambda: j.rasterize(M, width=1e308, height=10), "width must be an integer"),
+        "rasterize width -5": (lambda: j.rasterize(M, width=-5, height=-5), "width must be an integer"),
+        "rasterize NaN normals": (lambda: j.rasterize(M, normals=np.full((M.n_vertices, 3), np.nan)), "normals must be"),
+        "render vmin > vmax": (lambda: j.render(M, values=np.ones(M.n_vertices), vmin=2.0, vmax=1.0), "vmin must be below"),
+        "render vmin NaN": (lambda: j.render(M, values=np.ones(M.n_vertices), vmin=float("nan")), "vmin must be a finite"),
+        "mrms samples 10**30": (lambda: j.mrms(M, M, samples=10**30), "samples must be an integer"),
+        "mrms samples NaN": (lambda: j.mrms(M, M, samples=float("nan")), "samples must be an integer"),
+        "sample_surface -1": (lambda: j.sample_surface(V, F, -1), r"n \(samples\) must be an integer"),
+
+        "quantize(nan)": (lambda: j.quantize(M, float("nan")), "bits must be an integer"),
+        "quantize(np.float64(8))": (lambda: j.quantize(M, np.float64(8.0)), "bits must be an integer"),
+        "select_quantization(bits=5)": (lambda: j.select_quantization(M, bits=5), "bits must be a sequence"),
+        "grid side 10**400": (lambda: j.QuantizationGrid(origin=V.min(0), side=10**400), "grid side must be a finite"),
+        "grid side '1'": (lambda: j.QuantizationGrid(origin=V.min(0), side="1"), "grid side must be a number"),
+        "draco grid not holding the mesh": (
+            lambda: j.encode_draco(M, "/tmp/never.drc", bits=8, grid=j.QuantizationGrid(origin=V.min(0) + 0.5, side=0.1)),
+            "outside the quantization grid"),
+        "inject_noise beta 10**400": (lambda: j.inject_noise(M, "uniform", beta=10**400), "beta must be a finite"),
+        "inject_noise beta 1e308": (lambda: j.inject_noise(M, "uniform", beta=1e308), r"beta must be in"),
+        "inject_noise beta '1'": (lambda: j.inject_noise(M, "uniform", beta="1"), "beta must be a number"),
+        "roughness weight 10**400": (lambda: j.roughness(M, 10**400), "min_half_weight must be a finite"),
+        "seed NaN": (lambda: j.noise_pattern(M, seed=float("nan")), "seed must be an integer"),
+        "seed -1": (lambda: j.noise_pattern(M, seed=-1), "seed must be an integer"),
+        "seed 1.5 (mrms)": (lambda: j.mrms(M, M, seed=1.5), "seed must be an integer"),
+        "subdivide alpha 10**400": (lambda: j.adaptive_subdivide(M, alpha=10**400), "alpha must be a finite"),
+        "subdivide contour_pixels 1e-320": (lambda: j.adaptive_subdivide(M, contour_pixels=1e-320, criterion="contour"),
+                                            "contour_pixels must be in"),
+        "subdivide min_pixels -1": (lambda: j.adaptive_subdivide(M, min_pixels=-1), "min_pixels must be in"),
+        "simplify margin 1e308": (lambda: j.simplify(M, margin=1e308), "margin must be in"),
+        "normalized_contrast NaN normals": (lambda: j.normalized_contrast(M, normals=np.full((M.n_vertices, 3), np.nan)),
+                                            "normals must be a finite"),
+        "normalized_contrast reference 5": (lambda: j.normalized_contrast(M, reference=5), "reference must be"),
+        "jnd scene 5": (lambda: j.jnd(M, scene=5), "scene must be a jndmesh.Scene"),
+        "jnd_many directions 5": (lambda: j.jnd_many(M, directions=5), "directions must be a sequence"),
+        "Viewer(distance_cm=True)": (lambda: j.analyze(M, j.Scene(viewer=j.Viewer(distance_cm=True))), "must be a number"),
+        "mesh at 1e140": (lambda: j.Mesh(V * 1e140, F), "beyond 1e75"),
+    }
+
+
+AUDIT = _audit_cases()
+
+
+@pytest.mark.parametrize("case", AUDIT)
+def test_every_numeric_argument_is_checked_where_it_enters(case):
+    call, match = AUDIT[case]
+    with pytest.raises(jndmesh.InputError, match=match):
+        call()
+
+
+def test_sample_surface_checks_its_faces():
+    """Indices beyond the vertices raised numpy's IndexError; now the Mesh checks of every entry point."""
+    M = jndmesh.Mesh.load(jndmesh.data.sample_mesh_path())
+    with pytest.raises(jndmesh.InputIndexError, match="refers to vertex"):
+        jndmesh.sample_surface(np.asarray(M.vertices), np.asarray(M.faces) + 10**6, 10)
+
+
+def test_batch_takes_a_scene_dict(tmp_path):
+    from jndmesh import batch
+
+    rows = batch.run(_batch_library(tmp_path), "analyze", scene={"viewer": {"distance_cm": 80.0}}, workers=1)
+    assert rows[0]["status"] == "ok"
+
+
+def test_scenes_holding_numpy_scalars_serialise(tmp_path):
+    s = jndmesh.Scene(viewer=jndmesh.Viewer(distance_cm=np.float32(50)), display=jndmesh.Display(width_px=np.int64(800)))
+    for name in ("s.json", "s.toml"):
+        s.save(tmp_path / name)
+        back = jndmesh.Scene.load(tmp_path / name)
+        assert back.viewer.distance_cm == 50.0 and back.display.width_px == 800

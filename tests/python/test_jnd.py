@@ -153,9 +153,14 @@ def test_bad_arguments(sample_mesh):
         jndmesh.jnd(sample_mesh, direction=d)
     with pytest.raises(jndmesh.InputError, match="dark_faces"):
         jndmesh.jnd(sample_mesh, dark_faces="maybe")
-    for kw, match in [({"tau": "0.5"}, "tau must be a number"), ({"tau": None}, "tau must be a number"),
-                      ({"lights": "band"}, "lights must be None"), ({"search": 3}, "search must be a string"),
-                      ({"dark_faces": None}, "dark_faces must be a string")]:
+    # A keyword left None keeps the settings' value (JndSettings.replace); any other wrong value is refused,
+    # by C++, naming the setting.
+    for kw, match in [({"tau": "0.5"}, "tau must be a number"), ({"tau": True}, "tau must be a number"),
+                      ({"lights": "band"}, "lights must be None"), ({"search": 3}, "search must be 'fast' or 'reference'"),
+                      ({"dark_faces": 1}, "dark_faces must be 'count' or 'ignore'"),
+                      ({"unseen_faces": "some"}, "unseen_faces must be 'count' or 'ignore'"),
+                      ({"settings": {"tau": 0.5}}, "settings must be a jndmesh.JndSettings"),
+                      ({"taux": 0.5}, "unknown setting 'taux'")]:
         with pytest.raises(jndmesh.InputError, match=match):
             jndmesh.jnd(sample_mesh, **kw)
 
@@ -506,13 +511,15 @@ def test_first_scan_point_that_underflows_is_refused(sample_mesh):
             jndmesh.jnd(small, scan_start=5e-324, search=search)
 
 
-def test_grid_dict_of_the_compiled_module_is_checked(sample_mesh):
-    with pytest.raises(jndmesh.InputError, match="grid must be a dict"):
-        jndmesh._core.jnd(sample_mesh, grid=[1])
+def test_settings_dict_of_the_compiled_module_is_checked(sample_mesh):
+    with pytest.raises(jndmesh.InputError, match="settings must be a dict"):
+        jndmesh._core.jnd(sample_mesh, settings=[1])
     with pytest.raises(jndmesh.InputError, match="unknown setting 'scan_stat'"):
-        jndmesh._core.jnd(sample_mesh, grid={"scan_stat": 5.0})
+        jndmesh._core.jnd(sample_mesh, settings={"scan_stat": 5.0})
     with pytest.raises(jndmesh.InputError, match="bisection_tolerance must be a number"):
-        jndmesh._core.jnd(sample_mesh, grid={"bisection_tolerance": "fine"})
+        jndmesh._core.jnd(sample_mesh, settings={"bisection_tolerance": "fine"})
+    with pytest.raises(jndmesh.InputError, match="scan_start must be a finite number"):
+        jndmesh._core.jnd(sample_mesh, settings={"scan_start": 10**400})
 
 
 @pytest.mark.parametrize("lights", [None, jndmesh.GrazingBandLights(n=8)])

@@ -8,7 +8,7 @@ import pytest
 
 import jndmesh
 from jndmesh import quantization
-from jndmesh.quantization import level_visibility
+from jndmesh.quantization import DEFAULT_SETTINGS, level_visibility
 
 
 @pytest.fixture(scope="module")
@@ -39,7 +39,7 @@ def test_grid_is_the_bounding_cube_and_rounds_to_the_nearest_point(bimba):
 def test_search_finds_what_a_full_scan_finds_with_few_evaluations(bimba):
     # The scene's own light keeps the full scan cheap; S must fall level by level.
     grid = jndmesh.quantization_grid(bimba)
-    scan = {b: level_visibility([bimba], grid, b, None, None, 0.95, "count", 2.0)[0] for b in range(3, 21)}
+    scan = {b: level_visibility([bimba], grid, b, None, DEFAULT_SETTINGS, 2.0)[0] for b in range(3, 21)}
     values = [scan[b] for b in range(3, 21)]
     assert all(a > b for a, b in zip(values, values[1:]))
     expected = min(b for b, s in scan.items() if s <= 1.0)
@@ -66,13 +66,13 @@ def test_sampled_first_guess_leaves_the_answer_and_saves_profiles(real_mesh):
     # predicted level with the one below it (one jnd_many pass), then single levels if the prediction missed.
     mesh = real_mesh("bimba_8857.ply")
     grid = jndmesh.quantization_grid(mesh)
-    scan = {b: level_visibility([mesh], grid, b, None, None, 0.95, "count", 2.0)[0] for b in range(6, 21)}
+    scan = {b: level_visibility([mesh], grid, b, None, DEFAULT_SETTINGS, 2.0)[0] for b in range(6, 21)}
     expected = min(b for b, s in scan.items() if s <= 1.0)
     calls = []
     original = quantization.levels_visibility
 
     def counting(meshes, grid_, bits, *args, **kw):
-        calls.append((list(bits), kw.get("sample", args[6] if len(args) > 6 else None) is not None))
+        calls.append((list(bits), kw.get("sample", args[4] if len(args) > 4 else None) is not None))
         return original(meshes, grid_, bits, *args, **kw)
 
     quantization.levels_visibility = counting
@@ -91,13 +91,13 @@ def test_sampled_first_guess_leaves_the_answer_and_saves_profiles(real_mesh):
     # The sample's ϑ: the full profile's at the sampled vertices; several levels at once: each its own.
     idx = quantization._even_sample(mesh.n_vertices)
     assert len(idx) == 2000 and idx[0] == 0 and idx[-1] == mesh.n_vertices - 1
-    _, theta = level_visibility([mesh], grid, 13, None, None, 0.95, "count", 2.0, sample=[idx])
-    full = level_visibility([mesh], grid, 13, None, None, 0.95, "count", 2.0)[1][0]
+    _, theta = level_visibility([mesh], grid, 13, None, DEFAULT_SETTINGS, 2.0, sample=[idx])
+    full = level_visibility([mesh], grid, 13, None, DEFAULT_SETTINGS, 2.0)[1][0]
     np.testing.assert_array_equal(theta[0], full[idx])
-    both = quantization.levels_visibility([mesh], grid, [12, 13], jndmesh.Scene(), jndmesh.GrazingBandLights(n=4),
-                                          0.95, "count", 2.0)
+    band4 = DEFAULT_SETTINGS.replace(lights=jndmesh.GrazingBandLights(n=4))
+    both = quantization.levels_visibility([mesh], grid, [12, 13], jndmesh.Scene(), band4, 2.0)
     for b, (score, th) in zip([12, 13], both):
-        alone = level_visibility([mesh], grid, b, jndmesh.Scene(), jndmesh.GrazingBandLights(n=4), 0.95, "count", 2.0)
+        alone = level_visibility([mesh], grid, b, jndmesh.Scene(), band4, 2.0)
         assert score == alone[0]
         np.testing.assert_array_equal(th[0], alone[1][0])
 
@@ -123,8 +123,8 @@ def test_light_independent_level_and_what_moves_it(bimba, real_mesh):
     for other in (far, dim):
         assert jndmesh.select_quantization(bimba, other, lights=band).bits <= base.bits
         for b in (base.bits - 1, base.bits):
-            s_other = level_visibility([bimba], grid, b, other, band, 0.95, "count", 2.0)[0]
-            assert s_other < level_visibility([bimba], grid, b, None, band, 0.95, "count", 2.0)[0]
+            s_other = level_visibility([bimba], grid, b, other, DEFAULT_SETTINGS.replace(lights=band), 2.0)[0]
+            assert s_other < level_visibility([bimba], grid, b, None, DEFAULT_SETTINGS.replace(lights=band), 2.0)[0]
 
 
 def test_meshes_can_share_one_grid(real_mesh):
@@ -137,8 +137,8 @@ def test_meshes_can_share_one_grid(real_mesh):
     np.testing.assert_array_equal(grid.origin, all_v.min(axis=0))
     assert np.array_equal(both.grid.origin, grid.origin) and both.grid.side == grid.side
     # The pooled score is the Minkowski mean over every vertex of both meshes.
-    sa, ta = level_visibility([a], grid, both.bits, None, None, 0.95, "count", 2.0)
-    sb, tb = level_visibility([b], grid, both.bits, None, None, 0.95, "count", 2.0)
+    sa, ta = level_visibility([a], grid, both.bits, None, DEFAULT_SETTINGS, 2.0)
+    sb, tb = level_visibility([b], grid, both.bits, None, DEFAULT_SETTINGS, 2.0)
     pooled = np.sqrt((a.n_vertices * sa**2 + b.n_vertices * sb**2) / (a.n_vertices + b.n_vertices))
     assert both.score == pytest.approx(pooled, rel=1e-12)
     assert [len(t) for t in both.theta] == [a.n_vertices, b.n_vertices]
@@ -169,7 +169,7 @@ def test_pair_of_levels_keeps_the_bracket_when_s_is_not_monotone(real_mesh, monk
     seen = []
 
     def fake(meshes, grid, bits, *args, **kw):
-        sample = kw.get("sample", args[6] if len(args) > 6 else None)
+        sample = kw.get("sample", args[4] if len(args) > 4 else None)
         seen.append(list(bits))
         if sample is not None:
             return [(0.9 * ((1 << 12) - 1) / ((1 << 13) - 1), [np.zeros(1)])]  # predicts 12 from level 13

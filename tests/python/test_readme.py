@@ -27,3 +27,11 @@ def test_readme_applications_example_runs(tmp_path, monkeypatch, capsys):
     exec(compile(blocks[1], "README.md", "exec"), namespace)
     assert abs(float(capsys.readouterr().out) - 0.5) < 1e-3  # jnd noise at beta: S = beta
     assert namespace["q"].bits is not None and (tmp_path / "spot.drc").is_file()
+
+
+def test_readme_settings_example_runs():
+    blocks = re.findall(r"```python\n(.*?)```", README.read_text(), flags=re.S)
+    block = next(b for b in blocks if "JndSettings(" in b)
+    namespace = {"jndmesh": jndmesh, "mesh": jndmesh.Mesh.load(jndmesh.data.sample_mesh_path())}
+    exec(compile(block, "README.md", "exec"), namespace)
+    assert namespace["q"].bits is not None

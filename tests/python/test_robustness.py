@@ -117,7 +117,9 @@ def test_absurd_thread_counts_are_rejected(restore_threads):
         jndmesh.set_num_threads(2**31 - 1)
 
 
-@pytest.mark.parametrize("scale, message", [(1e155, "beyond 1e150"), (1e-170, "spans less than 1e-150")])
+# 1e140 passed the old bound (1e150) and analyzed to NaN everywhere: squared areas are fourth powers.
+@pytest.mark.parametrize("scale, message", [(1e155, "beyond 1e75"), (1e80, "beyond 1e75"), (1e-170, "spans less than 1e-75"),
+                                            (1e-80, "spans less than 1e-75")])
 def test_coordinates_whose_squares_leave_double_range_are_rejected(tetrahedron, scale, message):
     V, F = tetrahedron
     with pytest.raises(jndmesh.InputError, match=message):

@@ -31,6 +31,7 @@
 
 #include "jndmesh/analyze.hpp"
 #include "jndmesh/errors.hpp"
+#include "jndmesh/light_set.hpp"
 #include "jndmesh/mesh.hpp"
 #include "jndmesh/scene.hpp"
 #include "jndmesh/seen_faces.hpp"
@@ -42,42 +43,6 @@ namespace jndmesh {
 enum class DarkFaces { Count, Ignore };
 
 
-/// The paper's practical light-independent setting (MODEL_NOTES §7): n directional lights around
-/// each vertex normal in a near-grazing band, polar angle in [lo, hi] x phi_max; stratified polar
-/// angles, golden-angle azimuths (deterministic). phi_max = pi/2 - `band_reference_angle`, the largest
-/// angle between the vertex normal and its two-ring's vertex normals, so that no light of the band puts
-/// the terminator inside the two-ring (MODEL_NOTES took the mean angle to the incident face normals;
-/// docs/model.md, "Agreement with the paper", says why that did not converge).
-/// `refine` more lights then sharpen the minimum: the best light of the set rotated about the normal
-/// by j * 2 pi / (n refine), j = +-1 .. +-refine/2 (even; 0: none), their thresholds counted too; the
-/// minimum over a finite set otherwise keeps falling as n grows (docs/model.md).
-struct GrazingBandLights {
-  int n = 64;
-  double lo = 0.80, hi = 0.85;
-  int refine = 8;
-};
-
-/// n directional lights on a stratified (spherical Fibonacci) hemisphere around each vertex normal.
-struct HemisphereLights {
-  int n = 64;
-};
-
-/// The lights a threshold is minimized over: the scene's own light, or a set around each vertex.
-using LightSet = std::variant<std::monostate, GrazingBandLights, HemisphereLights>;
-
-/// Directions (towards the light, unit) of the light set around unit normal n; `reference_angle` is
-/// the vertex's `band_reference_angle` (for the grazing band). The set around -n is exactly the
-/// negation of the set around n (a mesh's winding does not change its thresholds).
-std::vector<Eigen::Vector3d> light_directions(const LightSet& lights, const Eigen::Vector3d& n, double reference_angle);
-
-/// The largest angle between vertex v's normal and the vertex normals of its two-ring faces (radians).
-double band_reference_angle(const Mesh& mesh, std::int32_t v);
-
-/// The refinement lights of a grazing band (GrazingBandLights::refine) around unit normal n, from the
-/// set's best light `best` (unit): rotations of it about n by j * 2 pi / (n_set refine), in the order
-/// j = 1, -1, 2, -2, ...; odd in (n, best), as light_directions is.
-std::vector<Eigen::Vector3d> refinement_directions(const Eigen::Vector3d& n, const Eigen::Vector3d& best, int n_set,
-                                                   int refine);
 
 /// How the threshold is searched (MODEL_NOTES §7). Reference: every light, scan point and bisection
 /// step recomputes the affected contrasts from scratch, to a bracket of `bisection_tolerance`. Fast
@@ -87,7 +52,9 @@ std::vector<Eigen::Vector3d> refinement_directions(const Eigen::Vector3d& n, con
 /// midpoints to the same `bisection_tolerance`: the same thresholds, to rounding.
 enum class JndSearch { Fast, Reference };
 
-struct JndOptions {
+/// Every setting of the JND profile, with its default: what a caller chooses once and hands over whole
+/// (the Python layer's JndSettings reads these defaults, and every application passes one through).
+struct JndSettings {
   LightSet lights;                      ///< default: the scene's light
   JndSearch search = JndSearch::Fast;
   double tau = 0.95;                    ///< detection probability the threshold reaches
@@ -96,6 +63,14 @@ struct JndOptions {
   double scan_start = 1e-6;             ///< first scanned displacement, relative to the diagonal D
   double scan_end = 0.1;                ///< largest displacement, relative to D (saturation)
   double bisection_tolerance = 1e-4;    ///< bracket width relative to its upper end, in [1e-12, 1)
+};
+
+/// InvalidInput naming the first setting out of its range (tau in (0, 1), the scan grid, the light set);
+/// the one check of them, whatever the caller's language.
+void validate(const JndSettings& settings);
+
+/// A JND call's settings and what belongs to the call alone: which vertices, and the progress callback.
+struct JndOptions : JndSettings {
   /// Only these vertices (unset: every vertex, in order); the result then holds one entry per listed
   /// vertex, in this order (`directions` keeps one row per mesh vertex). Each vertex's threshold is
   /// the one the whole profile gives it: vertices are searched independently.

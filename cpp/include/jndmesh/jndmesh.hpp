@@ -10,6 +10,7 @@
 #include "jndmesh/frequency.hpp"
 #include "jndmesh/io.hpp"
 #include "jndmesh/jnd.hpp"
+#include "jndmesh/light_set.hpp"
 #include "jndmesh/masking.hpp"
 #include "jndmesh/memory.hpp"
 #include "jndmesh/mesh.hpp"
@@ -22,4 +23,5 @@
 #include "jndmesh/seen_faces.hpp"
 #include "jndmesh/simplification.hpp"
 #include "jndmesh/subdivision.hpp"
+#include "jndmesh/visibility.hpp"
 #include "jndmesh/version.hpp"
