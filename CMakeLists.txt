@@ -65,6 +65,9 @@ add_library(jndmesh
   cpp/src/visibility.cpp
   cpp/src/errors.cpp
   cpp/src/io.cpp
+  cpp/src/io_checks.cpp
+  cpp/src/ply_checks.cpp
+  cpp/src/openmesh_io.cpp
   cpp/src/jnd.cpp
   cpp/src/jnd_fast.cpp
   cpp/src/light_set.cpp

@@ -13,8 +13,11 @@ add_executable(jndmesh_tests
   test_bad_input.cpp
   test_memory.cpp
   test_visibility.cpp
+  test_io_checks.cpp
 )
 target_link_libraries(jndmesh_tests PRIVATE jndmesh::jndmesh Catch2::Catch2)
+# The internal headers of units tested directly (io_checks.hpp: the pre-parse checks on byte strings).
+target_include_directories(jndmesh_tests PRIVATE ${PROJECT_SOURCE_DIR}/cpp/src)
 # Real meshes: JNDMESH_MESHES at test time, else ../shared/meshes beside the source tree.
 get_filename_component(JNDMESH_DEFAULT_MESHES "${PROJECT_SOURCE_DIR}/../shared/meshes" ABSOLUTE)
 target_compile_definitions(jndmesh_tests PRIVATE
