@@ -280,6 +280,8 @@ detail::VertexThreshold reference_threshold(const Context& ctx, const FaceAnalys
 double displacement_probability(const Mesh& mesh, const Scene& scene, const FaceAnalysis& base, std::int32_t v,
                                 const Eigen::Vector3d& u, double t, const JndOptions& options, std::int32_t* face) {
   if (v < 0 || static_cast<std::size_t>(v) >= mesh.n_vertices()) throw IndexOutOfRange("vertex index out of range");
+  if (!(std::isfinite(t) && t >= 0) || !u.allFinite())
+    throw InvalidInput("displacement_probability: the displacement must be finite and non-negative, along a finite direction");
   const Context ctx(mesh, scene, options);
   return probability(ctx, scene.light, detail::base_from_analysis(mesh, base, scene.display.black_luminance, v), v, u, t, face);
 }

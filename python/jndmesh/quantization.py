@@ -202,6 +202,8 @@ def select_quantization(
     levels = sorted({_check_bits(b) for b in bits})
     if not levels:
         raise _core.InputError("bits must name at least one level")
+    if grid is not None and not isinstance(grid, QuantizationGrid):
+        raise _core.InputError(f"grid must be a jndmesh.QuantizationGrid, got {type(grid).__name__}")
     grid = grid or quantization_grid(meshes)
     scores: Dict[int, float] = {}
     thetas: Dict[int, List[np.ndarray]] = {}

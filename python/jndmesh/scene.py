@@ -29,9 +29,15 @@ def _check(section: str, values: dict) -> None:
 
 
 def _vec3(value, what: str) -> tuple:
+    # Numbers only: 'abc' raised ValueError, (0, 0, '1') and True passed as numbers.
+    if isinstance(value, (str, bytes)) or not hasattr(value, "__iter__"):
+        raise _core.InputError(f"{what} must be 3 numbers, got {value!r}")
+    items = list(value)
+    if any(isinstance(x, (bool, np.bool_, str, bytes)) for x in items):
+        raise _core.InputError(f"{what} must be 3 numbers, got {value!r}")
     try:
-        v = tuple(float(x) for x in value)
-    except TypeError:
+        v = tuple(float(x) for x in items)
+    except (TypeError, ValueError, OverflowError):
         raise _core.InputError(f"{what} must be 3 numbers, got {value!r}") from None
     if len(v) != 3:
         raise _core.InputError(f"{what} must have 3 components, got {len(v)}")

@@ -921,6 +921,11 @@ def _audit_cases():
         "jnd_many directions 5": (lambda: j.jnd_many(M, directions=5), "directions must be a sequence"),
         "Viewer(distance_cm=True)": (lambda: j.analyze(M, j.Scene(viewer=j.Viewer(distance_cm=True))), "must be a number"),
         "mesh at 1e140": (lambda: j.Mesh(V * 1e140, F), "beyond 1e75"),
+        "Camera position 'abc'": (lambda: j.Camera(position="abc"), "camera position must be 3 numbers"),
+        "Camera position with a string": (lambda: j.Camera(position=(0, 0, "1")), "camera position must be 3 numbers"),
+        "select_quantization grid 5": (lambda: j.select_quantization(M, grid=5), "grid must be a jndmesh.QuantizationGrid"),
+        "displacement_probability t NaN": (lambda: j._core.displacement_probability(M, 0, [0, 0, 1], float("nan")),
+                                           "displacement must be finite"),
     }
 
 
