@@ -1,0 +1,53 @@
+"""Command line: ``jndmesh`` (console script) and ``python -m jndmesh``.
+
+Every command runs without arguments on the bundled sample mesh. Errors go to stderr with exit
+status 1 (2 for usage errors), without a traceback unless ``--debug`` is given. ``--json`` prints one
+JSON object on stdout and nothing else. Output files are written to a temporary name and renamed, so an
+interrupted run leaves no partial file.
+
+Layout: ``context.py`` (the CommandContext every command gets, and the options several share), then one
+module per family of commands, each holding its commands' options next to their code: ``inspect``
+(info, analyze, csf), ``profile`` (jnd, visibility), ``apply`` (noise, quantize, subdivide, simplify),
+``picture`` (render), ``library`` (batch).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from .. import Error, __version__
+from . import apply, inspect, library, picture, profile
+from .context import CommandContext
+
+COMMAND_MODULES = (inspect, profile, apply, picture, library)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="jndmesh", description="Visibility of geometric changes on 3D meshes.")
+    parser.add_argument("--version", action="version", version=f"jndmesh {__version__}")
+    parser.add_argument("--debug", action="store_true", help="show tracebacks on errors")
+    sub = parser.add_subparsers(dest="command", required=True)
+    for module in COMMAND_MODULES:
+        module.register(sub)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return args.func(CommandContext(args))
+    except KeyboardInterrupt:
+        print(f"jndmesh {args.command}: interrupted", file=sys.stderr)
+        return 130
+    except (Error, OSError, ValueError, TypeError, OverflowError) as exc:
+        # One line whatever failed (an option beyond what the core takes gave pybind11's many-line
+        # "incompatible function arguments", with the whole scene); --debug shows the traceback.
+        if args.debug:
+            raise
+        print(f"jndmesh {args.command}: error: {' '.join(str(exc).split())[:500]}", file=sys.stderr)
+        return 1
+
+
+__all__ = ["CommandContext", "build_parser", "main"]
