@@ -39,15 +39,102 @@ py::dict as_dict(const py::handle& h, const std::string& section) {
   return py::reinterpret_borrow<py::dict>(h);
 }
 
+template <class E>
+E parse_enum(const py::handle& h, std::initializer_list<std::pair<const char*, E>> names, const char* what) {
+  const std::string s = py::str(h);
+  std::string all;
+  for (const auto& [n, e] : names) {
+    if (s == n) return e;
+    all += (all.empty() ? "" : ", ") + std::string(n);
+  }
+  throw InvalidInput(std::string("invalid scene: ") + what + " must be one of " + all + ", got '" + s + "'");
+}
+
+// The scene's number fields, section by section: the one table both directions (dict -> Scene,
+// Scene -> dict) are generated from. Each field is an accessor of the Scene it belongs to; what is not a
+// plain number (the light, the camera's optional position and viewport, the enumerations) is handled
+// beside the table.
+struct NumberField {
+  const char* name;
+  double& (*real)(Scene&);
+  int& (*integer)(Scene&);
+};
+struct Section {
+  const char* name;  // "" for the scene's own scalars
+  std::vector<NumberField> fields;
+};
+
+#define JNDMESH_REAL(key, expr) NumberField{key, [](Scene& s) -> double& { return expr; }, nullptr}
+#define JNDMESH_INT(key, expr) NumberField{key, nullptr, [](Scene& s) -> int& { return expr; }}
+const std::vector<Section>& number_sections() {
+  static const std::vector<Section> table = {
+      {"", {JNDMESH_INT("cell_bands", s.cell_bands), JNDMESH_REAL("f_min", s.f_min),
+            JNDMESH_REAL("regularity_frequency", s.regularity_frequency)}},
+      {"display",
+       {JNDMESH_INT("width_px", s.display.width_px), JNDMESH_INT("height_px", s.display.height_px),
+        JNDMESH_REAL("diagonal_in", s.display.diagonal_in), JNDMESH_REAL("peak_luminance", s.display.peak_luminance),
+        JNDMESH_REAL("black_luminance", s.display.black_luminance)}},
+      {"viewer", {JNDMESH_REAL("distance_cm", s.viewer.distance_cm)}},
+      {"csf",
+       {JNDMESH_REAL("a0", s.csf.a0), JNDMESH_REAL("a1", s.csf.a1), JNDMESH_REAL("b0", s.csf.b0),
+        JNDMESH_REAL("b1", s.csf.b1), JNDMESH_REAL("c", s.csf.c)}},
+      {"masking",
+       {JNDMESH_REAL("k1", s.masking.k1), JNDMESH_REAL("k2", s.masking.k2), JNDMESH_REAL("b", s.masking.b),
+        JNDMESH_REAL("gamma", s.masking.gamma), JNDMESH_REAL("delta", s.masking.delta),
+        JNDMESH_REAL("beta", s.masking.beta), JNDMESH_REAL("epsilon", s.masking.epsilon)}},
+      {"psychometric", {JNDMESH_REAL("exponent", s.psychometric.exponent)}},
+      {"flat_csf", {JNDMESH_REAL("a", s.flat_csf.a), JNDMESH_REAL("f0", s.flat_csf.f0), JNDMESH_REAL("p", s.flat_csf.p)}},
+      {"flat_masking",
+       {JNDMESH_REAL("k1", s.flat_masking.k1), JNDMESH_REAL("k2", s.flat_masking.k2), JNDMESH_REAL("s", s.flat_masking.s),
+        JNDMESH_REAL("b", s.flat_masking.b)}},
+      {"camera", {JNDMESH_REAL("fov_deg", s.camera.fov_deg)}},
+  };
+  return table;
+}
+#undef JNDMESH_REAL
+#undef JNDMESH_INT
+
+const Section* number_section(const std::string& name) {
+  for (const Section& sec : number_sections())
+    if (name == sec.name) return &sec;
+  return nullptr;
+}
+
+// Sets field `key` of `sec` from `x`; false when `sec` has no such field.
+bool set_number(Scene& s, const Section& sec, const std::string& key, const py::handle& x) {
+  for (const NumberField& f : sec.fields) {
+    if (key != f.name) continue;
+    if (f.real) f.real(s) = x.cast<double>();
+    else f.integer(s) = x.cast<int>();
+    return true;
+  }
+  return false;
+}
+
+py::dict numbers_dict(const Scene& scene, const Section& sec) {
+  Scene s = scene;  // the accessors take a Scene to write through; reading a copy is enough here
+  py::dict d;
+  for (const NumberField& f : sec.fields) d[f.name] = f.real ? py::object(py::float_(f.real(s))) : py::object(py::int_(f.integer(s)));
+  return d;
+}
+
+// The keys a section accepts: its number fields and `extra`.
+std::vector<std::string> keys_of(const Section* sec, std::initializer_list<const char*> extra) {
+  std::vector<std::string> out(extra.begin(), extra.end());
+  if (sec)
+    for (const NumberField& f : sec->fields) out.emplace_back(f.name);
+  return out;
+}
+
 template <class Setter>
-void read_section(const py::handle& section_value, const char* section, std::initializer_list<const char*> fields,
-                  Setter set) {
+void read_keys(const py::handle& section_value, const char* section, const std::vector<std::string>& keys, Setter set) {
+  std::vector<const char*> names;
+  for (const std::string& k : keys) names.push_back(k.c_str());
   const py::dict d = as_dict(section_value, section);
   for (const auto& item : d) {
     const std::string key = py::str(item.first);
-    bool known = false;
-    for (const char* f : fields) known = known || key == f;
-    if (!known) throw InvalidInput(std::string("invalid scene: unknown key '") + key + "' in [" + section + "]");
+    if (std::find(keys.begin(), keys.end(), key) == keys.end())
+      throw InvalidInput(std::string("invalid scene: unknown key '") + key + "' in [" + section + "]");
     if (item.second.is_none()) continue;
     // A value of the wrong type (a string for a number, 1600.5 for a pixel count, True for either:
     // pybind11 reads a bool as 1) names its field.
@@ -63,146 +150,102 @@ void read_section(const py::handle& section_value, const char* section, std::ini
   }
 }
 
+const std::initializer_list<std::pair<const char*, Shading>> kShadings = {
+    {"smooth", Shading::Smooth}, {"flat", Shading::Flat}, {"cell", Shading::Cell}};
+const std::initializer_list<std::pair<const char*, ContrastMethod>> kMethods = {
+    {"exact", ContrastMethod::Exact}, {"gnomonic", ContrastMethod::Gnomonic}};
+const std::initializer_list<std::pair<const char*, LogBase>> kLogBases = {{"e", LogBase::Natural}, {"10", LogBase::Ten}};
+
 template <class E>
-E parse_enum(const py::handle& h, std::initializer_list<std::pair<const char*, E>> names, const char* what) {
-  const std::string s = py::str(h);
-  std::string all;
-  for (const auto& [n, e] : names) {
-    if (s == n) return e;
-    all += (all.empty() ? "" : ", ") + std::string(n);
+const char* name_of(std::initializer_list<std::pair<const char*, E>> names, E e) {
+  for (const auto& [n, x] : names)
+    if (x == e) return n;
+  return "";
+}
+
+Light light_from_dict(const py::handle& v) {
+  const py::dict ld = as_dict(v, "light");
+  const std::string type = ld.contains("type") ? py::str(ld["type"]).cast<std::string>() : "directional";
+  py::dict rest;
+  for (const auto& item : ld)
+    if (py::str(item.first).cast<std::string>() != "type") rest[item.first] = item.second;
+  if (type == "directional") {
+    DirectionalLight L;
+    read_keys(rest, "light", {"direction", "energy"}, [&](const std::string& f, const py::handle& x) {
+      if (f == "direction") L.direction = vec3(x, "light direction");
+      if (f == "energy") L.energy = x.cast<double>();
+    });
+    return L;
   }
-  throw InvalidInput(std::string("invalid scene: ") + what + " must be one of " + all + ", got '" + s + "'");
+  if (type == "point") {
+    PointLight L;
+    read_keys(rest, "light", {"position", "energy"}, [&](const std::string& f, const py::handle& x) {
+      if (f == "position") L.position = vec3(x, "light position");
+      if (f == "energy") L.energy = x.cast<double>();
+    });
+    return L;
+  }
+  throw InvalidInput("invalid scene: light type must be 'directional' or 'point', got '" + type + "'");
 }
 
 Scene scene_from_dict(const py::dict& d) {
   Scene s;
-  read_section(d, "scene",
-               {"display", "viewer", "camera", "light", "shading", "cell_bands", "method", "f_min",
-                "regularity_frequency", "csf", "masking", "psychometric", "flat_csf", "flat_masking"},
-               [&](const std::string& k, const py::handle& v) {
-                 if (k == "display") {
-                   read_section(v, "display",
-                                {"width_px", "height_px", "diagonal_in", "peak_luminance", "black_luminance"},
-                                [&](const std::string& f, const py::handle& x) {
-                                  if (f == "width_px") s.display.width_px = x.cast<int>();
-                                  if (f == "height_px") s.display.height_px = x.cast<int>();
-                                  if (f == "diagonal_in") s.display.diagonal_in = x.cast<double>();
-                                  if (f == "peak_luminance") s.display.peak_luminance = x.cast<double>();
-                                  if (f == "black_luminance") s.display.black_luminance = x.cast<double>();
-                                });
-                 } else if (k == "viewer") {
-                   read_section(v, "viewer", {"distance_cm"},
-                                [&](const std::string&, const py::handle& x) { s.viewer.distance_cm = x.cast<double>(); });
-                 } else if (k == "camera") {
-                   read_section(v, "camera", {"position", "fov_deg", "viewport_height_px"},
-                                [&](const std::string& f, const py::handle& x) {
-                                  if (f == "position") s.camera.position = vec3(x, "camera position");
-                                  if (f == "fov_deg") s.camera.fov_deg = x.cast<double>();
-                                  if (f == "viewport_height_px") s.camera.viewport_height_px = x.cast<int>();
-                                });
-                 } else if (k == "light") {
-                   const py::dict ld = as_dict(v, "light");
-                   const std::string type = ld.contains("type") ? py::str(ld["type"]).cast<std::string>() : "directional";
-                   py::dict rest;
-                   for (const auto& item : ld)
-                     if (py::str(item.first).cast<std::string>() != "type") rest[item.first] = item.second;
-                   if (type == "directional") {
-                     DirectionalLight L;
-                     read_section(rest, "light", {"direction", "energy"}, [&](const std::string& f, const py::handle& x) {
-                       if (f == "direction") L.direction = vec3(x, "light direction");
-                       if (f == "energy") L.energy = x.cast<double>();
-                     });
-                     s.light = L;
-                   } else if (type == "point") {
-                     PointLight L;
-                     read_section(rest, "light", {"position", "energy"}, [&](const std::string& f, const py::handle& x) {
-                       if (f == "position") L.position = vec3(x, "light position");
-                       if (f == "energy") L.energy = x.cast<double>();
-                     });
-                     s.light = L;
-                   } else {
-                     throw InvalidInput("invalid scene: light type must be 'directional' or 'point', got '" + type + "'");
-                   }
-                 } else if (k == "shading") {
-                   s.shading = parse_enum<Shading>(v, {{"smooth", Shading::Smooth}, {"flat", Shading::Flat}, {"cell", Shading::Cell}},
-                                                   "shading");
-                 } else if (k == "method") {
-                   s.method = parse_enum<ContrastMethod>(v, {{"exact", ContrastMethod::Exact}, {"gnomonic", ContrastMethod::Gnomonic}},
-                                                         "method");
-                 } else if (k == "cell_bands") {
-                   s.cell_bands = v.cast<int>();
-                 } else if (k == "f_min") {
-                   s.f_min = v.cast<double>();
-                 } else if (k == "regularity_frequency") {
-                   s.regularity_frequency = v.cast<double>();
-                 } else if (k == "csf") {
-                   read_section(v, "csf", {"a0", "a1", "b0", "b1", "c"}, [&](const std::string& f, const py::handle& x) {
-                     double& t = f == "a0" ? s.csf.a0 : f == "a1" ? s.csf.a1 : f == "b0" ? s.csf.b0 : f == "b1" ? s.csf.b1 : s.csf.c;
-                     t = x.cast<double>();
-                   });
-                 } else if (k == "masking") {
-                   read_section(v, "masking", {"k1", "k2", "b", "gamma", "delta", "beta", "epsilon", "log_base"},
-                                [&](const std::string& f, const py::handle& x) {
-                                  Masking& m = s.masking;
-                                  if (f == "log_base") {
-                                    m.log_base = parse_enum<LogBase>(x, {{"e", LogBase::Natural}, {"10", LogBase::Ten}}, "log_base");
-                                    return;
-                                  }
-                                  double& t = f == "k1" ? m.k1 : f == "k2" ? m.k2 : f == "b" ? m.b : f == "gamma" ? m.gamma
-                                            : f == "delta" ? m.delta : f == "beta" ? m.beta : m.epsilon;
-                                  t = x.cast<double>();
-                                });
-                 } else if (k == "psychometric") {
-                   read_section(v, "psychometric", {"exponent"},
-                                [&](const std::string&, const py::handle& x) { s.psychometric.exponent = x.cast<double>(); });
-                 } else if (k == "flat_csf") {
-                   read_section(v, "flat_csf", {"a", "f0", "p"}, [&](const std::string& f, const py::handle& x) {
-                     double& t = f == "a" ? s.flat_csf.a : f == "f0" ? s.flat_csf.f0 : s.flat_csf.p;
-                     t = x.cast<double>();
-                   });
-                 } else if (k == "flat_masking") {
-                   read_section(v, "flat_masking", {"k1", "k2", "s", "b"}, [&](const std::string& f, const py::handle& x) {
-                     DalyMasking& m = s.flat_masking;
-                     double& t = f == "k1" ? m.k1 : f == "k2" ? m.k2 : f == "s" ? m.s : m.b;
-                     t = x.cast<double>();
-                   });
-                 }
-               });
+  std::vector<std::string> top = keys_of(number_section(""), {"light", "shading", "method"});
+  for (const Section& sec : number_sections())
+    if (*sec.name) top.emplace_back(sec.name);
+  read_keys(d, "scene", top, [&](const std::string& k, const py::handle& v) {
+    if (k == "light") s.light = light_from_dict(v);
+    else if (k == "shading") s.shading = parse_enum<Shading>(v, kShadings, "shading");
+    else if (k == "method") s.method = parse_enum<ContrastMethod>(v, kMethods, "method");
+    else if (set_number(s, *number_section(""), k, v)) return;
+    else if (k == "camera") {
+      read_keys(v, "camera", keys_of(number_section("camera"), {"position", "viewport_height_px"}),
+                [&](const std::string& f, const py::handle& x) {
+                  if (f == "position") s.camera.position = vec3(x, "camera position");
+                  else if (f == "viewport_height_px") s.camera.viewport_height_px = x.cast<int>();
+                  else set_number(s, *number_section("camera"), f, x);
+                });
+    } else if (k == "masking") {
+      read_keys(v, "masking", keys_of(number_section("masking"), {"log_base"}), [&](const std::string& f, const py::handle& x) {
+        if (f == "log_base") s.masking.log_base = parse_enum<LogBase>(x, kLogBases, "log_base");
+        else set_number(s, *number_section("masking"), f, x);
+      });
+    } else {
+      const Section& sec = *number_section(k);
+      read_keys(v, sec.name, keys_of(&sec, {}), [&](const std::string& f, const py::handle& x) { set_number(s, sec, f, x); });
+    }
+  });
   validate(s);
   return s;
 }
 
 py::dict scene_to_dict(const Scene& s) {
+  auto numbers = [&](const char* name) { return numbers_dict(s, *number_section(name)); };
+  const py::dict own = numbers("");
   py::dict d;
-  d["display"] = py::dict(py::arg("width_px") = s.display.width_px, py::arg("height_px") = s.display.height_px,
-                          py::arg("diagonal_in") = s.display.diagonal_in,
-                          py::arg("peak_luminance") = s.display.peak_luminance,
-                          py::arg("black_luminance") = s.display.black_luminance);
-  d["viewer"] = py::dict(py::arg("distance_cm") = s.viewer.distance_cm);
-  d["camera"] = py::dict(py::arg("position") = s.camera.position ? py::object(list3(*s.camera.position)) : py::none(),
-                         py::arg("fov_deg") = s.camera.fov_deg,
-                         py::arg("viewport_height_px") = s.camera.viewport_height_px ? py::object(py::int_(*s.camera.viewport_height_px)) : py::none());
+  d["display"] = numbers("display");
+  d["viewer"] = numbers("viewer");
+  py::dict camera;
+  camera["position"] = s.camera.position ? py::object(list3(*s.camera.position)) : py::none();
+  for (const auto& [key, value] : numbers("camera")) camera[key] = value;
+  camera["viewport_height_px"] = s.camera.viewport_height_px ? py::object(py::int_(*s.camera.viewport_height_px)) : py::none();
+  d["camera"] = camera;
   if (const auto* dl = std::get_if<DirectionalLight>(&s.light))
     d["light"] = py::dict(py::arg("type") = "directional", py::arg("direction") = list3(dl->direction), py::arg("energy") = dl->energy);
   else {
     const auto& pl = std::get<PointLight>(s.light);
     d["light"] = py::dict(py::arg("type") = "point", py::arg("position") = list3(pl.position), py::arg("energy") = pl.energy);
   }
-  d["shading"] = s.shading == Shading::Smooth ? "smooth" : s.shading == Shading::Flat ? "flat" : "cell";
-  d["cell_bands"] = s.cell_bands;
-  d["method"] = s.method == ContrastMethod::Exact ? "exact" : "gnomonic";
-  d["f_min"] = s.f_min;
-  d["regularity_frequency"] = s.regularity_frequency;
-  d["csf"] = py::dict(py::arg("a0") = s.csf.a0, py::arg("a1") = s.csf.a1, py::arg("b0") = s.csf.b0, py::arg("b1") = s.csf.b1,
-                      py::arg("c") = s.csf.c);
-  const Masking& m = s.masking;
-  d["masking"] = py::dict(py::arg("k1") = m.k1, py::arg("k2") = m.k2, py::arg("b") = m.b, py::arg("gamma") = m.gamma,
-                          py::arg("delta") = m.delta, py::arg("beta") = m.beta, py::arg("epsilon") = m.epsilon,
-                          py::arg("log_base") = m.log_base == LogBase::Natural ? "e" : "10");
-  d["psychometric"] = py::dict(py::arg("exponent") = s.psychometric.exponent);
-  d["flat_csf"] = py::dict(py::arg("a") = s.flat_csf.a, py::arg("f0") = s.flat_csf.f0, py::arg("p") = s.flat_csf.p);
-  d["flat_masking"] = py::dict(py::arg("k1") = s.flat_masking.k1, py::arg("k2") = s.flat_masking.k2,
-                               py::arg("s") = s.flat_masking.s, py::arg("b") = s.flat_masking.b);
+  d["shading"] = name_of(kShadings, s.shading);
+  d["cell_bands"] = own["cell_bands"];
+  d["method"] = name_of(kMethods, s.method);
+  d["f_min"] = own["f_min"];
+  d["regularity_frequency"] = own["regularity_frequency"];
+  d["csf"] = numbers("csf");
+  py::dict masking = numbers("masking");
+  masking["log_base"] = name_of(kLogBases, s.masking.log_base);
+  d["masking"] = masking;
+  for (const char* name : {"psychometric", "flat_csf", "flat_masking"}) d[name] = numbers(name);
   return d;
 }
 
