@@ -14,6 +14,7 @@ add_executable(jndmesh_tests
   test_memory.cpp
   test_visibility.cpp
   test_io_checks.cpp
+  test_jnd_bounds.cpp
 )
 target_link_libraries(jndmesh_tests PRIVATE jndmesh::jndmesh Catch2::Catch2)
 # The internal headers of units tested directly (io_checks.hpp: the pre-parse checks on byte strings).
