@@ -23,8 +23,9 @@ void read_mesh_bytes(const std::uint8_t* data, std::size_t size) {
 #ifdef JNDMESH_FUZZING
   if (data[0] % 5 == 4) return;
 #endif
-  const std::string path = (std::filesystem::temp_directory_path() /
-                            ("jndmesh_fuzz_" + std::to_string(::getpid()) + kExt[data[0] % 5])).string();
+  const std::string path =
+      (std::filesystem::temp_directory_path() / ("jndmesh_fuzz_" + std::to_string(::getpid()) + kExt[data[0] % 5]))
+          .string();
   {
     std::ofstream f(path, std::ios::binary);
     f.write(reinterpret_cast<const char*>(data + 1), static_cast<std::streamsize>(size - 1));
@@ -61,8 +62,10 @@ void numbers_from_bytes(const std::uint8_t* data, std::size_t size) {
   std::vector<std::string> tok(1);
   for (std::size_t i = 0; i < size && tok.size() <= 9; ++i) {
     const char c = static_cast<char>(data[i]);
-    if (c == '|') tok.emplace_back();
-    else if (c > ' ' && c < 127) tok.back() += c;  // a token is printable and holds no white space
+    if (c == '|')
+      tok.emplace_back();
+    else if (c > ' ' && c < 127)
+      tok.back() += c;  // a token is printable and holds no white space
   }
   if (tok.size() < 9) return;
   tok.resize(9);
@@ -73,14 +76,16 @@ void numbers_from_bytes(const std::uint8_t* data, std::size_t size) {
   const std::string files[4][2] = {
       {".obj", "v " + v[0] + "\nv " + v[1] + "\nv " + v[2] + "\nf 1 2 3\n"},
       {".off", "OFF\n3 1 0\n" + v[0] + "\n" + v[1] + "\n" + v[2] + "\n3 0 1 2\n"},
-      {".ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
-               "element face 1\nproperty list uchar int vertex_indices\nend_header\n" + v[0] + "\n" + v[1] + "\n" + v[2] +
-               "\n3 0 1 2\n"},
+      {".ply",
+       "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+       "element face 1\nproperty list uchar int vertex_indices\nend_header\n" +
+           v[0] + "\n" + v[1] + "\n" + v[2] + "\n3 0 1 2\n"},
       {".stl", "solid t\nfacet normal 0 0 1\nouter loop\nvertex " + v[0] + "\nvertex " + v[1] + "\nvertex " + v[2] +
-               "\nendloop\nendfacet\nendsolid t\n"}};
+                   "\nendloop\nendfacet\nendsolid t\n"}};
   for (const auto& file : files) {
-    const std::string path = (std::filesystem::temp_directory_path() /
-                              ("jndmesh_fuzz_numbers_" + std::to_string(::getpid()) + file[0])).string();
+    const std::string path =
+        (std::filesystem::temp_directory_path() / ("jndmesh_fuzz_numbers_" + std::to_string(::getpid()) + file[0]))
+            .string();
     {
       std::ofstream f(path, std::ios::binary);
       f << file[1];

@@ -18,9 +18,12 @@ int main(int argc, char** argv) {
       std::ifstream f(entry.path(), std::ios::binary);
       const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
       const std::string t = target;
-      if (t == "read_mesh") jndmesh_fuzz::read_mesh_bytes(bytes.data(), bytes.size());
-      else if (t == "numbers") jndmesh_fuzz::numbers_from_bytes(bytes.data(), bytes.size());
-      else jndmesh_fuzz::mesh_from_bytes(bytes.data(), bytes.size());
+      if (t == "read_mesh")
+        jndmesh_fuzz::read_mesh_bytes(bytes.data(), bytes.size());
+      else if (t == "numbers")
+        jndmesh_fuzz::numbers_from_bytes(bytes.data(), bytes.size());
+      else
+        jndmesh_fuzz::mesh_from_bytes(bytes.data(), bytes.size());
       ++n;
     }
   }

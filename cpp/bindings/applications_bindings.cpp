@@ -47,8 +47,7 @@ void bind_applications(py::module_& m) {
         return roughness(mesh, RoughnessParameters{min_half_weight, max_half_weight});
       },
       py::arg("mesh"), py::arg("min_half_weight") = defaults.min_half_weight,
-      py::arg("max_half_weight") = defaults.max_half_weight,
-      "Per-vertex local roughness of [WTM12] (MODEL_NOTES §9).");
+      py::arg("max_half_weight") = defaults.max_half_weight, "Per-vertex local roughness of [WTM12] (MODEL_NOTES §9).");
   m.def(
       "angle_deficit",
       [](const Mesh& mesh) {
@@ -58,18 +57,22 @@ void bind_applications(py::module_& m) {
       py::arg("mesh"), "Per-vertex angle deficit: 2 pi - sum of corner angles (pi - sum on the boundary).");
 
   const SubdivisionOptions sd;
-  m.attr("subdivision_defaults") = py::dict(py::arg("max_rounds") = sd.max_rounds, py::arg("alpha") = sd.alpha,
-                                            py::arg("contour_pixels") = sd.contour_pixels,
-                                            py::arg("min_pixels") = sd.min_pixels);
+  m.attr("subdivision_defaults") =
+      py::dict(py::arg("max_rounds") = sd.max_rounds, py::arg("alpha") = sd.alpha,
+               py::arg("contour_pixels") = sd.contour_pixels, py::arg("min_pixels") = sd.min_pixels);
   m.def(
       "adaptive_subdivide",
       [](const Mesh& mesh, const py::object& scene, const std::string& criterion, std::size_t max_faces, int max_rounds,
-         double alpha, double contour_pixels, double min_pixels, const py::object& progress, const std::string& unseen_faces) {
+         double alpha, double contour_pixels, double min_pixels, const py::object& progress,
+         const std::string& unseen_faces) {
         SubdivisionOptions o;
         o.unseen_faces = parse_unseen_faces(unseen_faces);
-        if (criterion == "visibility") o.criterion = SubdivisionCriterion::Visibility;
-        else if (criterion == "contour") o.criterion = SubdivisionCriterion::Contour;
-        else throw InvalidInput("criterion must be 'visibility' or 'contour', got '" + criterion + "'");
+        if (criterion == "visibility")
+          o.criterion = SubdivisionCriterion::Visibility;
+        else if (criterion == "contour")
+          o.criterion = SubdivisionCriterion::Contour;
+        else
+          throw InvalidInput("criterion must be 'visibility' or 'contour', got '" + criterion + "'");
         o.max_faces = max_faces;
         o.max_rounds = max_rounds;
         o.alpha = alpha;
@@ -106,8 +109,8 @@ void bind_applications(py::module_& m) {
       py::arg("unseen_faces") = SubdivisionOptions{}.unseen_faces == UnseenFaces::Ignore ? "ignore" : "count",
       "Perceptually adaptive subdivision (paper §5.3, Eq. 20); see jndmesh.adaptive_subdivide.");
   const SimplifyOptions so;
-  m.attr("simplify_defaults") = py::dict(py::arg("margin") = so.margin,
-                                         py::arg("max_normal_deviation_deg") = so.max_normal_deviation_deg);
+  m.attr("simplify_defaults") =
+      py::dict(py::arg("margin") = so.margin, py::arg("max_normal_deviation_deg") = so.max_normal_deviation_deg);
   auto simplify_result = [](SimplifyResult&& r) {
     py::dict d;
     d["vertices"] = py::cast(std::move(r.vertices));

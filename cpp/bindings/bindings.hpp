@@ -20,24 +20,25 @@
 // garbage or crashed. The check is in the argument caster, so it covers every function, method and
 // property that takes one of these types; it raises jndmesh.InputError. (Each binding unit includes
 // this header before its first use of the types, as the specializations must be seen everywhere.)
-#define JNDMESH_CHECKED_CASTER(T, NAME)                                                                            \
-  namespace pybind11::detail {                                                                                 \
-  template <>                                                                                                  \
-  class type_caster<T> : public type_caster_base<T> {                                                          \
-   public:                                                                                                     \
-    bool load(handle src, bool convert) {                                                                      \
-      if (!type_caster_base<T>::load(src, convert)) return false;                                              \
-      if (!src.is_none() && isinstance<T>(src)) {                                                              \
-        auto* inst = reinterpret_cast<instance*>(src.ptr());                                                   \
-        const value_and_holder vh = inst->get_value_and_holder(get_type_info(typeid(T)), false);               \
-        /* made by __init__ or __setstate__ (its holder), or handed out by reference (registered) */          \
-        if (!vh || !(vh.holder_constructed() || vh.instance_registered()))                                     \
-          throw ::jndmesh::InvalidInput("this jndmesh." NAME " was never initialized (made with __new__ and "     \
-                                        "no __init__)");                                                       \
-      }                                                                                                        \
-      return true;                                                                                             \
-    }                                                                                                          \
-  };                                                                                                           \
+#define JNDMESH_CHECKED_CASTER(T, NAME)                                                              \
+  namespace pybind11::detail {                                                                       \
+  template <>                                                                                        \
+  class type_caster<T> : public type_caster_base<T> {                                                \
+   public:                                                                                           \
+    bool load(handle src, bool convert) {                                                            \
+      if (!type_caster_base<T>::load(src, convert)) return false;                                    \
+      if (!src.is_none() && isinstance<T>(src)) {                                                    \
+        auto* inst = reinterpret_cast<instance*>(src.ptr());                                         \
+        const value_and_holder vh = inst->get_value_and_holder(get_type_info(typeid(T)), false);     \
+        /* made by __init__ or __setstate__ (its holder), or handed out by reference (registered) */ \
+        if (!vh || !(vh.holder_constructed() || vh.instance_registered()))                           \
+          throw ::jndmesh::InvalidInput("this jndmesh." NAME                                         \
+                                        " was never initialized (made with __new__ and "             \
+                                        "no __init__)");                                             \
+      }                                                                                              \
+      return true;                                                                                   \
+    }                                                                                                \
+  };                                                                                                 \
   }
 JNDMESH_CHECKED_CASTER(jndmesh::Mesh, "Mesh")
 JNDMESH_CHECKED_CASTER(jndmesh::Adjacency, "Adjacency")

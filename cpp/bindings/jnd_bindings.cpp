@@ -45,7 +45,8 @@ py::object light_set_dict(const LightSet& lights) {
   if (const auto* b = std::get_if<GrazingBandLights>(&lights))
     return py::dict(py::arg("type") = "band", py::arg("n") = b->n, py::arg("lo") = b->lo, py::arg("hi") = b->hi,
                     py::arg("refine") = b->refine);
-  if (const auto* h = std::get_if<HemisphereLights>(&lights)) return py::dict(py::arg("type") = "hemisphere", py::arg("n") = h->n);
+  if (const auto* h = std::get_if<HemisphereLights>(&lights))
+    return py::dict(py::arg("type") = "hemisphere", py::arg("n") = h->n);
   return py::none();
 }
 
@@ -92,17 +93,26 @@ JndSettings jnd_settings(const py::object& o) {
       }
       return x;
     };
-    if (name == "tau") s.tau = number();
-    else if (name == "scan_start") s.scan_start = number();
-    else if (name == "scan_end") s.scan_end = number();
-    else if (name == "bisection_tolerance") s.bisection_tolerance = number();
-    else if (name == "dark_faces") s.dark_faces = parse_name(kDarkFaces, value, name);
-    else if (name == "unseen_faces") s.unseen_faces = parse_name(kUnseenFaces, value, name);
-    else if (name == "search") s.search = parse_name(kSearch, value, name);
-    else if (name == "lights") s.lights = light_set(py::reinterpret_borrow<py::object>(value));
+    if (name == "tau")
+      s.tau = number();
+    else if (name == "scan_start")
+      s.scan_start = number();
+    else if (name == "scan_end")
+      s.scan_end = number();
+    else if (name == "bisection_tolerance")
+      s.bisection_tolerance = number();
+    else if (name == "dark_faces")
+      s.dark_faces = parse_name(kDarkFaces, value, name);
+    else if (name == "unseen_faces")
+      s.unseen_faces = parse_name(kUnseenFaces, value, name);
+    else if (name == "search")
+      s.search = parse_name(kSearch, value, name);
+    else if (name == "lights")
+      s.lights = light_set(py::reinterpret_borrow<py::object>(value));
     else
-      throw InvalidInput("settings: unknown setting '" + name +
-                         "' (tau, dark_faces, unseen_faces, lights, search, scan_start, scan_end, bisection_tolerance)");
+      throw InvalidInput(
+          "settings: unknown setting '" + name +
+          "' (tau, dark_faces, unseen_faces, lights, search, scan_start, scan_end, bisection_tolerance)");
   }
   validate(s);
   return s;
@@ -110,9 +120,10 @@ JndSettings jnd_settings(const py::object& o) {
 
 py::dict jnd_settings_dict(const JndSettings& s) {
   return py::dict(py::arg("tau") = s.tau, py::arg("dark_faces") = name_of(kDarkFaces, s.dark_faces),
-                  py::arg("unseen_faces") = name_of(kUnseenFaces, s.unseen_faces), py::arg("lights") = light_set_dict(s.lights),
-                  py::arg("search") = name_of(kSearch, s.search), py::arg("scan_start") = s.scan_start,
-                  py::arg("scan_end") = s.scan_end, py::arg("bisection_tolerance") = s.bisection_tolerance);
+                  py::arg("unseen_faces") = name_of(kUnseenFaces, s.unseen_faces),
+                  py::arg("lights") = light_set_dict(s.lights), py::arg("search") = name_of(kSearch, s.search),
+                  py::arg("scan_start") = s.scan_start, py::arg("scan_end") = s.scan_end,
+                  py::arg("bisection_tolerance") = s.bisection_tolerance);
 }
 // Runs `call` with the GIL released, `opt.progress` wired to the Python callback: the callback takes the
 // GIL, calls the user's function and checks for signals; a pending KeyboardInterrupt (or an exception
@@ -156,16 +167,19 @@ void bind_jnd(py::module_& m) {
 
   py::class_<JndResult> jr(m, "JndResult", "Per-vertex JND thresholds; arrays are read-only views.");
   vector_property(jr, "threshold", &JndResult::threshold, "Smallest visible displacement per vertex, in scene units.");
-  vector_property(jr, "saturated", &JndResult::saturated,
-                  "True where no displacement up to the scan's end (0.1 D by default) reached tau (threshold = that end).", true);
-  vector_property(jr, "deciding_face", &JndResult::deciding_face, "The face whose probability crossed tau (-1 when saturated).");
+  vector_property(
+      jr, "saturated", &JndResult::saturated,
+      "True where no displacement up to the scan's end (0.1 D by default) reached tau (threshold = that end).", true);
+  vector_property(jr, "deciding_face", &JndResult::deciding_face,
+                  "The face whose probability crossed tau (-1 when saturated).");
   vector_property(jr, "decided_by_dark_face", &JndResult::decided_by_dark_face,
                   "True where the deciding face was fully unlit before the move (MODEL_NOTES §7).", true);
   vector_property(jr, "light_index", &JndResult::light_index,
                   "Index in the light set of the light that gave the minimum (0: the scene's light; -1 if saturated).");
   jr.def_readonly("tau", &JndResult::tau)
-      .def_property_readonly("search", [](const JndResult& r) { return r.search == JndSearch::Fast ? "fast" : "reference"; },
-                             "The search that produced it: 'fast' or 'reference'.")
+      .def_property_readonly(
+          "search", [](const JndResult& r) { return r.search == JndSearch::Fast ? "fast" : "reference"; },
+          "The search that produced it: 'fast' or 'reference'.")
       .def_readonly("evaluations", &JndResult::evaluations,
                     "Probability evaluations spent (one per light and search step), summed over the vertices.")
       .def_readonly("seconds", &JndResult::seconds)
@@ -174,8 +188,8 @@ void bind_jnd(py::module_& m) {
       // settings, restored into a new C++ result.
       .def(py::pickle(
           [](const JndResult& r) {
-            return py::make_tuple(r.threshold, r.saturated, r.deciding_face, r.decided_by_dark_face, r.light_index, r.tau,
-                                  r.search == JndSearch::Fast, r.evaluations, r.seconds);
+            return py::make_tuple(r.threshold, r.saturated, r.deciding_face, r.decided_by_dark_face, r.light_index,
+                                  r.tau, r.search == JndSearch::Fast, r.evaluations, r.seconds);
           },
           [](const py::tuple& t) {
             if (t.size() != 9) throw InvalidInput("JndResult: bad pickled state");
@@ -192,7 +206,8 @@ void bind_jnd(py::module_& m) {
             return r;
           }))
       .def("__repr__", [](const JndResult& r) {
-        return "<jndmesh.JndResult: " + std::to_string(r.threshold.size()) + " vertices, tau = " + std::to_string(r.tau) + ">";
+        return "<jndmesh.JndResult: " + std::to_string(r.threshold.size()) +
+               " vertices, tau = " + std::to_string(r.tau) + ">";
       });
 
   // jnd and jnd_many: the options from their Python arguments, and the call with progress, Ctrl-C and
@@ -236,14 +251,15 @@ void bind_jnd(py::module_& m) {
         std::vector<JndResult> r = run_jnd(mesh, scene, {directions}, settings, progress, vertices);
         return std::make_unique<JndResult>(std::move(r.front()));
       },
-      py::arg("mesh"), py::arg("scene") = py::none(), py::arg("directions") = py::none(), py::arg("settings") = py::none(),
-      py::arg("progress") = py::none(), py::arg("vertices") = py::none(),
-      "JND profile (MODEL_NOTES §7) under `settings` (JndSettings.to_dict(); None: the defaults), of every vertex or of\n"
+      py::arg("mesh"), py::arg("scene") = py::none(), py::arg("directions") = py::none(),
+      py::arg("settings") = py::none(), py::arg("progress") = py::none(), py::arg("vertices") = py::none(),
+      "JND profile (MODEL_NOTES §7) under `settings` (JndSettings.to_dict(); None: the defaults), of every vertex or "
+      "of\n"
       "the listed ``vertices`` only.");
   m.def(
       "jnd_many",
-      [run_jnd](const Mesh& mesh, const py::object& scene, const std::vector<py::object>& directions, const py::object& settings,
-                const py::object& progress, const py::object& vertices) {
+      [run_jnd](const Mesh& mesh, const py::object& scene, const std::vector<py::object>& directions,
+                const py::object& settings, const py::object& progress, const py::object& vertices) {
         if (directions.empty()) throw InvalidInput("jnd_many: give at least one direction field");
         std::vector<JndResult> r = run_jnd(mesh, scene, directions, settings, progress, vertices);
         py::list out;
@@ -277,11 +293,13 @@ void bind_jnd(py::module_& m) {
   m.def(
       "band_reference_angle",
       [](const Mesh& mesh, std::int32_t v) {
-        if (v < 0 || static_cast<std::size_t>(v) >= mesh.n_vertices()) throw IndexOutOfRange("vertex index out of range");
+        if (v < 0 || static_cast<std::size_t>(v) >= mesh.n_vertices())
+          throw IndexOutOfRange("vertex index out of range");
         return band_reference_angle(mesh, v);
       },
       py::arg("mesh"), py::arg("vertex"),
-      "The largest angle between the vertex's normal and its two-ring's vertex normals (the grazing band's phi_max = pi/2 - it).");
+      "The largest angle between the vertex's normal and its two-ring's vertex normals (the grazing band's phi_max = "
+      "pi/2 - it).");
 
   m.def(
       "visibility",

@@ -57,11 +57,16 @@ ScalarType scalar_type(const py::array& a, const char* what) {
   if (kind == 'i' || kind == 'u') {
     const bool u = kind == 'u';
     switch (size) {
-      case 1: return u ? ScalarType::UInt8 : ScalarType::Int8;
-      case 2: return u ? ScalarType::UInt16 : ScalarType::Int16;
-      case 4: return u ? ScalarType::UInt32 : ScalarType::Int32;
-      case 8: return u ? ScalarType::UInt64 : ScalarType::Int64;
-      default: break;
+      case 1:
+        return u ? ScalarType::UInt8 : ScalarType::Int8;
+      case 2:
+        return u ? ScalarType::UInt16 : ScalarType::Int16;
+      case 4:
+        return u ? ScalarType::UInt32 : ScalarType::Int32;
+      case 8:
+        return u ? ScalarType::UInt64 : ScalarType::Int64;
+      default:
+        break;
     }
   }
   const std::string dtype = py::str(a.dtype()).cast<std::string>();
@@ -115,16 +120,16 @@ void bind_mesh(py::module_& m) {
   py::class_<Adjacency>(m, "Adjacency", R"doc(
 Neighbourhood table in compressed sparse rows: row ``i`` is ``indices[offsets[i]:offsets[i + 1]]``,
 ascending. ``offsets`` and ``indices`` are read-only int32 views of C++ storage.)doc")
-      .def_property_readonly(
-          "offsets", [](py::object self) {
-            const auto& a = self.cast<const Adjacency&>();
-            return readonly_vector(a.offsets.data(), a.offsets.size(), self);
-          })
-      .def_property_readonly(
-          "indices", [](py::object self) {
-            const auto& a = self.cast<const Adjacency&>();
-            return readonly_vector(a.indices.data(), a.indices.size(), self);
-          })
+      .def_property_readonly("offsets",
+                             [](py::object self) {
+                               const auto& a = self.cast<const Adjacency&>();
+                               return readonly_vector(a.offsets.data(), a.offsets.size(), self);
+                             })
+      .def_property_readonly("indices",
+                             [](py::object self) {
+                               const auto& a = self.cast<const Adjacency&>();
+                               return readonly_vector(a.indices.data(), a.indices.size(), self);
+                             })
       .def("__len__", &Adjacency::rows)
       .def(
           "__getitem__",
@@ -133,7 +138,8 @@ ascending. ``offsets`` and ``indices`` are read-only int32 views of C++ storage.
             const auto n = static_cast<py::ssize_t>(a.rows());
             const py::ssize_t k = i < 0 ? i + n : i;
             if (k < 0 || k >= n)
-              throw jndmesh::IndexOutOfRange("row " + std::to_string(i) + " out of range for " + std::to_string(n) + " rows");
+              throw jndmesh::IndexOutOfRange("row " + std::to_string(i) + " out of range for " + std::to_string(n) +
+                                             " rows");
             const auto row = a[static_cast<std::size_t>(k)];
             return readonly_vector(row.first, row.size(), self);
           },
@@ -168,7 +174,8 @@ OBJ, OFF, PLY and STL coordinates pass through OpenMesh in single precision; OM 
           "save",
           [](const Mesh& self, const std::filesystem::path& path, py::object binary) {
             jndmesh::WriteOptions opt;
-            if (!binary.is_none()) opt.encoding = binary.cast<bool>() ? jndmesh::Encoding::Binary : jndmesh::Encoding::Ascii;
+            if (!binary.is_none())
+              opt.encoding = binary.cast<bool>() ? jndmesh::Encoding::Binary : jndmesh::Encoding::Ascii;
             py::gil_scoped_release release;
             jndmesh::write_mesh(self, path.string(), opt);
           },
@@ -176,9 +183,8 @@ OBJ, OFF, PLY and STL coordinates pass through OpenMesh in single precision; OM 
 Write the mesh (format by extension). ``binary=None`` writes PLY, STL and OM in binary and OBJ, OFF
 as text. The file is written to a temporary name and renamed: an error never leaves a partial file.)doc")
       .def_static(
-          "from_trimesh",
-          [](const py::object& tm) { return make_mesh(tm.attr("vertices"), tm.attr("faces")); }, py::arg("mesh"),
-          "Build from any object with `vertices` and `faces` arrays (trimesh.Trimesh, and the like).")
+          "from_trimesh", [](const py::object& tm) { return make_mesh(tm.attr("vertices"), tm.attr("faces")); },
+          py::arg("mesh"), "Build from any object with `vertices` and `faces` arrays (trimesh.Trimesh, and the like).")
       .def_property_readonly("n_vertices", &Mesh::n_vertices)
       .def_property_readonly("n_faces", &Mesh::n_faces)
       .def_property_readonly(

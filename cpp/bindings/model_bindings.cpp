@@ -64,12 +64,19 @@ struct Section {
   std::vector<NumberField> fields;
 };
 
-#define JNDMESH_REAL(key, expr) NumberField{key, [](Scene& s) -> double& { return expr; }, nullptr}
-#define JNDMESH_INT(key, expr) NumberField{key, nullptr, [](Scene& s) -> int& { return expr; }}
+#define JNDMESH_REAL(key, expr)                            \
+  NumberField {                                            \
+    key, [](Scene& s) -> double& { return expr; }, nullptr \
+  }
+#define JNDMESH_INT(key, expr)                          \
+  NumberField {                                         \
+    key, nullptr, [](Scene& s) -> int& { return expr; } \
+  }
 const std::vector<Section>& number_sections() {
   static const std::vector<Section> table = {
-      {"", {JNDMESH_INT("cell_bands", s.cell_bands), JNDMESH_REAL("f_min", s.f_min),
-            JNDMESH_REAL("regularity_frequency", s.regularity_frequency)}},
+      {"",
+       {JNDMESH_INT("cell_bands", s.cell_bands), JNDMESH_REAL("f_min", s.f_min),
+        JNDMESH_REAL("regularity_frequency", s.regularity_frequency)}},
       {"display",
        {JNDMESH_INT("width_px", s.display.width_px), JNDMESH_INT("height_px", s.display.height_px),
         JNDMESH_REAL("diagonal_in", s.display.diagonal_in), JNDMESH_REAL("peak_luminance", s.display.peak_luminance),
@@ -83,10 +90,11 @@ const std::vector<Section>& number_sections() {
         JNDMESH_REAL("gamma", s.masking.gamma), JNDMESH_REAL("delta", s.masking.delta),
         JNDMESH_REAL("beta", s.masking.beta), JNDMESH_REAL("epsilon", s.masking.epsilon)}},
       {"psychometric", {JNDMESH_REAL("exponent", s.psychometric.exponent)}},
-      {"flat_csf", {JNDMESH_REAL("a", s.flat_csf.a), JNDMESH_REAL("f0", s.flat_csf.f0), JNDMESH_REAL("p", s.flat_csf.p)}},
+      {"flat_csf",
+       {JNDMESH_REAL("a", s.flat_csf.a), JNDMESH_REAL("f0", s.flat_csf.f0), JNDMESH_REAL("p", s.flat_csf.p)}},
       {"flat_masking",
-       {JNDMESH_REAL("k1", s.flat_masking.k1), JNDMESH_REAL("k2", s.flat_masking.k2), JNDMESH_REAL("s", s.flat_masking.s),
-        JNDMESH_REAL("b", s.flat_masking.b)}},
+       {JNDMESH_REAL("k1", s.flat_masking.k1), JNDMESH_REAL("k2", s.flat_masking.k2),
+        JNDMESH_REAL("s", s.flat_masking.s), JNDMESH_REAL("b", s.flat_masking.b)}},
       {"camera", {JNDMESH_REAL("fov_deg", s.camera.fov_deg)}},
   };
   return table;
@@ -104,8 +112,10 @@ const Section* number_section(const std::string& name) {
 bool set_number(Scene& s, const Section& sec, const std::string& key, const py::handle& x) {
   for (const NumberField& f : sec.fields) {
     if (key != f.name) continue;
-    if (f.real) f.real(s) = x.cast<double>();
-    else f.integer(s) = x.cast<int>();
+    if (f.real)
+      f.real(s) = x.cast<double>();
+    else
+      f.integer(s) = x.cast<int>();
     return true;
   }
   return false;
@@ -114,7 +124,8 @@ bool set_number(Scene& s, const Section& sec, const std::string& key, const py::
 py::dict numbers_dict(const Scene& scene, const Section& sec) {
   Scene s = scene;  // the accessors take a Scene to write through; reading a copy is enough here
   py::dict d;
-  for (const NumberField& f : sec.fields) d[f.name] = f.real ? py::object(py::float_(f.real(s))) : py::object(py::int_(f.integer(s)));
+  for (const NumberField& f : sec.fields)
+    d[f.name] = f.real ? py::object(py::float_(f.real(s))) : py::object(py::int_(f.integer(s)));
   return d;
 }
 
@@ -144,17 +155,18 @@ void read_keys(const py::handle& section_value, const char* section, const std::
     try {
       set(key, item.second);
     } catch (const py::cast_error&) {
-      throw InvalidInput(std::string("invalid scene: ") + section + "." + key + " has the wrong type or range: " +
-                         py::repr(item.second).cast<std::string>());
+      throw InvalidInput(std::string("invalid scene: ") + section + "." + key +
+                         " has the wrong type or range: " + py::repr(item.second).cast<std::string>());
     }
   }
 }
 
 const std::initializer_list<std::pair<const char*, Shading>> kShadings = {
     {"smooth", Shading::Smooth}, {"flat", Shading::Flat}, {"cell", Shading::Cell}};
-const std::initializer_list<std::pair<const char*, ContrastMethod>> kMethods = {
-    {"exact", ContrastMethod::Exact}, {"gnomonic", ContrastMethod::Gnomonic}};
-const std::initializer_list<std::pair<const char*, LogBase>> kLogBases = {{"e", LogBase::Natural}, {"10", LogBase::Ten}};
+const std::initializer_list<std::pair<const char*, ContrastMethod>> kMethods = {{"exact", ContrastMethod::Exact},
+                                                                                {"gnomonic", ContrastMethod::Gnomonic}};
+const std::initializer_list<std::pair<const char*, LogBase>> kLogBases = {{"e", LogBase::Natural},
+                                                                          {"10", LogBase::Ten}};
 
 template <class E>
 const char* name_of(std::initializer_list<std::pair<const char*, E>> names, E e) {
@@ -194,25 +206,36 @@ Scene scene_from_dict(const py::dict& d) {
   for (const Section& sec : number_sections())
     if (*sec.name) top.emplace_back(sec.name);
   read_keys(d, "scene", top, [&](const std::string& k, const py::handle& v) {
-    if (k == "light") s.light = light_from_dict(v);
-    else if (k == "shading") s.shading = parse_enum<Shading>(v, kShadings, "shading");
-    else if (k == "method") s.method = parse_enum<ContrastMethod>(v, kMethods, "method");
-    else if (set_number(s, *number_section(""), k, v)) return;
+    if (k == "light")
+      s.light = light_from_dict(v);
+    else if (k == "shading")
+      s.shading = parse_enum<Shading>(v, kShadings, "shading");
+    else if (k == "method")
+      s.method = parse_enum<ContrastMethod>(v, kMethods, "method");
+    else if (set_number(s, *number_section(""), k, v))
+      return;
     else if (k == "camera") {
       read_keys(v, "camera", keys_of(number_section("camera"), {"position", "viewport_height_px"}),
                 [&](const std::string& f, const py::handle& x) {
-                  if (f == "position") s.camera.position = vec3(x, "camera position");
-                  else if (f == "viewport_height_px") s.camera.viewport_height_px = x.cast<int>();
-                  else set_number(s, *number_section("camera"), f, x);
+                  if (f == "position")
+                    s.camera.position = vec3(x, "camera position");
+                  else if (f == "viewport_height_px")
+                    s.camera.viewport_height_px = x.cast<int>();
+                  else
+                    set_number(s, *number_section("camera"), f, x);
                 });
     } else if (k == "masking") {
-      read_keys(v, "masking", keys_of(number_section("masking"), {"log_base"}), [&](const std::string& f, const py::handle& x) {
-        if (f == "log_base") s.masking.log_base = parse_enum<LogBase>(x, kLogBases, "log_base");
-        else set_number(s, *number_section("masking"), f, x);
-      });
+      read_keys(v, "masking", keys_of(number_section("masking"), {"log_base"}),
+                [&](const std::string& f, const py::handle& x) {
+                  if (f == "log_base")
+                    s.masking.log_base = parse_enum<LogBase>(x, kLogBases, "log_base");
+                  else
+                    set_number(s, *number_section("masking"), f, x);
+                });
     } else {
       const Section& sec = *number_section(k);
-      read_keys(v, sec.name, keys_of(&sec, {}), [&](const std::string& f, const py::handle& x) { set_number(s, sec, f, x); });
+      read_keys(v, sec.name, keys_of(&sec, {}),
+                [&](const std::string& f, const py::handle& x) { set_number(s, sec, f, x); });
     }
   });
   validate(s);
@@ -228,13 +251,16 @@ py::dict scene_to_dict(const Scene& s) {
   py::dict camera;
   camera["position"] = s.camera.position ? py::object(list3(*s.camera.position)) : py::none();
   for (const auto& [key, value] : numbers("camera")) camera[key] = value;
-  camera["viewport_height_px"] = s.camera.viewport_height_px ? py::object(py::int_(*s.camera.viewport_height_px)) : py::none();
+  camera["viewport_height_px"] =
+      s.camera.viewport_height_px ? py::object(py::int_(*s.camera.viewport_height_px)) : py::none();
   d["camera"] = camera;
   if (const auto* dl = std::get_if<DirectionalLight>(&s.light))
-    d["light"] = py::dict(py::arg("type") = "directional", py::arg("direction") = list3(dl->direction), py::arg("energy") = dl->energy);
+    d["light"] = py::dict(py::arg("type") = "directional", py::arg("direction") = list3(dl->direction),
+                          py::arg("energy") = dl->energy);
   else {
     const auto& pl = std::get<PointLight>(s.light);
-    d["light"] = py::dict(py::arg("type") = "point", py::arg("position") = list3(pl.position), py::arg("energy") = pl.energy);
+    d["light"] =
+        py::dict(py::arg("type") = "point", py::arg("position") = list3(pl.position), py::arg("energy") = pl.energy);
   }
   d["shading"] = name_of(kShadings, s.shading);
   d["cell_bands"] = own["cell_bands"];
@@ -249,13 +275,13 @@ py::dict scene_to_dict(const Scene& s) {
   return d;
 }
 
-
 // Domain checks of the vectorized model functions: a typed error instead of NaN.
 void require_all(const py::array_t<double>& a, bool (*ok)(double), const char* what) {
   const auto n = a.size();
   const double* p = a.data();
   for (py::ssize_t i = 0; i < n; ++i)
-    if (!ok(p[i])) throw InvalidInput(std::string(what) + ", got " + std::to_string(p[i]) + " at index " + std::to_string(i));
+    if (!ok(p[i]))
+      throw InvalidInput(std::string(what) + ", got " + std::to_string(p[i]) + " at index " + std::to_string(i));
 }
 bool positive(double x) { return std::isfinite(x) && x > 0; }
 bool positive_or_inf(double x) { return x > 0; }  // false for NaN
@@ -270,14 +296,20 @@ py::array_t<double> dense(const py::array_t<double>& a) {
 Scene scene_or_default(const py::object& d) { return d.is_none() ? Scene{} : scene_from_dict(d.cast<py::dict>()); }
 
 void bind_model(py::module_& m) {
-  m.def("scene_defaults", []() { return scene_to_dict(Scene{}); },
-        "The default scene as a dict: the paper's setup, from the C++ structs (the one source of the defaults).");
-  m.def("point_light_defaults", []() {
+  m.def(
+      "scene_defaults", []() { return scene_to_dict(Scene{}); },
+      "The default scene as a dict: the paper's setup, from the C++ structs (the one source of the defaults).");
+  m.def(
+      "point_light_defaults",
+      []() {
         const PointLight p;
-        return py::dict(py::arg("type") = "point", py::arg("position") = list3(p.position), py::arg("energy") = p.energy);
-      }, "The C++ PointLight's defaults.");
-  m.def("validate_scene", [](const py::dict& d) { return scene_to_dict(scene_from_dict(d)); }, py::arg("scene"),
-        "Complete a (partial) scene dict with the defaults and validate it; raises InputError.");
+        return py::dict(py::arg("type") = "point", py::arg("position") = list3(p.position),
+                        py::arg("energy") = p.energy);
+      },
+      "The C++ PointLight's defaults.");
+  m.def(
+      "validate_scene", [](const py::dict& d) { return scene_to_dict(scene_from_dict(d)); }, py::arg("scene"),
+      "Complete a (partial) scene dict with the defaults and validate it; raises InputError.");
   m.def(
       "view_geometry",
       [](const Mesh& mesh, const py::object& scene) {
@@ -300,8 +332,10 @@ void bind_model(py::module_& m) {
 
   py::class_<FaceAnalysis> fa(m, "FaceAnalysis", "Per-face results of analyze(); arrays are read-only views.");
   vector_property(fa, "contrast", &FaceAnalysis::contrast, "Michelson contrast c.");
-  vector_property(fa, "luminance_max", &FaceAnalysis::luminance_max, "Displayed luminance at the brightest point (cd/m²).");
-  vector_property(fa, "luminance_min", &FaceAnalysis::luminance_min, "Displayed luminance at the darkest point (cd/m²).");
+  vector_property(fa, "luminance_max", &FaceAnalysis::luminance_max,
+                  "Displayed luminance at the brightest point (cd/m²).");
+  vector_property(fa, "luminance_min", &FaceAnalysis::luminance_min,
+                  "Displayed luminance at the darkest point (cd/m²).");
   vector_property(fa, "frequency", &FaceAnalysis::frequency, "Spatial frequency (cpd); NaN where c = 0.");
   vector_property(fa, "regularity", &FaceAnalysis::regularity, "Visual regularity r (Eq. 12).");
   vector_property(fa, "normalized_contrast", &FaceAnalysis::normalized_contrast, "c · csf(f, l).");
@@ -311,43 +345,45 @@ void bind_model(py::module_& m) {
   matrix_property(fa, "brightest", &FaceAnalysis::brightest, "(M, 3) brightest point of each face.");
   matrix_property(fa, "darkest", &FaceAnalysis::darkest, "(M, 3) darkest point of each face.");
   fa.def_readonly("global_luminance", &FaceAnalysis::global_luminance)
-    .def_readonly("effective_energy", &FaceAnalysis::effective_energy)
-    .def_readonly("energy_capped", &FaceAnalysis::energy_capped)
-    .def_readonly("n_degenerate", &FaceAnalysis::n_degenerate)
-    .def_readonly("seconds", &FaceAnalysis::seconds, "Wall time of the C++ computation.")
-    .def("__len__", [](const FaceAnalysis& a) { return a.contrast.size(); })
-    .def(py::pickle(
-        [](const FaceAnalysis& a) {
-          return py::make_tuple(a.contrast, a.brightest, a.darkest, a.luminance_max, a.luminance_min, a.frequency,
-                                a.regularity, a.normalized_contrast, a.threshold, a.degenerate, a.global_luminance,
-                                a.effective_energy, a.energy_capped, a.n_degenerate, a.seconds);
-        },
-        [](const py::tuple& t) {
-          if (t.size() != 15) throw InvalidInput("FaceAnalysis: bad pickled state");
-          FaceAnalysis a;
-          a.contrast = t[0].cast<Eigen::VectorXd>();
-          a.brightest = t[1].cast<RowMatrixX3d>();
-          a.darkest = t[2].cast<RowMatrixX3d>();
-          a.luminance_max = t[3].cast<Eigen::VectorXd>();
-          a.luminance_min = t[4].cast<Eigen::VectorXd>();
-          a.frequency = t[5].cast<Eigen::VectorXd>();
-          a.regularity = t[6].cast<Eigen::VectorXd>();
-          a.normalized_contrast = t[7].cast<Eigen::VectorXd>();
-          a.threshold = t[8].cast<Eigen::VectorXd>();
-          a.degenerate = t[9].cast<Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 1>>();
-          a.global_luminance = t[10].cast<double>();
-          a.effective_energy = t[11].cast<double>();
-          a.energy_capped = t[12].cast<bool>();
-          a.n_degenerate = t[13].cast<std::size_t>();
-          a.seconds = t[14].cast<double>();
-          return a;
-        }))
-    .def("__repr__", [](const FaceAnalysis& a) {
-      return "<jndmesh.FaceAnalysis: " + std::to_string(a.contrast.size()) + " faces, l = " +
-             std::to_string(a.global_luminance) + " cd/m², " + std::to_string(a.n_degenerate) + " degenerate>";
-    });
+      .def_readonly("effective_energy", &FaceAnalysis::effective_energy)
+      .def_readonly("energy_capped", &FaceAnalysis::energy_capped)
+      .def_readonly("n_degenerate", &FaceAnalysis::n_degenerate)
+      .def_readonly("seconds", &FaceAnalysis::seconds, "Wall time of the C++ computation.")
+      .def("__len__", [](const FaceAnalysis& a) { return a.contrast.size(); })
+      .def(py::pickle(
+          [](const FaceAnalysis& a) {
+            return py::make_tuple(a.contrast, a.brightest, a.darkest, a.luminance_max, a.luminance_min, a.frequency,
+                                  a.regularity, a.normalized_contrast, a.threshold, a.degenerate, a.global_luminance,
+                                  a.effective_energy, a.energy_capped, a.n_degenerate, a.seconds);
+          },
+          [](const py::tuple& t) {
+            if (t.size() != 15) throw InvalidInput("FaceAnalysis: bad pickled state");
+            FaceAnalysis a;
+            a.contrast = t[0].cast<Eigen::VectorXd>();
+            a.brightest = t[1].cast<RowMatrixX3d>();
+            a.darkest = t[2].cast<RowMatrixX3d>();
+            a.luminance_max = t[3].cast<Eigen::VectorXd>();
+            a.luminance_min = t[4].cast<Eigen::VectorXd>();
+            a.frequency = t[5].cast<Eigen::VectorXd>();
+            a.regularity = t[6].cast<Eigen::VectorXd>();
+            a.normalized_contrast = t[7].cast<Eigen::VectorXd>();
+            a.threshold = t[8].cast<Eigen::VectorXd>();
+            a.degenerate = t[9].cast<Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 1>>();
+            a.global_luminance = t[10].cast<double>();
+            a.effective_energy = t[11].cast<double>();
+            a.energy_capped = t[12].cast<bool>();
+            a.n_degenerate = t[13].cast<std::size_t>();
+            a.seconds = t[14].cast<double>();
+            return a;
+          }))
+      .def("__repr__", [](const FaceAnalysis& a) {
+        return "<jndmesh.FaceAnalysis: " + std::to_string(a.contrast.size()) +
+               " faces, l = " + std::to_string(a.global_luminance) + " cd/m², " + std::to_string(a.n_degenerate) +
+               " degenerate>";
+      });
 
-  py::class_<EdgeAnalysis> ea(m, "EdgeAnalysis", "Per-edge results of the flat-shaded model; arrays are read-only views.");
+  py::class_<EdgeAnalysis> ea(m, "EdgeAnalysis",
+                              "Per-edge results of the flat-shaded model; arrays are read-only views.");
   vector_property(ea, "contrast", &EdgeAnalysis::contrast, "Contrast between the edge's two faces.");
   vector_property(ea, "frequency", &EdgeAnalysis::frequency, "Spatial frequency (cpd); NaN where c = 0.");
   vector_property(ea, "normalized_contrast", &EdgeAnalysis::normalized_contrast, "c · csf(f).");
@@ -355,31 +391,33 @@ void bind_model(py::module_& m) {
   matrix_property(ea, "edges", &EdgeAnalysis::edges, "(E, 2) vertex indices of each interior edge.");
   matrix_property(ea, "faces", &EdgeAnalysis::faces, "(E, 2) the two faces of each edge.");
   ea.def_readonly("global_luminance", &EdgeAnalysis::global_luminance)
-    .def_readonly("effective_energy", &EdgeAnalysis::effective_energy)
-    .def_readonly("energy_capped", &EdgeAnalysis::energy_capped)
-    .def_readonly("seconds", &EdgeAnalysis::seconds, "Wall time of the C++ computation.")
-    .def("__len__", [](const EdgeAnalysis& a) { return a.contrast.size(); })
-    .def(py::pickle(
-        [](const EdgeAnalysis& a) {
-          return py::make_tuple(a.edges, a.faces, a.contrast, a.frequency, a.normalized_contrast, a.threshold,
-                                a.global_luminance, a.effective_energy, a.energy_capped, a.seconds);
-        },
-        [](const py::tuple& t) {
-          if (t.size() != 10) throw InvalidInput("EdgeAnalysis: bad pickled state");
-          EdgeAnalysis a;
-          a.edges = t[0].cast<RowMatrixX2i>();
-          a.faces = t[1].cast<RowMatrixX2i>();
-          a.contrast = t[2].cast<Eigen::VectorXd>();
-          a.frequency = t[3].cast<Eigen::VectorXd>();
-          a.normalized_contrast = t[4].cast<Eigen::VectorXd>();
-          a.threshold = t[5].cast<Eigen::VectorXd>();
-          a.global_luminance = t[6].cast<double>();
-          a.effective_energy = t[7].cast<double>();
-          a.energy_capped = t[8].cast<bool>();
-          a.seconds = t[9].cast<double>();
-          return a;
-        }))
-    .def("__repr__", [](const EdgeAnalysis& a) { return "<jndmesh.EdgeAnalysis: " + std::to_string(a.contrast.size()) + " edges>"; });
+      .def_readonly("effective_energy", &EdgeAnalysis::effective_energy)
+      .def_readonly("energy_capped", &EdgeAnalysis::energy_capped)
+      .def_readonly("seconds", &EdgeAnalysis::seconds, "Wall time of the C++ computation.")
+      .def("__len__", [](const EdgeAnalysis& a) { return a.contrast.size(); })
+      .def(py::pickle(
+          [](const EdgeAnalysis& a) {
+            return py::make_tuple(a.edges, a.faces, a.contrast, a.frequency, a.normalized_contrast, a.threshold,
+                                  a.global_luminance, a.effective_energy, a.energy_capped, a.seconds);
+          },
+          [](const py::tuple& t) {
+            if (t.size() != 10) throw InvalidInput("EdgeAnalysis: bad pickled state");
+            EdgeAnalysis a;
+            a.edges = t[0].cast<RowMatrixX2i>();
+            a.faces = t[1].cast<RowMatrixX2i>();
+            a.contrast = t[2].cast<Eigen::VectorXd>();
+            a.frequency = t[3].cast<Eigen::VectorXd>();
+            a.normalized_contrast = t[4].cast<Eigen::VectorXd>();
+            a.threshold = t[5].cast<Eigen::VectorXd>();
+            a.global_luminance = t[6].cast<double>();
+            a.effective_energy = t[7].cast<double>();
+            a.energy_capped = t[8].cast<bool>();
+            a.seconds = t[9].cast<double>();
+            return a;
+          }))
+      .def("__repr__", [](const EdgeAnalysis& a) {
+        return "<jndmesh.EdgeAnalysis: " + std::to_string(a.contrast.size()) + " edges>";
+      });
 
   m.def(
       "analyze_faces",
@@ -399,71 +437,104 @@ void bind_model(py::module_& m) {
       py::arg("mesh"), py::arg("scene") = py::none());
 
   // Vectorized model functions (NumPy broadcasting), with the scene's parameters.
-  m.def("csf", [](py::array_t<double> f, py::array_t<double> l, const py::object& scene) {
+  m.def(
+      "csf",
+      [](py::array_t<double> f, py::array_t<double> l, const py::object& scene) {
         f = dense(f), l = dense(l);
         require_all(f, non_negative, "csf: frequencies must be finite and >= 0");
         require_all(l, positive, "csf: luminances must be finite and > 0");
         const BartenCSF p = scene_or_default(scene).csf;
         return py::vectorize([p](double f, double l) { return csf(f, l, p); })(f, l);
-      }, py::arg("f"), py::arg("l"), py::arg("scene") = py::none());
-  m.def("csf_flat", [](py::array_t<double> f, const py::object& scene) {
+      },
+      py::arg("f"), py::arg("l"), py::arg("scene") = py::none());
+  m.def(
+      "csf_flat",
+      [](py::array_t<double> f, const py::object& scene) {
         f = dense(f);
         require_all(f, non_negative, "csf_flat: frequencies must be finite and >= 0");
         const SakrisonCSF p = scene_or_default(scene).flat_csf;
         return py::vectorize([p](double f) { return csf_flat(f, p); })(f);
-      }, py::arg("f"), py::arg("scene") = py::none());
-  m.def("csf_peak", [](double l, const py::object& scene) {
-        if (!positive(l)) throw InvalidInput("csf_peak: the luminance must be finite and > 0, got " + std::to_string(l));
+      },
+      py::arg("f"), py::arg("scene") = py::none());
+  m.def(
+      "csf_peak",
+      [](double l, const py::object& scene) {
+        if (!positive(l))
+          throw InvalidInput("csf_peak: the luminance must be finite and > 0, got " + std::to_string(l));
         const CSFPeak p = csf_peak(l, scene_or_default(scene).csf);
         return py::make_tuple(p.frequency, p.sensitivity);
-      }, py::arg("l"), py::arg("scene") = py::none());
-  m.def("masking_slope", [](py::array_t<double> r, const py::object& scene) {
+      },
+      py::arg("l"), py::arg("scene") = py::none());
+  m.def(
+      "masking_slope",
+      [](py::array_t<double> r, const py::object& scene) {
         r = dense(r);
         require_all(r, non_negative, "masking_slope: regularity must be finite and >= 0");
         const Masking p = scene_or_default(scene).masking;
         return py::vectorize([p](double r) { return masking_slope(r, p); })(r);
-      }, py::arg("r"), py::arg("scene") = py::none());
-  m.def("discrimination", [](py::array_t<double> c, py::array_t<double> r, const py::object& scene) {
+      },
+      py::arg("r"), py::arg("scene") = py::none());
+  m.def(
+      "discrimination",
+      [](py::array_t<double> c, py::array_t<double> r, const py::object& scene) {
         c = dense(c), r = dense(r);
         require_all(c, non_negative, "discrimination: normalized contrast must be finite and >= 0");
         require_all(r, non_negative, "discrimination: regularity must be finite and >= 0");
         const Masking p = scene_or_default(scene).masking;
         return py::vectorize([p](double c, double r) { return discrimination(c, r, p); })(c, r);
-      }, py::arg("c"), py::arg("r"), py::arg("scene") = py::none());
-  m.def("threshold", [](py::array_t<double> c, py::array_t<double> f, py::array_t<double> l, py::array_t<double> r,
-                        const py::object& scene) {
+      },
+      py::arg("c"), py::arg("r"), py::arg("scene") = py::none());
+  m.def(
+      "threshold",
+      [](py::array_t<double> c, py::array_t<double> f, py::array_t<double> l, py::array_t<double> r,
+         const py::object& scene) {
         c = dense(c), f = dense(f), l = dense(l), r = dense(r);
         require_all(c, non_negative, "threshold: contrast must be finite and >= 0");
         require_all(f, positive, "threshold: frequencies must be finite and > 0");
         require_all(l, positive, "threshold: luminances must be finite and > 0");
         require_all(r, non_negative, "threshold: regularity must be finite and >= 0");
         const Scene s = scene_or_default(scene);
-        return py::vectorize([s](double c, double f, double l, double r) { return threshold(c, f, l, r, s.csf, s.masking); })(c, f, l, r);
-      }, py::arg("c"), py::arg("f"), py::arg("l"), py::arg("r"), py::arg("scene") = py::none());
-  m.def("detection_probability", [](py::array_t<double> dc, py::array_t<double> T, const py::object& scene) {
+        return py::vectorize([s](double c, double f, double l, double r) {
+          return threshold(c, f, l, r, s.csf, s.masking);
+        })(c, f, l, r);
+      },
+      py::arg("c"), py::arg("f"), py::arg("l"), py::arg("r"), py::arg("scene") = py::none());
+  m.def(
+      "detection_probability",
+      [](py::array_t<double> dc, py::array_t<double> T, const py::object& scene) {
         dc = dense(dc), T = dense(T);
         require_all(dc, finite, "detection_probability: contrast changes must be finite");
         require_all(T, positive_or_inf, "detection_probability: thresholds must be > 0 (inf allowed)");
         const Psychometric p = scene_or_default(scene).psychometric;
         return py::vectorize([p](double dc, double T) { return detection_probability(dc, T, p); })(dc, T);
-      }, py::arg("dc"), py::arg("T"), py::arg("scene") = py::none());
-  m.def("threshold_flat", [](py::array_t<double> c, py::array_t<double> f, const py::object& scene) {
+      },
+      py::arg("dc"), py::arg("T"), py::arg("scene") = py::none());
+  m.def(
+      "threshold_flat",
+      [](py::array_t<double> c, py::array_t<double> f, const py::object& scene) {
         c = dense(c), f = dense(f);
         require_all(c, non_negative, "threshold_flat: contrast must be finite and >= 0");
         require_all(f, positive, "threshold_flat: frequencies must be finite and > 0");
         const Scene s = scene_or_default(scene);
-        return py::vectorize([s](double c, double f) { return threshold_flat(c, f, s.flat_csf, s.flat_masking); })(c, f);
-      }, py::arg("c"), py::arg("f"), py::arg("scene") = py::none());
+        return py::vectorize([s](double c, double f) { return threshold_flat(c, f, s.flat_csf, s.flat_masking); })(c,
+                                                                                                                   f);
+      },
+      py::arg("c"), py::arg("f"), py::arg("scene") = py::none());
 
   // Single-face extremes, for tests and for users who study one face.
-  m.def("face_extremes", [](const Mesh& mesh, Eigen::Index f, const py::object& scene) {
+  m.def(
+      "face_extremes",
+      [](const Mesh& mesh, Eigen::Index f, const py::object& scene) {
         if (f < 0 || f >= static_cast<Eigen::Index>(mesh.n_faces())) throw IndexOutOfRange("face index out of range");
         const FaceExtremes e = face_extremes(mesh, scene_or_default(scene), f);
-        return py::dict(py::arg("y_max") = e.y_max, py::arg("y_min") = e.y_min,
-                        py::arg("b_max") = list3(e.b_max), py::arg("b_min") = list3(e.b_min), py::arg("degenerate") = e.degenerate);
-      }, py::arg("mesh"), py::arg("face"), py::arg("scene") = py::none(),
+        return py::dict(py::arg("y_max") = e.y_max, py::arg("y_min") = e.y_min, py::arg("b_max") = list3(e.b_max),
+                        py::arg("b_min") = list3(e.b_min), py::arg("degenerate") = e.degenerate);
+      },
+      py::arg("mesh"), py::arg("face"), py::arg("scene") = py::none(),
       "Cosines (max(0, n·l)) and barycentrics of the brightest and darkest points of one face.");
-  m.def("extremes", [](const Eigen::Matrix3d& N, const Eigen::Vector3d& light, const std::string& kind, const py::object& P) {
+  m.def(
+      "extremes",
+      [](const Eigen::Matrix3d& N, const Eigen::Vector3d& light, const std::string& kind, const py::object& P) {
         if (!N.allFinite() || !light.allFinite()) throw InvalidInput("extremes: normals and light must be finite");
         Eigen::Matrix3d Nu = N;
         for (int k = 0; k < 3; ++k) {
@@ -473,14 +544,20 @@ void bind_model(py::module_& m) {
         if (kind == "point" && P.is_none()) throw InvalidInput("extremes: kind='point' needs the vertex positions");
         const Eigen::Matrix3d& N_ = Nu;
         FaceExtremes e;
-        if (kind == "exact") e = extremes_exact(N_, light.normalized());
-        else if (kind == "gnomonic") e = extremes_gnomonic(N_, light.normalized());
-        else if (kind == "point") e = extremes_point(N_, P.cast<Eigen::Matrix3d>(), light);
-        else throw InvalidInput("kind must be 'exact', 'gnomonic' or 'point'");
-        return py::dict(py::arg("y_max") = e.y_max, py::arg("y_min") = e.y_min,
-                        py::arg("b_max") = list3(e.b_max), py::arg("b_min") = list3(e.b_min), py::arg("degenerate") = e.degenerate);
-      }, py::arg("normals"), py::arg("light"), py::arg("kind") = "exact", py::arg("positions") = py::none(),
-      "Extremes for one face given its vertex normals as the columns of a 3x3 matrix (and positions for a point light).");
+        if (kind == "exact")
+          e = extremes_exact(N_, light.normalized());
+        else if (kind == "gnomonic")
+          e = extremes_gnomonic(N_, light.normalized());
+        else if (kind == "point")
+          e = extremes_point(N_, P.cast<Eigen::Matrix3d>(), light);
+        else
+          throw InvalidInput("kind must be 'exact', 'gnomonic' or 'point'");
+        return py::dict(py::arg("y_max") = e.y_max, py::arg("y_min") = e.y_min, py::arg("b_max") = list3(e.b_max),
+                        py::arg("b_min") = list3(e.b_min), py::arg("degenerate") = e.degenerate);
+      },
+      py::arg("normals"), py::arg("light"), py::arg("kind") = "exact", py::arg("positions") = py::none(),
+      "Extremes for one face given its vertex normals as the columns of a 3x3 matrix (and positions for a point "
+      "light).");
 }
 
 }  // namespace jndmesh_bindings

@@ -51,8 +51,8 @@ PYBIND11_MODULE(_core, m) {
                      "Invalid input: wrong shape or dtype, NaN/inf coordinates, empty or non-manifold mesh.");
   static PyObject* index_error = make_exception(m, "InputIndexError", error, PyExc_IndexError,
                                                 "An index out of range, e.g. a face naming a missing vertex.");
-  static PyObject* io_error = make_exception(m, "MeshIOError", error, PyExc_OSError,
-                                             "A mesh file that cannot be opened, parsed or written.");
+  static PyObject* io_error =
+      make_exception(m, "MeshIOError", error, PyExc_OSError, "A mesh file that cannot be opened, parsed or written.");
   static PyObject* memory_error =
       make_exception(m, "OutOfMemoryError", error, PyExc_MemoryError,
                      "A request that would not fit in the memory this process can use (checked before allocating).");
@@ -90,8 +90,8 @@ PYBIND11_MODULE(_core, m) {
         jndmesh::set_num_threads(static_cast<int>(v));
       },
       py::arg("n"),
-        "Set the thread count of jndmesh's parallel loops for the whole process (0: OpenMP's default). "
-        "Results do not depend on it.");
+      "Set the thread count of jndmesh's parallel loops for the whole process (0: OpenMP's default). "
+      "Results do not depend on it.");
   m.def("available_memory", &jndmesh::available_memory,
         "Bytes this process can still allocate: the smallest of the system's MemAvailable, the cgroup's "
         "limit less its usage, RLIMIT_AS/RLIMIT_DATA less the mapped size, and $JNDMESH_MEMORY_LIMIT less the "

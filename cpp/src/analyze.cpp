@@ -49,7 +49,8 @@ Eigen::Matrix3d corner_matrix(const Eigen::Map<const RowMatrixX3d>& A, const Row
 
 FaceExtremes face_extremes(const Mesh& mesh, const Scene& scene, Eigen::Index f) {
   const auto& F = mesh.faces();
-  return extremes(scene.light, scene.method, corner_matrix(mesh.vertex_normals(), F, f), corner_matrix(mesh.vertices(), F, f));
+  return extremes(scene.light, scene.method, corner_matrix(mesh.vertex_normals(), F, f),
+                  corner_matrix(mesh.vertices(), F, f));
 }
 
 FacePattern face_pattern(const Scene& scene, const ViewGeometry& view, const BartenAtLuminance& sensitivity,
@@ -97,7 +98,8 @@ FaceAnalysis analyze(const Mesh& mesh, const Scene& scene) {
 #pragma omp parallel for schedule(static) num_threads(num_threads())
   for (Eigen::Index f = 0; f < nf; ++f) {
     const Eigen::Matrix3d P = corner_matrix(V, F, f);
-    const FacePattern pt = face_pattern(scene, view, sensitivity, b_black, corner_matrix(mesh.vertex_normals(), F, f), P);
+    const FacePattern pt =
+        face_pattern(scene, view, sensitivity, b_black, corner_matrix(mesh.vertex_normals(), F, f), P);
     const double c = pt.contrast;
     out.contrast[f] = c;
     out.brightest.row(f) = pt.x_max.transpose();
@@ -115,7 +117,8 @@ FaceAnalysis analyze(const Mesh& mesh, const Scene& scene) {
   for (Eigen::Index f = 0; f < nf; ++f) {
     const double c = out.contrast[f];
     // T = dis(c · csf, r) / csf (Eq. 14), with the face's csf from the first pass.
-    out.threshold[f] = c > 0.0 ? discrimination(out.normalized_contrast[f], out.regularity[f], scene.masking) / S[f] : kNaN;
+    out.threshold[f] =
+        c > 0.0 ? discrimination(out.normalized_contrast[f], out.regularity[f], scene.masking) / S[f] : kNaN;
   }
   for (Eigen::Index f = 0; f < nf; ++f) out.n_degenerate += out.degenerate[f];
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

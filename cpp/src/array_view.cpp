@@ -17,16 +17,26 @@ T load(const void* p) {
 
 std::string scalar_type_name(ScalarType type) {
   switch (type) {
-    case ScalarType::Float32: return "float32";
-    case ScalarType::Float64: return "float64";
-    case ScalarType::Int8: return "int8";
-    case ScalarType::Int16: return "int16";
-    case ScalarType::Int32: return "int32";
-    case ScalarType::Int64: return "int64";
-    case ScalarType::UInt8: return "uint8";
-    case ScalarType::UInt16: return "uint16";
-    case ScalarType::UInt32: return "uint32";
-    case ScalarType::UInt64: return "uint64";
+    case ScalarType::Float32:
+      return "float32";
+    case ScalarType::Float64:
+      return "float64";
+    case ScalarType::Int8:
+      return "int8";
+    case ScalarType::Int16:
+      return "int16";
+    case ScalarType::Int32:
+      return "int32";
+    case ScalarType::Int64:
+      return "int64";
+    case ScalarType::UInt8:
+      return "uint8";
+    case ScalarType::UInt16:
+      return "uint16";
+    case ScalarType::UInt32:
+      return "uint32";
+    case ScalarType::UInt64:
+      return "uint64";
   }
   return "unknown";
 }
@@ -34,16 +44,26 @@ std::string scalar_type_name(ScalarType type) {
 double ArrayView2D::real(std::size_t i, std::size_t j) const {
   const void* p = at(i, j);
   switch (type) {
-    case ScalarType::Float32: return static_cast<double>(load<float>(p));
-    case ScalarType::Float64: return load<double>(p);
-    case ScalarType::Int8: return load<std::int8_t>(p);
-    case ScalarType::Int16: return load<std::int16_t>(p);
-    case ScalarType::Int32: return load<std::int32_t>(p);
-    case ScalarType::Int64: return static_cast<double>(load<std::int64_t>(p));
-    case ScalarType::UInt8: return load<std::uint8_t>(p);
-    case ScalarType::UInt16: return load<std::uint16_t>(p);
-    case ScalarType::UInt32: return load<std::uint32_t>(p);
-    case ScalarType::UInt64: return static_cast<double>(load<std::uint64_t>(p));
+    case ScalarType::Float32:
+      return static_cast<double>(load<float>(p));
+    case ScalarType::Float64:
+      return load<double>(p);
+    case ScalarType::Int8:
+      return load<std::int8_t>(p);
+    case ScalarType::Int16:
+      return load<std::int16_t>(p);
+    case ScalarType::Int32:
+      return load<std::int32_t>(p);
+    case ScalarType::Int64:
+      return static_cast<double>(load<std::int64_t>(p));
+    case ScalarType::UInt8:
+      return load<std::uint8_t>(p);
+    case ScalarType::UInt16:
+      return load<std::uint16_t>(p);
+    case ScalarType::UInt32:
+      return load<std::uint32_t>(p);
+    case ScalarType::UInt64:
+      return static_cast<double>(load<std::uint64_t>(p));
   }
   return std::numeric_limits<double>::quiet_NaN();
 }
@@ -52,13 +72,20 @@ std::int64_t ArrayView2D::integer(std::size_t i, std::size_t j, bool& overflow) 
   const void* p = at(i, j);
   overflow = false;
   switch (type) {
-    case ScalarType::Int8: return load<std::int8_t>(p);
-    case ScalarType::Int16: return load<std::int16_t>(p);
-    case ScalarType::Int32: return load<std::int32_t>(p);
-    case ScalarType::Int64: return load<std::int64_t>(p);
-    case ScalarType::UInt8: return load<std::uint8_t>(p);
-    case ScalarType::UInt16: return load<std::uint16_t>(p);
-    case ScalarType::UInt32: return load<std::uint32_t>(p);
+    case ScalarType::Int8:
+      return load<std::int8_t>(p);
+    case ScalarType::Int16:
+      return load<std::int16_t>(p);
+    case ScalarType::Int32:
+      return load<std::int32_t>(p);
+    case ScalarType::Int64:
+      return load<std::int64_t>(p);
+    case ScalarType::UInt8:
+      return load<std::uint8_t>(p);
+    case ScalarType::UInt16:
+      return load<std::uint16_t>(p);
+    case ScalarType::UInt32:
+      return load<std::uint32_t>(p);
     case ScalarType::UInt64: {
       const std::uint64_t u = load<std::uint64_t>(p);
       if (u > static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max())) {
@@ -68,7 +95,8 @@ std::int64_t ArrayView2D::integer(std::size_t i, std::size_t j, bool& overflow) 
       return static_cast<std::int64_t>(u);
     }
     case ScalarType::Float32:
-    case ScalarType::Float64: break;  // callers check the type first
+    case ScalarType::Float64:
+      break;  // callers check the type first
   }
   overflow = true;
   return 0;

@@ -9,8 +9,8 @@
 #define JNDMESH_NO_CLONES 1
 #endif
 #endif
-#if defined(__x86_64__) && defined(__linux__) && defined(__GLIBC__) && defined(__GNUC__) && !defined(__SANITIZE_ADDRESS__) && \
-    !defined(JNDMESH_NO_CLONES)
+#if defined(__x86_64__) && defined(__linux__) && defined(__GLIBC__) && defined(__GNUC__) && \
+    !defined(__SANITIZE_ADDRESS__) && !defined(JNDMESH_NO_CLONES)
 #define JNDMESH_AVX2_CLONE __attribute__((target_clones("avx2", "default")))
 #else
 #define JNDMESH_AVX2_CLONE

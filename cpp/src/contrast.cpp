@@ -32,8 +32,8 @@ bool in_open_hemisphere(const Eigen::Matrix3d& N) {
     if (!(N.col(i).squaredNorm() > 0)) return false;
   const double det = N.col(0).dot(N.col(1).cross(N.col(2)));
   if (std::fabs(det) > 1e-12) return true;
-  const Eigen::Vector3d candidates[] = {N.rowwise().sum(), N.col(0) + N.col(1), N.col(1) + N.col(2),
-                                        N.col(0) + N.col(2), N.col(0), N.col(1), N.col(2)};
+  const Eigen::Vector3d candidates[] = {
+      N.rowwise().sum(), N.col(0) + N.col(1), N.col(1) + N.col(2), N.col(0) + N.col(2), N.col(0), N.col(1), N.col(2)};
   for (const Eigen::Vector3d& u : candidates)
     if (N.col(0).dot(u) > 0 && N.col(1).dot(u) > 0 && N.col(2).dot(u) > 0) return true;
   return false;
@@ -143,7 +143,9 @@ double search_max(const FaceFn& g, double sign, Eigen::Vector3d& best_b, int gri
                        std::min(1.0, double(k_best + 1) / kEdgeSamples), 1e-12, t);
     consider((1 - t) * p + t * q);
   }
-  const std::function<double(double, double)> f = [&](double a, double b) { return sign * g(Eigen::Vector3d(a, b, 1 - a - b)); };
+  const std::function<double(double, double)> f = [&](double a, double b) {
+    return sign * g(Eigen::Vector3d(a, b, 1 - a - b));
+  };
   double ga = 1.0 / 3, gb = 1.0 / 3, gv = f(ga, gb);
   for (int i = 1; i < grid; ++i)
     for (int j = 1; i + j < grid; ++j) {
@@ -237,7 +239,8 @@ FaceExtremes extremes_exact(const PreparedNormals& p, const Eigen::Vector3d& l) 
   for (int i = 0; i < 3; ++i) {
     if (!p.edge_ok[i]) continue;
     const int j = (i + 1) % 3;
-    const Eigen::Vector2d ab = p.edge_inverse[i] * Eigen::Vector2d(vc[static_cast<std::size_t>(i)], vc[static_cast<std::size_t>(j)]);
+    const Eigen::Vector2d ab =
+        p.edge_inverse[i] * Eigen::Vector2d(vc[static_cast<std::size_t>(i)], vc[static_cast<std::size_t>(j)]);
     if (ab[0] < 0 || ab[1] < 0 || ab.sum() <= 0) continue;
     Eigen::Vector3d b = Eigen::Vector3d::Zero();
     b[i] = ab[0] / ab.sum();
@@ -254,7 +257,9 @@ FaceExtremes extremes_exact(const PreparedNormals& p, const Eigen::Vector3d& l) 
   return e;
 }
 
-FaceExtremes extremes_exact(const Eigen::Matrix3d& N, const Eigen::Vector3d& l) { return extremes_exact(prepare_normals(N), l); }
+FaceExtremes extremes_exact(const Eigen::Matrix3d& N, const Eigen::Vector3d& l) {
+  return extremes_exact(prepare_normals(N), l);
+}
 
 // The light-set loop below also gets an AVX2 version (avx2_clone.hpp).
 
@@ -291,8 +296,8 @@ inline Cosines exact_cosines(const Eigen::Matrix3d& N, const double* inv, const 
 }  // namespace
 
 JNDMESH_AVX2_CLONE
-void extremes_exact_cosines(const PreparedNormals& p, const double* lx, const double* ly, const double* lz, std::size_t n,
-                            double* y_max, double* y_min) {
+void extremes_exact_cosines(const PreparedNormals& p, const double* lx, const double* ly, const double* lz,
+                            std::size_t n, double* y_max, double* y_min) {
   // Local copies: the loop's stores cannot alias them.
   const Eigen::Matrix3d N = p.N;
   double inv[9];
@@ -388,7 +393,8 @@ FaceExtremes extremes_point(const Eigen::Matrix3d& N, const Eigen::Matrix3d& P, 
     Eigen::Vector3d b = A.colPivHouseholderQr().solve(rhs).cwiseMax(0.0);
     if (b.sum() > 0) seeds.push_back(b / b.sum());
     // A light closer to the plane than twice the face's size: sample the interior more densely.
-    const double size = std::max({(P.col(1) - P.col(0)).norm(), (P.col(2) - P.col(1)).norm(), (P.col(0) - P.col(2)).norm()});
+    const double size =
+        std::max({(P.col(1) - P.col(0)).norm(), (P.col(2) - P.col(1)).norm(), (P.col(0) - P.col(2)).norm()});
     if (std::fabs((light - centroid).dot(n)) < 2.0 * size) grid = 24;
   }
   if ((light - centroid).norm() > 0) seeds.push_back(extremes_exact(N, (light - centroid).normalized()).b_max);
@@ -414,7 +420,8 @@ void apply_shading(FaceExtremes& e, Shading shading, int bands) {
 }
 
 double flat_shade(const Light& light, const Eigen::Vector3d& n, const Eigen::Vector3d& x) {
-  if (const auto* dl = std::get_if<DirectionalLight>(&light)) return std::clamp(n.dot(dl->direction.normalized()), 0.0, 1.0);
+  if (const auto* dl = std::get_if<DirectionalLight>(&light))
+    return std::clamp(n.dot(dl->direction.normalized()), 0.0, 1.0);
   const Eigen::Vector3d d = std::get<PointLight>(light).position - x;
   const double dn = d.norm();
   return dn > 0 ? std::clamp(n.dot(d / dn), 0.0, 1.0) : 0.0;

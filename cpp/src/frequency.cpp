@@ -7,7 +7,7 @@ namespace jndmesh {
 
 double spatial_frequency(double length, double depth, const ViewGeometry& v) {
   const double n_px = length / v.world_per_pixel(depth);  // real-valued, never truncated
-  const double d_ph = n_px / v.ppcm;                       // cm on the display
+  const double d_ph = n_px / v.ppcm;                      // cm on the display
   const double f = d_ph > 0 ? v.d_1deg / d_ph : std::numeric_limits<double>::infinity();
   return std::min(std::max(f, v.f_min), v.f_nyquist);  // Nyquist wins if the two cross
 }

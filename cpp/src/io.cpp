@@ -35,7 +35,8 @@ const std::vector<std::string> kExtensions = {".obj", ".off", ".ply", ".stl", ".
 
 std::string lower_extension(const std::string& path) {
   std::string ext = fs::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   return ext;
 }
 
@@ -63,14 +64,15 @@ void write_obj(const Mesh& mesh, std::ostream& out) {
     std::snprintf(line, sizeof line, "v %.17g %.17g %.17g\n", V(i, 0), V(i, 1), V(i, 2));
     out << line;
   }
-  for (Eigen::Index f = 0; f < F.rows(); ++f) out << "f " << F(f, 0) + 1 << ' ' << F(f, 1) + 1 << ' ' << F(f, 2) + 1 << '\n';
+  for (Eigen::Index f = 0; f < F.rows(); ++f)
+    out << "f " << F(f, 0) + 1 << ' ' << F(f, 1) + 1 << ' ' << F(f, 2) + 1 << '\n';
 }
 
 // Fan-triangulates the polygons into an (M, 3) index array (int64 so that nothing narrows before
 // Mesh's range check).
 Eigen::Matrix<std::int64_t, Eigen::Dynamic, 3, Eigen::RowMajor> triangulate(const std::string& path,
-                                                                          const io::SoupImporter& soup,
-                                                                          const ReadOptions& options) {
+                                                                            const io::SoupImporter& soup,
+                                                                            const ReadOptions& options) {
   std::size_t n_tri = 0;
   for (std::size_t i = 0; i < soup.polygons.size(); ++i) {
     const auto& p = soup.polygons[i];
@@ -120,7 +122,8 @@ Mesh read_mesh(const std::string& path, const ReadOptions& options) {
     char bom[3] = {};
     probe.read(bom, 3);
     if (probe.gcount() == 3 && bom[0] == '\xEF' && bom[1] == '\xBB' && bom[2] == '\xBF')
-      throw IOError(quoted(path) + ": starts with a UTF-8 byte-order mark, which the mesh readers do not skip: remove it");
+      throw IOError(quoted(path) +
+                    ": starts with a UTF-8 byte-order mark, which the mesh readers do not skip: remove it");
   }
   check_extension(path);
   const std::string ext = lower_extension(path);
@@ -183,10 +186,12 @@ void write_mesh(const Mesh& mesh, const std::string& path, const WriteOptions& o
   std::error_code ec;
   // Through a symbolic link to the file it names: the rename below replaced the link itself with a
   // regular file, leaving the file the user pointed at unchanged.
-  const fs::path target = fs::is_symlink(fs::symlink_status(path, ec)) ? fs::weakly_canonical(path, ec) : fs::path(path);
+  const fs::path target =
+      fs::is_symlink(fs::symlink_status(path, ec)) ? fs::weakly_canonical(path, ec) : fs::path(path);
   fs::path dir = target.parent_path();
   if (dir.empty()) dir = ".";
-  if (!fs::is_directory(dir, ec)) throw IOError(quoted(path) + ": the folder " + quoted(dir.string()) + " does not exist");
+  if (!fs::is_directory(dir, ec))
+    throw IOError(quoted(path) + ": the folder " + quoted(dir.string()) + " does not exist");
   if (fs::is_directory(target, ec)) throw IOError(quoted(path) + ": is a directory");
   // The rename below would replace a device, FIFO or socket (or a link to one) with a regular file.
   const fs::file_status target_status = fs::status(target, ec);
@@ -195,7 +200,9 @@ void write_mesh(const Mesh& mesh, const std::string& path, const WriteOptions& o
 
   bool binary = false;
   switch (options.encoding) {
-    case Encoding::Auto: binary = (ext == ".ply" || ext == ".stl" || ext == ".om"); break;
+    case Encoding::Auto:
+      binary = (ext == ".ply" || ext == ".stl" || ext == ".om");
+      break;
     case Encoding::Binary:
       if (ext == ".obj") throw IOError(quoted(path) + ": OBJ has no binary encoding");
       binary = true;
@@ -215,7 +222,9 @@ void write_mesh(const Mesh& mesh, const std::string& path, const WriteOptions& o
   std::string why;
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw IOError(quoted(path) + ": cannot create a file in " + quoted(dir.string()) + " (" + std::strerror(errno) + ")");
+    if (!out)
+      throw IOError(quoted(path) + ": cannot create a file in " + quoted(dir.string()) + " (" + std::strerror(errno) +
+                    ")");
     if (ext == ".obj") {
       write_obj(mesh, out);
     } else {

@@ -85,8 +85,8 @@ void check_vertex_line(const std::string& path, const std::string& line, std::si
 // [0, n_vertices) (and, when `exact`, nothing else). OpenMesh's readers take a short line's missing
 // indices from the next line or from garbage, which later shows as a misleading "repeats a vertex" or
 // "non-manifold" error, and read an index as a 32-bit integer: -4294967293 wrapped to 3 and loaded.
-void check_face_line(const std::string& path, const std::string& line, std::size_t line_no, std::size_t face, bool exact,
-                     std::uint64_t n_vertices) {
+void check_face_line(const std::string& path, const std::string& line, std::size_t line_no, std::size_t face,
+                     bool exact, std::uint64_t n_vertices) {
   std::istringstream ls(line);
   std::vector<std::string> tok;
   for (std::string t; ls >> t && t[0] != '#';) tok.push_back(t);
@@ -162,7 +162,7 @@ std::pair<std::size_t, std::size_t> obj_lines(const std::string& path, std::istr
         if (end == tok.c_str() || (*end != '\0' && *end != '/'))
           throw InvalidInput(quoted(path) + ": line " + std::to_string(line_no) + ": face " + std::to_string(nf) +
                              " has the vertex reference '" + tok + "', not an integer");
-        if (k < 0) k += static_cast<long long>(nv) + 1;          // relative index
+        if (k < 0) k += static_cast<long long>(nv) + 1;  // relative index
         // The reader keeps an index in 32 bits: a larger one wraps to a valid vertex.
         if (k < 1 || k > std::numeric_limits<std::int32_t>::max())
           throw IndexOutOfRange(quoted(path) + ": line " + std::to_string(line_no) + ": face " + std::to_string(nf) +
@@ -182,7 +182,6 @@ std::pair<std::size_t, std::size_t> obj_lines(const std::string& path, std::istr
   }
   return {nv, nf};
 }
-
 
 void off_checks(const std::string& path, std::istream& in, std::uint64_t file_size) {
   std::string word;
@@ -229,14 +228,17 @@ void off_checks(const std::string& path, std::istream& in, std::uint64_t file_si
     };
     if (!blank(rest)) {
       // The reader finds no vertex in "OFF 3 1 0" (counts on the keyword's line).
-      throw IOError(quoted(path) + ": not a valid OFF file: text after the OFF keyword on its line (the counts "
+      throw IOError(quoted(path) +
+                    ": not a valid OFF file: text after the OFF keyword on its line (the counts "
                     "'V F E' must be on a line of their own)");
     } else {
       // Counts on their own line, after optional comments.
       std::string line;
       while (std::getline(in, line)) {
         if (blank(line)) continue;
-        if (!counts_from(line)) throw IOError(quoted(path) + ": not a valid OFF file: bad vertex and face counts '" + line + "' (expected three integers 'V F E')");
+        if (!counts_from(line))
+          throw IOError(quoted(path) + ": not a valid OFF file: bad vertex and face counts '" + line +
+                        "' (expected three integers 'V F E')");
         break;
       }
     }
@@ -246,28 +248,31 @@ void off_checks(const std::string& path, std::istream& in, std::uint64_t file_si
   // Lower bounds per element: ASCII "x y z\n" takes 6 bytes and "3 a b c\n" 8; binary 12 and 16.
   const double need = static_cast<double>(nv) * (binary ? 12 : 6) + static_cast<double>(nf) * (binary ? 16 : 8);
   if (need > static_cast<double>(file_size)) {
-    throw IOError(quoted(path) + ": truncated or corrupt: the header declares " + std::to_string(nv) + " vertices and " +
-                  std::to_string(nf) + " faces, more than the file's " + std::to_string(file_size) + " bytes can hold");
+    throw IOError(quoted(path) + ": truncated or corrupt: the header declares " + std::to_string(nv) +
+                  " vertices and " + std::to_string(nf) + " faces, more than the file's " + std::to_string(file_size) +
+                  " bytes can hold");
   }
   // A vertex line holds x y z, then a normal (N prefix: 3 numbers) and texture coordinates (ST: 2) before
   // any colour: a NOFF line without its normal desynchronized the reader, which then reported an index
   // read from uninitialised memory.
   const std::string prefix = word.substr(0, word.size() - 3);
-  const std::size_t vertex_numbers = 3 + (prefix.find('N') != std::string::npos ? 3 : 0) +
-                                     (prefix.find("ST") != std::string::npos ? 2 : 0);
+  const std::size_t vertex_numbers =
+      3 + (prefix.find('N') != std::string::npos ? 3 : 0) + (prefix.find("ST") != std::string::npos ? 2 : 0);
   if (!binary) {
     in.seekg(counts_end);
     std::size_t line_no = line_number_at(in, counts_end);  // counts_end: the start of the line after the counts
     std::string line;
     for (std::int64_t v = 0; v < nv; ++line_no) {
-      if (!std::getline(in, line)) throw IOError(quoted(path) + ": truncated: vertex " + std::to_string(v) + " is missing");
+      if (!std::getline(in, line))
+        throw IOError(quoted(path) + ": truncated: vertex " + std::to_string(v) + " is missing");
       if (blank(line)) continue;
       check_vertex_line(path, line, line_no, static_cast<std::size_t>(v), 0, vertex_numbers);
       ++v;
     }
     // Face lines may carry a colour after their indices (COFF), so extra values are allowed.
     for (std::int64_t f = 0; f < nf; ++line_no) {
-      if (!std::getline(in, line)) throw IOError(quoted(path) + ": truncated: face " + std::to_string(f) + " is missing");
+      if (!std::getline(in, line))
+        throw IOError(quoted(path) + ": truncated: face " + std::to_string(f) + " is missing");
       if (blank(line)) continue;
       check_face_line(path, line, line_no, static_cast<std::size_t>(f), false, static_cast<std::uint64_t>(nv));
       ++f;
@@ -312,7 +317,9 @@ void stl_checks(const std::string& path, std::istream& in, std::uint64_t file_si
       std::string line;
       std::size_t line_no = 0, vertex = 0, facet = 0;
       std::vector<std::array<float, 3>> corners;
-      auto where = [&] { return quoted(path) + ": line " + std::to_string(line_no) + ": facet " + std::to_string(facet); };
+      auto where = [&] {
+        return quoted(path) + ": line " + std::to_string(line_no) + ": facet " + std::to_string(facet);
+      };
       while (std::getline(in, line)) {
         ++line_no;
         std::istringstream ls(line);

@@ -22,7 +22,6 @@
 
 namespace jndmesh {
 
-
 namespace detail {
 
 std::vector<EdgePair> flat_base(const Context& ctx, const Light& light, std::int32_t v) {
@@ -76,7 +75,9 @@ double probability(const Context& ctx, const Light& light, const std::vector<Fac
   const auto VN = mesh.vertex_normals();
   const auto& F = mesh.faces();
   const Eigen::Vector3d moved = V.row(v).transpose() + t * u;
-  auto position = [&](std::int32_t w) -> Eigen::Vector3d { return w == v ? moved : Eigen::Vector3d(V.row(w).transpose()); };
+  auto position = [&](std::int32_t w) -> Eigen::Vector3d {
+    return w == v ? moved : Eigen::Vector3d(V.row(w).transpose());
+  };
 
   // Vertex normals of v and of its one-ring after the move (MODEL_NOTES §1: area-weighted).
   thread_local std::vector<std::pair<std::int32_t, Eigen::Vector3d>> normals;
@@ -157,7 +158,8 @@ struct LocalBaseBuilder {
       corners(g, N, P);
       const FaceExtremes e = extremes(light, ctx.scene.method, N, P);
       const double c0 = contrast(g);
-      const double f0 = c0 > 0 ? spatial_frequency(P * e.b_min, P * e.b_max, ctx.view) : std::numeric_limits<double>::quiet_NaN();
+      const double f0 =
+          c0 > 0 ? spatial_frequency(P * e.b_min, P * e.b_max, ctx.view) : std::numeric_limits<double>::quiet_NaN();
       base.push_back({g, c0, f0, regularity(g, contrast), e.y_max == 0.0});
     }
     return base;
@@ -173,7 +175,9 @@ double probability_flat(const Context& ctx, const Light& light, const std::vecto
   const auto& F = mesh.faces();
   const auto V = mesh.vertices();
   const Eigen::Vector3d moved = V.row(v).transpose() + t * u;
-  auto position = [&](std::int32_t w) -> Eigen::Vector3d { return w == v ? moved : Eigen::Vector3d(V.row(w).transpose()); };
+  auto position = [&](std::int32_t w) -> Eigen::Vector3d {
+    return w == v ? moved : Eigen::Vector3d(V.row(w).transpose());
+  };
   auto shade_after = [&](std::int32_t f) {
     const Eigen::Vector3d p0 = position(F(f, 0)), p1 = position(F(f, 1)), p2 = position(F(f, 2));
     const Eigen::Vector3d c = (p1 - p0).cross(p2 - p0);
@@ -203,7 +207,6 @@ double probability_flat(const Context& ctx, const Light& light, const std::vecto
   return p_max;
 }
 
-
 // The reference search of MODEL_NOTES §7 for one vertex and unit direction u: every light, every scan
 // point and bisection step recomputes the affected normals and contrasts from scratch.
 detail::VertexThreshold reference_threshold(const Context& ctx, const FaceAnalysis& base, LocalBaseBuilder* local,
@@ -220,14 +223,16 @@ detail::VertexThreshold reference_threshold(const Context& ctx, const FaceAnalys
   auto consider = [&](std::size_t j) {
     // Flat shading (MODEL_NOTES §8): per-edge pairs, evaluated locally under every light.
     const std::vector<EdgePair> pairs = flat ? detail::flat_base(ctx, lights[j], v) : std::vector<EdgePair>{};
-    const std::vector<FaceBase> fb = flat          ? std::vector<FaceBase>{}
-                                     : fixed_light ? detail::base_from_analysis(mesh, base, scene.display.black_luminance, v)
-                                                   : (*local)(v, lights[j]);
+    const std::vector<FaceBase> fb = flat ? std::vector<FaceBase>{}
+                                     : fixed_light
+                                         ? detail::base_from_analysis(mesh, base, scene.display.black_luminance, v)
+                                         : (*local)(v, lights[j]);
     std::int32_t face = -1;
     std::size_t pair = 0, pair_g = 0;
     auto reaches = [&](double t, std::int32_t* g) {
       ++best.evaluations;
-      const double p = flat ? probability_flat(ctx, lights[j], pairs, v, u, t, g, &pair_g) : probability(ctx, lights[j], fb, v, u, t, g);
+      const double p = flat ? probability_flat(ctx, lights[j], pairs, v, u, t, g, &pair_g)
+                            : probability(ctx, lights[j], fb, v, u, t, g);
       return p >= options.tau;
     };
     // Scan t_k = t_first 2^k while below t_last, then t_last itself; the first point reaching tau and
@@ -248,8 +253,10 @@ detail::VertexThreshold reference_threshold(const Context& ctx, const FaceAnalys
       while (hi - lo > options.bisection_tolerance * hi) {
         const double mid = 0.5 * (lo + hi);
         std::int32_t g = -1;
-        if (reaches(mid, &g)) hi = mid, face = g, pair = pair_g;
-        else lo = mid;
+        if (reaches(mid, &g))
+          hi = mid, face = g, pair = pair_g;
+        else
+          lo = mid;
       }
     }
     if (best.light < 0 || hi < best.threshold) {
@@ -267,7 +274,8 @@ detail::VertexThreshold reference_threshold(const Context& ctx, const FaceAnalys
   // A grazing band's refinement lights around its best light, then.
   if (best.light >= 0) {
     std::vector<Light> refined;
-    detail::refinement_lights(ctx, v, lights[static_cast<std::size_t>(best.light)], static_cast<int>(n_set), energy, refined);
+    detail::refinement_lights(ctx, v, lights[static_cast<std::size_t>(best.light)], static_cast<int>(n_set), energy,
+                              refined);
     lights.insert(lights.end(), refined.begin(), refined.end());
     for (std::size_t j = n_set; j < lights.size(); ++j) consider(j);
   }
@@ -276,14 +284,15 @@ detail::VertexThreshold reference_threshold(const Context& ctx, const FaceAnalys
 
 }  // namespace
 
-
 double displacement_probability(const Mesh& mesh, const Scene& scene, const FaceAnalysis& base, std::int32_t v,
                                 const Eigen::Vector3d& u, double t, const JndOptions& options, std::int32_t* face) {
   if (v < 0 || static_cast<std::size_t>(v) >= mesh.n_vertices()) throw IndexOutOfRange("vertex index out of range");
   if (!(std::isfinite(t) && t >= 0) || !u.allFinite())
-    throw InvalidInput("displacement_probability: the displacement must be finite and non-negative, along a finite direction");
+    throw InvalidInput(
+        "displacement_probability: the displacement must be finite and non-negative, along a finite direction");
   const Context ctx(mesh, scene, options);
-  return probability(ctx, scene.light, detail::base_from_analysis(mesh, base, scene.display.black_luminance, v), v, u, t, face);
+  return probability(ctx, scene.light, detail::base_from_analysis(mesh, base, scene.display.black_luminance, v), v, u,
+                     t, face);
 }
 
 Eigen::VectorXd displacement_probabilities(const Mesh& mesh, const Scene& scene, const RowMatrixX3d& displacements,
@@ -299,9 +308,10 @@ Eigen::VectorXd displacement_probabilities(const Mesh& mesh, const Scene& scene,
     const Eigen::Vector3d d = displacements.row(i).transpose();
     const double t = d.norm();
     const auto v = static_cast<std::int32_t>(i);
-    p[i] = t > 0 ? probability(ctx, scene.light, detail::base_from_analysis(mesh, base, scene.display.black_luminance, v), v,
-                               d / t, t, nullptr)
-                 : 0.0;
+    p[i] = t > 0
+               ? probability(ctx, scene.light, detail::base_from_analysis(mesh, base, scene.display.black_luminance, v),
+                             v, d / t, t, nullptr)
+               : 0.0;
   }
   return p;
 }
@@ -315,11 +325,13 @@ std::string num(double x) {
 }  // namespace
 
 void validate(const JndSettings& options) {
-  if (!(options.tau > 0.0 && options.tau < 1.0)) throw InvalidInput("jnd: tau must be in (0, 1), got " + num(options.tau));
+  if (!(options.tau > 0.0 && options.tau < 1.0))
+    throw InvalidInput("jnd: tau must be in (0, 1), got " + num(options.tau));
   // The grid is relative to the diagonal D; a cap above D would be a displacement larger than the mesh.
   if (!(options.scan_start > 0 && options.scan_start < options.scan_end && options.scan_end <= 1))
-    throw InvalidInput("jnd: need 0 < scan_start < scan_end <= 1 (relative to the bounding-box diagonal), got scan_start = " +
-                       num(options.scan_start) + ", scan_end = " + num(options.scan_end));
+    throw InvalidInput(
+        "jnd: need 0 < scan_start < scan_end <= 1 (relative to the bounding-box diagonal), got scan_start = " +
+        num(options.scan_start) + ", scan_end = " + num(options.scan_end));
   // Below ~1e-15 the bracket stops shrinking before it is that narrow (its midpoint rounds to an end) and
   // the bisection would never end.
   if (!(options.bisection_tolerance >= 1e-12 && options.bisection_tolerance < 1))
@@ -327,13 +339,16 @@ void validate(const JndSettings& options) {
   // At most 10,000 lights (150 times the default): HemisphereLights(n = 600,000) passed the memory
   // estimate and ended the process with bad_alloc inside the parallel loop; a band of a million ran for
   // minutes. The minimum converges long before (docs/model.md, "Agreement with the paper").
-  const int n_lights = std::holds_alternative<GrazingBandLights>(options.lights) ? std::get<GrazingBandLights>(options.lights).n
-                       : std::holds_alternative<HemisphereLights>(options.lights) ? std::get<HemisphereLights>(options.lights).n
-                                                                                  : 1;
+  const int n_lights =
+      std::holds_alternative<GrazingBandLights>(options.lights)  ? std::get<GrazingBandLights>(options.lights).n
+      : std::holds_alternative<HemisphereLights>(options.lights) ? std::get<HemisphereLights>(options.lights).n
+                                                                 : 1;
   if (n_lights > kMaxLights)
-    throw InvalidInput("jnd: a light set holds at most " + std::to_string(kMaxLights) + " lights, got " + std::to_string(n_lights));
+    throw InvalidInput("jnd: a light set holds at most " + std::to_string(kMaxLights) + " lights, got " +
+                       std::to_string(n_lights));
   if (const auto* b = std::get_if<GrazingBandLights>(&options.lights)) {
-    if (b->n < 1 || !(0 < b->lo && b->lo <= b->hi && b->hi < 1)) throw InvalidInput("jnd: GrazingBandLights needs n >= 1, 0 < lo <= hi < 1");
+    if (b->n < 1 || !(0 < b->lo && b->lo <= b->hi && b->hi < 1))
+      throw InvalidInput("jnd: GrazingBandLights needs n >= 1, 0 < lo <= hi < 1");
     if (b->refine < 0 || b->refine % 2 != 0 || b->refine > 64)
       throw InvalidInput("jnd: GrazingBandLights needs an even refine in [0, 64], got " + std::to_string(b->refine));
   } else if (const auto* h = std::get_if<HemisphereLights>(&options.lights)) {
@@ -345,8 +360,8 @@ JndResult jnd(const Mesh& mesh, const Scene& scene, const RowMatrixX3d* directio
   return std::move(jnd_many(mesh, scene, {directions}, options).front());
 }
 
-std::vector<JndResult> jnd_many(const Mesh& mesh, const Scene& scene, const std::vector<const RowMatrixX3d*>& direction_sets,
-                                const JndOptions& options) {
+std::vector<JndResult> jnd_many(const Mesh& mesh, const Scene& scene,
+                                const std::vector<const RowMatrixX3d*>& direction_sets, const JndOptions& options) {
   const auto start = std::chrono::steady_clock::now();
   if (direction_sets.empty()) throw InvalidInput("jnd: no direction field given");
   validate(static_cast<const JndSettings&>(options));
@@ -365,7 +380,8 @@ std::vector<JndResult> jnd_many(const Mesh& mesh, const Scene& scene, const std:
       const std::int32_t v = subset ? (*subset)[static_cast<std::size_t>(k)] : static_cast<std::int32_t>(k);
       if (v < 0 || v >= nv) continue;  // reported below
       if (directions->row(v).cwiseAbs().maxCoeff() == 0.0 && !mesh.vertex_faces()[static_cast<std::size_t>(v)].empty())
-        throw InvalidInput("jnd: direction row " + std::to_string(v) + " is zero (a direction is needed for every vertex)");
+        throw InvalidInput("jnd: direction row " + std::to_string(v) +
+                           " is zero (a direction is needed for every vertex)");
     }
   }
   if (subset)
@@ -379,17 +395,19 @@ std::vector<JndResult> jnd_many(const Mesh& mesh, const Scene& scene, const std:
   const double D = mesh.bounding_box().diagonal();
   // A first point that rounds to 0 would make every doubling 0: the scan would never end.
   if (!(options.scan_start * D >= std::numeric_limits<double>::min()))
-    throw InvalidInput("jnd: the first scan point, scan_start = " + num(options.scan_start) + " times the diagonal " + num(D) +
-                       ", is not a positive normal number");
-  require_memory(memory_cost::jnd(mesh.n_vertices(), mesh.n_faces(), static_cast<std::uint64_t>(std::max(1, num_threads()))),
-                 "jnd on " + std::to_string(mesh.n_vertices()) + " vertices");
+    throw InvalidInput("jnd: the first scan point, scan_start = " + num(options.scan_start) + " times the diagonal " +
+                       num(D) + ", is not a positive normal number");
+  require_memory(
+      memory_cost::jnd(mesh.n_vertices(), mesh.n_faces(), static_cast<std::uint64_t>(std::max(1, num_threads()))),
+      "jnd on " + std::to_string(mesh.n_vertices()) + " vertices");
   // The light set's size is the caller's: 2^31 - 1 lights were allocated without this check.
   if (!std::holds_alternative<std::monostate>(options.lights)) {
     const auto* band = std::get_if<GrazingBandLights>(&options.lights);
     const std::uint64_t lights = band ? static_cast<std::uint64_t>(band->n) + static_cast<std::uint64_t>(band->refine)
                                       : static_cast<std::uint64_t>(std::get<HemisphereLights>(options.lights).n);
     std::uint64_t ring = 0;
-    for (std::size_t v = 0; v < mesh.n_vertices(); ++v) ring = std::max<std::uint64_t>(ring, mesh.two_ring_faces()[v].size());
+    for (std::size_t v = 0; v < mesh.n_vertices(); ++v)
+      ring = std::max<std::uint64_t>(ring, mesh.two_ring_faces()[v].size());
     require_memory(memory_cost::light_set(lights, ring, static_cast<std::uint64_t>(std::max(1, num_threads()))),
                    "jnd's light set of " + std::to_string(lights) + " lights");
   }
@@ -425,8 +443,10 @@ std::vector<JndResult> jnd_many(const Mesh& mesh, const Scene& scene, const std:
     std::vector<std::uint64_t> thread_evaluations(direction_sets.size(), 0);
     std::unique_ptr<LocalBaseBuilder> local;
     std::shared_ptr<detail::FastSearch> search;
-    if (fast) search = detail::make_fast_search(*shared);
-    else if (!fixed_light) local = std::make_unique<LocalBaseBuilder>(ctx);
+    if (fast)
+      search = detail::make_fast_search(*shared);
+    else if (!fixed_light)
+      local = std::make_unique<LocalBaseBuilder>(ctx);
 #pragma omp for schedule(dynamic, 16)
     for (Eigen::Index i = 0; i < n; ++i) {
       if (cancelled.load(std::memory_order_relaxed)) continue;

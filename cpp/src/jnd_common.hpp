@@ -24,7 +24,6 @@
 
 namespace jndmesh::detail {
 
-
 // What every probability evaluation needs of the scene, computed once.
 struct Context {
   const Mesh& mesh;
@@ -33,17 +32,23 @@ struct Context {
   ViewGeometry view;
   double global_luminance;
   BartenAtLuminance sensitivity;
-  double black;  // L_black / l
-  LightSetSampler light_set;  // options.lights
+  double black;                    // L_black / l
+  LightSetSampler light_set;       // options.lights
   std::vector<std::uint8_t> seen;  // per face, where options.unseen_faces ignores the others (else empty)
   Context(const Mesh& m, const Scene& s, const JndOptions& o)
-      : mesh(m), scene(s), options(o), view(view_geometry(s, m)),
-        global_luminance(s.display.peak_luminance * effective_energy(s, m)), sensitivity(global_luminance, s.csf),
-        black(s.display.black_luminance / global_luminance), light_set(o.lights),
+      : mesh(m),
+        scene(s),
+        options(o),
+        view(view_geometry(s, m)),
+        global_luminance(s.display.peak_luminance * effective_energy(s, m)),
+        sensitivity(global_luminance, s.csf),
+        black(s.display.black_luminance / global_luminance),
+        light_set(o.lights),
         seen(o.unseen_faces == UnseenFaces::Ignore ? camera_facing_faces(m, view) : std::vector<std::uint8_t>{}) {}
   // Whether a face contributes p = 0: dark before the move and ignored as such, or not seen by the camera.
   bool ignores(std::int32_t face, bool dark) const {
-    return (options.dark_faces == DarkFaces::Ignore && dark) || (!seen.empty() && !seen[static_cast<std::size_t>(face)]);
+    return (options.dark_faces == DarkFaces::Ignore && dark) ||
+           (!seen.empty() && !seen[static_cast<std::size_t>(face)]);
   }
   // Flat shading's edge pair: its pattern spans both faces, hidden only when neither is seen.
   bool ignores_pair(std::int32_t f, std::int32_t g, bool dark) const {
@@ -102,7 +107,8 @@ inline void refinement_lights(const Context& ctx, std::int32_t v, const Light& b
   const auto* band = std::get_if<GrazingBandLights>(&ctx.options.lights);
   if (!band || band->refine <= 0) return;
   const Eigen::Vector3d n = ctx.mesh.vertex_normals().row(v).transpose();
-  for (const Eigen::Vector3d& d : refinement_directions(n, std::get<DirectionalLight>(best).direction, n_set, band->refine))
+  for (const Eigen::Vector3d& d :
+       refinement_directions(n, std::get<DirectionalLight>(best).direction, n_set, band->refine))
     out.push_back(DirectionalLight{d, energy});
 }
 
@@ -135,9 +141,9 @@ struct ScanGrid {
 // One vertex's threshold, as either search finds it.
 struct VertexThreshold {
   double threshold;
-  std::int32_t face = -1;   // the face (flat: one face of the edge) whose probability crossed tau
-  std::int32_t light = -1;  // -1: saturated
-  bool dark = false;        // that face (flat: both faces of the edge) was unlit before the move
+  std::int32_t face = -1;         // the face (flat: one face of the edge) whose probability crossed tau
+  std::int32_t light = -1;        // -1: saturated
+  bool dark = false;              // that face (flat: both faces of the edge) was unlit before the move
   std::uint32_t evaluations = 0;  // probability evaluations spent (one per light and search step)
 };
 

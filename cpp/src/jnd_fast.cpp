@@ -62,10 +62,10 @@ struct FastShared {
   const Context& ctx;
   const FaceAnalysis* analysis;  // the fixed light's initial state (smooth and cell shading)
   bool fixed_light, flat, bounded;
-  double kappa;    // dc / T at p = tau: (-ln(1 - tau))^(1 / exponent) (Eq. 15)
-  double energy;   // the effective energy of the light set's lights
+  double kappa;   // dc / T at p = tau: (-ln(1 - tau))^(1 / exponent) (Eq. 15)
+  double energy;  // the effective energy of the light set's lights
   double tolerance;
-  double S_max;      // the largest csf value a pattern can have (before `bound`, which uses it)
+  double S_max;  // the largest csf value a pattern can have (before `bound`, which uses it)
   // The range of the masking slope s(r) over every regularity, [gamma, 1 - delta] (Eq. 13; before `bound`).
   double slope_lo, slope_hi;
   BoundTable bound;  // lower bound of the threshold over unknown frequency (and regularity), by c0
@@ -97,11 +97,16 @@ struct FastShared {
   }
 
   FastShared(const Context& c, const FaceAnalysis* a)
-      : ctx(c), analysis(a), fixed_light(std::holds_alternative<std::monostate>(c.options.lights)),
-        flat(c.scene.shading == Shading::Flat), bounded(fast_search_bounded(c.scene)),
+      : ctx(c),
+        analysis(a),
+        fixed_light(std::holds_alternative<std::monostate>(c.options.lights)),
+        flat(c.scene.shading == Shading::Flat),
+        bounded(fast_search_bounded(c.scene)),
         kappa(std::pow(-std::log1p(-c.options.tau), 1.0 / c.scene.psychometric.exponent)),
-        energy(effective_energy(c.scene, c.mesh)), tolerance(c.options.bisection_tolerance),
-        S_max(largest_sensitivity(c)), slope_lo(std::min(c.scene.masking.gamma, 1.0 - c.scene.masking.delta)),
+        energy(effective_energy(c.scene, c.mesh)),
+        tolerance(c.options.bisection_tolerance),
+        S_max(largest_sensitivity(c)),
+        slope_lo(std::min(c.scene.masking.gamma, 1.0 - c.scene.masking.delta)),
         slope_hi(std::max(c.scene.masking.gamma, 1.0 - c.scene.masking.delta)),
         bound(4096, [&](double c0) { return lower_bound(c0); }) {
     if (!(fixed_light && analysis)) return;
@@ -150,8 +155,11 @@ bool fast_search_bounded(const Scene& scene) {
 class FastSearch {
  public:
   explicit FastSearch(const FastShared& s)
-      : sh_(s), ctx_(s.ctx), mesh_(s.ctx.mesh),
-        vertex_slot_(s.ctx.mesh.n_vertices(), -1), face_slot_(s.ctx.mesh.n_faces(), -1) {}
+      : sh_(s),
+        ctx_(s.ctx),
+        mesh_(s.ctx.mesh),
+        vertex_slot_(s.ctx.mesh.n_vertices(), -1),
+        face_slot_(s.ctx.mesh.n_faces(), -1) {}
 
   // The threshold of vertex v along unit u; `reuse_vertex`: v may be the vertex of the previous call
   // (same result, the direction-independent state kept; see setup_smooth).
@@ -163,13 +171,14 @@ class FastSearch {
   // A face whose contrast the move can change (smooth: a two-ring face; flat: a face of an affected edge).
   struct Face {
     std::int32_t id;
-    std::int8_t local[3];  // corners' index among the moved normals (-1: unchanged)
+    std::int8_t local[3];       // corners' index among the moved normals (-1: unchanged)
     std::int8_t corner_v = -1;  // the corner that is v (-1: none)
     Eigen::Matrix3d N0 = Eigen::Matrix3d::Zero(), P0 = Eigen::Matrix3d::Zero();  // initial normals and positions
-    Eigen::Vector3d A = Eigen::Vector3d::Zero(), B = Eigen::Vector3d::Zero();  // flat: area vector at t = 0, its derivative
-    double Q = 0.0;          // the fastest relative normal change among its corners (per unit t)
+    Eigen::Vector3d A = Eigen::Vector3d::Zero(),
+                    B = Eigen::Vector3d::Zero();  // flat: area vector at t = 0, its derivative
+    double Q = 0.0;                               // the fastest relative normal change among its corners (per unit t)
     double q[3] = {0, 0, 0};  // each corner's |a_w| / |s_w| (0: unchanged, such as v itself inside the mesh)
-    double rho = 0.0;        // lower bound of |N0 b| on the face
+    double rho = 0.0;         // lower bound of |N0 b| on the face
     // at the current step
     std::uint32_t step = 0;
     Eigen::Matrix3d N = Eigen::Matrix3d::Zero(), P = Eigen::Matrix3d::Zero();
@@ -182,9 +191,9 @@ class FastSearch {
   // visit needs (UnitLight, 64 bytes) and the state of the few units bounded or fitted (UnitAnchor).
   struct UnitLight {
     double c0 = 0.0, A = 0.0;
-    double T_lb = 0.0;   // lower bound of the threshold (any frequency after the move)
-    double T0 = kNaN;    // T(c0, f0, ...), lazily; +inf when c0 = 0 (no initial frequency)
-    double t_lb = 0.0;   // below this displacement the unit cannot reach tau under this light
+    double T_lb = 0.0;                  // lower bound of the threshold (any frequency after the move)
+    double T0 = kNaN;                   // T(c0, f0, ...), lazily; +inf when c0 = 0 (no initial frequency)
+    double t_lb = 0.0;                  // below this displacement the unit cannot reach tau under this light
     double y_max0 = 0.0, y_min0 = 0.0;  // smooth: unquantized extremes before the move
     bool dark = false;
     // Smooth: the anchor at t = 0 is set on the unit's first bounded evaluation (most units never get
@@ -193,8 +202,8 @@ class FastSearch {
     bool has_r0 = false, has_f0 = false;  // UnitAnchor::r0 and f0 are known
   };
   struct UnitAnchor {
-    double r0 = kNaN;    // regularity, lazily (light sets)
-    double f0 = kNaN;    // initial frequency, lazily (light sets)
+    double r0 = kNaN;  // regularity, lazily (light sets)
+    double f0 = kNaN;  // initial frequency, lazily (light sets)
     // Cosines (and sines) of the angles from the light: the brightest point's (an upper bound where the
     // face is dark, or where the anchor had only a bound) and the darkest vertex's (smooth and cell
     // shading: flat pairs are evaluated exactly).
@@ -210,10 +219,10 @@ class FastSearch {
     double silent = 0.0;
   };
   struct Pair {
-    int f, g;                // indices into faces_
+    int f, g;  // indices into faces_
     std::int32_t opp_f, opp_g;
-    double freq0;            // frequency of the initial pattern (light-independent)
-    bool moves = false;      // v is opp_f or opp_g: the pattern, and its frequency, move with it
+    double freq0;        // frequency of the initial pattern (light-independent)
+    bool moves = false;  // v is opp_f or opp_g: the pattern, and its frequency, move with it
     // The flat CSF at the pattern (light-independent): before the move, and at the current step where
     // the pattern moves.
     double S0 = kNaN, S_t = kNaN;
@@ -239,14 +248,14 @@ class FastSearch {
     return fc.step == step_ ? fc : update_face(fc);
   }
   Face& update_face(Face& fc);
-  const Face& prepared_at_step(int i);    // and its prepared normals (bounded searches)
+  const Face& prepared_at_step(int i);  // and its prepared normals (bounded searches)
   // Bound on the rotation of a face's (interpolated) normals between the anchor and the current step.
   Rotation rotation_from(const Face& fc, double anchor_t, double rho) const;
   // The anchor (UnitAnchor::anchor_t) at displacement t, from the face's normals N there and its
   // brightest cosine (smooth and cell shading; flat shading evaluates exactly, see evaluate_flat).
   // `exact`: y_max is the brightest cosine (else an upper bound of it).
-  static void anchor_smooth(UnitLight& x, UnitAnchor& a, const Eigen::Matrix3d& N, double y_max, bool exact, bool degenerate,
-                            const Eigen::Vector3d& l, double t);
+  static void anchor_smooth(UnitLight& x, UnitAnchor& a, const Eigen::Matrix3d& N, double y_max, bool exact,
+                            bool degenerate, const Eigen::Vector3d& l, double t);
   // T = min(T(c0, f0), T(c0, f(t))) of a face past its bound (Eq. 14): the initial one lazily, the one
   // after the move when it matters (dc below kappa T0, or `always`).
   double threshold_after(int i, int j, double f_t, double c, double dc, bool always);
@@ -309,9 +318,13 @@ class FastSearch {
     return slot_stamp_[at] == row_stamp_ ? slot_contrast_[at] : shade_slot(slot, j, at);
   }
   double shade_slot(std::int32_t slot, int j, std::size_t at);
-  std::int32_t slot_for(std::int32_t g);          // a face's entry in the per-vertex cache
-  UnitLight& ul(int i, int j) { return unit_light_[static_cast<std::size_t>(i) * lights_.size() + static_cast<std::size_t>(j)]; }
-  UnitAnchor& ua(int i, int j) { return unit_anchor_[static_cast<std::size_t>(i) * lights_.size() + static_cast<std::size_t>(j)]; }
+  std::int32_t slot_for(std::int32_t g);  // a face's entry in the per-vertex cache
+  UnitLight& ul(int i, int j) {
+    return unit_light_[static_cast<std::size_t>(i) * lights_.size() + static_cast<std::size_t>(j)];
+  }
+  UnitAnchor& ua(int i, int j) {
+    return unit_anchor_[static_cast<std::size_t>(i) * lights_.size() + static_cast<std::size_t>(j)];
+  }
 
   const FastShared& sh_;
   const Context& ctx_;
@@ -323,20 +336,20 @@ class FastSearch {
   Eigen::Vector3d u_, moved_;
   double t_ = 0.0;
   std::uint32_t step_ = 0;
-  std::vector<std::int32_t> W_;              // v and its one-ring
+  std::vector<std::int32_t> W_;               // v and its one-ring
   std::vector<Eigen::Vector3d> s_, a_, n_t_;  // area-vector sums, their derivative, normals at t
-  std::vector<std::int32_t> vertex_slot_;    // vertex -> index in W_ (for this vertex's search)
+  std::vector<std::int32_t> vertex_slot_;     // vertex -> index in W_ (for this vertex's search)
   std::vector<Face> faces_;
   std::vector<Pair> pairs_;
   std::vector<Light> lights_;
-  bool set_lights_ = true;  // lights_ is the vertex's light set (not refinement lights): its state can be reused
+  bool set_lights_ = true;      // lights_ is the vertex's light set (not refinement lights): its state can be reused
   std::vector<Light> refined_;  // refinement lights (scratch)
   std::vector<Eigen::Vector3d> light_dirs_;
   std::vector<UnitLight> unit_light_;
   std::vector<UnitAnchor> unit_anchor_;  // read only where UnitLight's flags say it is set
   std::vector<double> light_bound_;
-  std::vector<int> hint_;  // per light: the unit that had the largest ratio last time (evaluated first)
-  std::vector<double> reached_;                     // per light: its ratio at the scan point (light sets)
+  std::vector<int> hint_;        // per light: the unit that had the largest ratio last time (evaluated first)
+  std::vector<double> reached_;  // per light: its ratio at the scan point (light sets)
   // Light sets: the directions as arrays, and one face's extremes under all of them (batched shading).
   std::vector<double> lx_, ly_, lz_, y_max_, y_min_;
   bool batched() const { return !sh_.fixed_light && !sh_.flat && sh_.bounded; }
@@ -352,8 +365,8 @@ class FastSearch {
   // unit, as arrays (the scan's loops over the lights then vectorize): c0, kappa T_lb, and t_lb (+inf
   // where the unit is ignored as dark).
   std::vector<double> scan_c0_, scan_kT_, scan_t_lb_;
-  std::vector<double> scan_dc_;  // one face's (pair's) contrast change under every light
-  std::vector<double> scan_c_;   // flat: one pair's contrast under every light
+  std::vector<double> scan_dc_;           // one face's (pair's) contrast change under every light
+  std::vector<double> scan_c_;            // flat: one pair's contrast under every light
   std::vector<unsigned char> scan_pass_;  // and which of them pass the scan's bounds
   std::vector<double> setup_A_, setup_T_lb_, setup_c0_, setup_vc_, setup_t_lb_;  // one face's or pair's, in setup
   void setup_lights_smooth(int i);
@@ -382,10 +395,10 @@ class FastSearch {
   // this vertex's.
   std::vector<double> slot_contrast_;
   std::vector<std::uint32_t> slot_stamp_;
-  std::size_t slot_cap_ = 0;    // slots per light in those
-  std::size_t ring_slots_ = 0;  // slots 0 .. ring_slots_ - 1: the two-ring, in faces_' order
+  std::size_t slot_cap_ = 0;               // slots per light in those
+  std::size_t ring_slots_ = 0;             // slots 0 .. ring_slots_ - 1: the two-ring, in faces_' order
   std::vector<std::uint32_t> ring_stamp_;  // per light: its two-ring units' c0 copied into the slots
-  std::uint32_t row_stamp_ = 0;  // one per vertex search
+  std::uint32_t row_stamp_ = 0;            // one per vertex search
   // Per two-ring face, its fit as slots, built on its first fit at this vertex: its own row, and its
   // neighbourhood's rows in LocalRegularity's order.
   struct FitTable {
@@ -410,7 +423,8 @@ void FastSearch::setup_smooth(std::int32_t v, const Eigen::Vector3d& u, bool reu
   for (std::size_t i = 0; i < W_.size(); ++i) {
     Eigen::Vector3d s = Eigen::Vector3d::Zero(), a = Eigen::Vector3d::Zero();
     for (const std::int32_t g : mesh_.vertex_faces()[static_cast<std::size_t>(W_[i])]) {
-      const Eigen::Vector3d p0 = V.row(F(g, 0)).transpose(), p1 = V.row(F(g, 1)).transpose(), p2 = V.row(F(g, 2)).transpose();
+      const Eigen::Vector3d p0 = V.row(F(g, 0)).transpose(), p1 = V.row(F(g, 1)).transpose(),
+                            p2 = V.row(F(g, 2)).transpose();
       s += (p1 - p0).cross(p2 - p0);
       for (int k = 0; k < 3; ++k)
         if (F(g, k) == v) {
@@ -461,8 +475,10 @@ void FastSearch::setup_smooth(std::int32_t v, const Eigen::Vector3d& u, bool reu
   for (std::size_t i = 0; i < faces_.size(); ++i) {
     const Face& fc = faces_[i];
     // Light sets: the face's initial cosines under every light at once (hemisphere faces).
-    const PreparedNormals* base = sh_.fixed_light && sh_.analysis ? nullptr
-                                  : &slot_prepared_[static_cast<std::size_t>(face_slot_[static_cast<std::size_t>(fc.id)])];
+    const PreparedNormals* base =
+        sh_.fixed_light && sh_.analysis
+            ? nullptr
+            : &slot_prepared_[static_cast<std::size_t>(face_slot_[static_cast<std::size_t>(fc.id)])];
     const bool batch = !reuse && batched() && base && base->hemisphere;
     if (batch) extremes_exact_cosines(*base, lx_.data(), ly_.data(), lz_.data(), nL, y_max_.data(), y_min_.data());
     if (batch && sc.shading == Shading::Smooth && fc.rho > 0.0 && std::isfinite(fc.Q)) {
@@ -499,8 +515,9 @@ void FastSearch::setup_smooth(std::int32_t v, const Eigen::Vector3d& u, bool reu
         x.dark = y_max == 0.0;
       } else {
         const std::int32_t slot = face_slot_[static_cast<std::size_t>(fc.id)];
-        const FaceExtremes e = sh_.bounded ? extremes_exact(slot_prepared_[static_cast<std::size_t>(slot)], light_dirs_[j])
-                                           : extremes(lights_[j], sc.method, fc.N0, fc.P0);
+        const FaceExtremes e = sh_.bounded
+                                   ? extremes_exact(slot_prepared_[static_cast<std::size_t>(slot)], light_dirs_[j])
+                                   : extremes(lights_[j], sc.method, fc.N0, fc.P0);
         y_max = e.y_max, y_min = e.y_min;
         degenerate = e.degenerate;
         x.c0 = contrast_of(ctx_, e);
@@ -517,9 +534,9 @@ void FastSearch::setup_smooth(std::int32_t v, const Eigen::Vector3d& u, bool reu
         x.t_lb = 0.0;
       } else {
         // Both extremes move by at most the chord of the rotation: 2 sin(phi / 2) >= delta.
-        const double delta = sc.shading == Shading::Cell
-                                 ? std::min(band_edge_distance(y_max, sc.cell_bands), band_edge_distance(y_min, sc.cell_bands))
-                                 : smooth_critical_change(x.A, sh_.kappa * x.T_lb);
+        const double delta = sc.shading == Shading::Cell ? std::min(band_edge_distance(y_max, sc.cell_bands),
+                                                                    band_edge_distance(y_min, sc.cell_bands))
+                                                         : smooth_critical_change(x.A, sh_.kappa * x.T_lb);
         x.t_lb = delta >= 2.0 ? kInf : smallest_displacement(fc.Q, fc.rho, true, sin_of_chord(delta));
         // A dark face stays dark until its brightest normal turns past the terminator (where it is dark
         // its brightest cosine is at most its largest vertex cosine).
@@ -693,7 +710,8 @@ double FastSearch::initial_threshold_smooth(int i, int j) {
       x.T0 = face_threshold(ctx_, x.c0, r0, initial_frequency(i, j));
       // r0 known: the unit's bound over frequencies tightens to its masking slope (later steps skip more).
       x.T_lb = std::max(x.T_lb, std::min(x.T0, sh_.threshold_lower_bound_at(x.c0, r0)));
-      if (batched()) scan_kT_[static_cast<std::size_t>(i) * lights_.size() + static_cast<std::size_t>(j)] = sh_.kappa * x.T_lb;
+      if (batched())
+        scan_kT_[static_cast<std::size_t>(i) * lights_.size() + static_cast<std::size_t>(j)] = sh_.kappa * x.T_lb;
     }
   }
   return x.T0;
@@ -704,9 +722,11 @@ double FastSearch::initial_frequency(int i, int j) {
   UnitAnchor& xa = ua(i, j);
   if (!x.has_f0) {
     const Face& fc = faces_[static_cast<std::size_t>(i)];
-    const FaceExtremes e = sh_.bounded ? extremes_exact(slot_prepared_[static_cast<std::size_t>(face_slot_[static_cast<std::size_t>(fc.id)])],
-                                                        light_dirs_[static_cast<std::size_t>(j)])
-                                       : extremes(lights_[static_cast<std::size_t>(j)], ctx_.scene.method, fc.N0, fc.P0);
+    const FaceExtremes e =
+        sh_.bounded
+            ? extremes_exact(slot_prepared_[static_cast<std::size_t>(face_slot_[static_cast<std::size_t>(fc.id)])],
+                             light_dirs_[static_cast<std::size_t>(j)])
+            : extremes(lights_[static_cast<std::size_t>(j)], ctx_.scene.method, fc.N0, fc.P0);
     xa.f0 = spatial_frequency(fc.P0 * e.b_min, fc.P0 * e.b_max, ctx_.view);
     x.has_f0 = true;
   }
@@ -800,8 +820,10 @@ double FastSearch::evaluate_smooth(int j, bool margin, std::int32_t* face, bool*
     UnitAnchor& xa = ua(i, j);
     if (sh_.bounded) {
       const Face& f0 = faces_[static_cast<std::size_t>(i)];
-      if (!x.anchored) anchor_smooth(x, xa, f0.N0, x.y_max0, true, x.degenerate, l, 0.0);
-      else if (floor >= 1.0 && std::fabs(t_ - xa.anchor_t) < xa.silent) return o;
+      if (!x.anchored)
+        anchor_smooth(x, xa, f0.N0, x.y_max0, true, x.degenerate, l, 0.0);
+      else if (floor >= 1.0 && std::fabs(t_ - xa.anchor_t) < xa.silent)
+        return o;
       const Rotation r = rotation_from(f0, xa.anchor_t, xa.rho_anchor);
       if (!r.unbounded && contrast_change_bound_smooth(x, xa, r, f0) < floor * kappa * x.T_lb) {
         // The box grows with the distance from the anchor: silent at every step at most as far (the margin
@@ -840,12 +862,15 @@ double FastSearch::evaluate_smooth(int j, bool margin, std::int32_t* face, bool*
       extremes_exact_cosines(fc.prepared, l, &ec.y_max, &ec.y_min);
       anchor_smooth(x, xa, fc.N, ec.y_max, true, false, l, t_);  // the new anchor
       const double dc = std::fabs(contrast_of(ctx_, ec) - x.c0);
-      if (ctx_.scene.shading == Shading::Smooth) xa.silent = silent_radius(faces_[static_cast<std::size_t>(i)], x, xa, ec.y_max + ec.y_min + 2.0 * ctx_.black, dc);
+      if (ctx_.scene.shading == Shading::Smooth)
+        xa.silent =
+            silent_radius(faces_[static_cast<std::size_t>(i)], x, xa, ec.y_max + ec.y_min + 2.0 * ctx_.black, dc);
       if (dc == 0.0 || dc < floor * kappa * x.T_lb) return o;
     }
     const FaceExtremes e = sh_.bounded ? extremes_exact(fc.prepared, l)
                                        : extremes(lights_[static_cast<std::size_t>(j)], ctx_.scene.method, fc.N, fc.P);
-    if (sh_.bounded && !fc.prepared.hemisphere) anchor_smooth(x, xa, fc.N, e.y_max, true, e.degenerate, l, t_);  // the new anchor
+    if (sh_.bounded && !fc.prepared.hemisphere)
+      anchor_smooth(x, xa, fc.N, e.y_max, true, e.degenerate, l, t_);  // the new anchor
     const double c = contrast_of(ctx_, e);
     o.dc = std::fabs(c - x.c0);
     if (o.dc == 0.0 || o.dc < floor * kappa * x.T_lb) return o;
@@ -897,7 +922,8 @@ void FastSearch::setup_flat(std::int32_t v, const Eigen::Vector3d& u) {
       const std::int32_t g = adj(f, k);
       if (g < 0) continue;
       bool seen = false;
-      for (const Pair& p : pairs_) seen = seen || (faces_[static_cast<std::size_t>(p.f)].id == g && faces_[static_cast<std::size_t>(p.g)].id == f);
+      for (const Pair& p : pairs_)
+        seen = seen || (faces_[static_cast<std::size_t>(p.f)].id == g && faces_[static_cast<std::size_t>(p.g)].id == f);
       if (seen) continue;
       const std::int32_t a = F(f, k), b = F(f, (k + 1) % 3);
       Pair p{add_face(f), add_face(g), F(f, (k + 2) % 3), opposite_vertex(F, g, a, b), 0.0};
@@ -1050,7 +1076,8 @@ void FastSearch::scan_flat(std::vector<double>& reached) {
     if (!scan_candidates(nL, dc, kT, t_lb, t, reached.data(), scan_pass_.data())) continue;
     for (std::size_t j = 0; j < nL; ++j) {
       if (!scan_pass_[j]) continue;
-      const double ratio = dc[j] / (kappa * threshold_flat_after(i, scan_c0_[at + j], flat_T0_[at + j], c[j], dc[j], false));
+      const double ratio =
+          dc[j] / (kappa * threshold_flat_after(i, scan_c0_[at + j], flat_T0_[at + j], c[j], dc[j], false));
       if (ratio >= 1.0) reached[j] = ratio, hint_[j] = i;
     }
   }
@@ -1189,7 +1216,8 @@ double FastSearch::silent_radius(const Face& fc, const UnitLight& x, const UnitA
   return delta >= 2.0 ? kInf : smallest_displacement(fc.Q / q_room, a.rho_anchor, true, sin_of_chord(delta));
 }
 
-double FastSearch::contrast_change_bound_smooth(const UnitLight& u, const UnitAnchor& x, const Rotation& r, const Face& fc) const {
+double FastSearch::contrast_change_bound_smooth(const UnitLight& u, const UnitAnchor& x, const Rotation& r,
+                                                const Face& fc) const {
   const Scene& sc = ctx_.scene;
   Interval M = cosine_interval(r, x.cos_a, x.sin_a), m = cosine_interval(r, x.cos_b, x.sin_b);
   if (!x.lit) M.lo = 0.0;  // only an upper bound of the dark face's brightest cosine is known
@@ -1378,8 +1406,8 @@ VertexThreshold FastSearch::run(std::int32_t v, const Eigen::Vector3d& u, const 
   return r;
 }
 
-VertexThreshold FastSearch::run_lights(std::int32_t v, const Eigen::Vector3d& u, const ScanGrid& grid, bool reuse_vertex,
-                                       const std::vector<Light>* lights) {
+VertexThreshold FastSearch::run_lights(std::int32_t v, const Eigen::Vector3d& u, const ScanGrid& grid,
+                                       bool reuse_vertex, const std::vector<Light>* lights) {
   const bool reuse = reuse_vertex && v == v_ && !sh_.flat && set_lights_ && !lights;
   if (!reuse) {
     // The previous vertex's local indices and cached faces.
@@ -1393,27 +1421,33 @@ VertexThreshold FastSearch::run_lights(std::int32_t v, const Eigen::Vector3d& u,
   evaluations_ = 0;
   if (!reuse) start_vertex(v, lights);
   hint_.assign(lights_.size(), 0);
-  if (sh_.flat) setup_flat(v, u);
-  else setup_smooth(v, u, reuse);
+  if (sh_.flat)
+    setup_flat(v, u);
+  else
+    setup_smooth(v, u, reuse);
   return search(grid);
 }
 
 void FastSearch::start_vertex(std::int32_t v, const std::vector<Light>* lights) {
   set_lights_ = !lights;
-  if (lights) lights_ = *lights;
-  else vertex_lights(ctx_, v, sh_.energy, lights_, light_dirs_);  // light_dirs_ as its scratch, then normalized:
+  if (lights)
+    lights_ = *lights;
+  else
+    vertex_lights(ctx_, v, sh_.energy, lights_, light_dirs_);  // light_dirs_ as its scratch, then normalized:
   light_dirs_.resize(lights_.size());
   for (std::size_t j = 0; j < lights_.size(); ++j)
     if (const auto* dl = std::get_if<DirectionalLight>(&lights_[j])) light_dirs_[j] = dl->direction.normalized();
   lx_.resize(lights_.size()), ly_.resize(lights_.size()), lz_.resize(lights_.size());
   y_max_.resize(lights_.size()), y_min_.resize(lights_.size());
-  for (std::size_t j = 0; j < lights_.size(); ++j) lx_[j] = light_dirs_[j][0], ly_[j] = light_dirs_[j][1], lz_[j] = light_dirs_[j][2];
+  for (std::size_t j = 0; j < lights_.size(); ++j)
+    lx_[j] = light_dirs_[j][0], ly_[j] = light_dirs_[j][1], lz_[j] = light_dirs_[j][2];
 
   // Local indices of v and its one-ring (smooth shading: their normals move).
   W_.clear();
   W_.push_back(v);
   for (const std::int32_t w : mesh_.vertex_neighbors()[static_cast<std::size_t>(v)]) W_.push_back(w);
-  for (std::size_t i = 0; i < W_.size(); ++i) vertex_slot_[static_cast<std::size_t>(W_[i])] = static_cast<std::int32_t>(i);
+  for (std::size_t i = 0; i < W_.size(); ++i)
+    vertex_slot_[static_cast<std::size_t>(W_[i])] = static_cast<std::int32_t>(i);
   s_.resize(W_.size());
   a_.resize(W_.size());
   n_t_.resize(W_.size());
@@ -1451,8 +1485,10 @@ VertexThreshold FastSearch::search(const ScanGrid& grid) {
       const double t = grid(k);
       set_step(t);
       if (batched() || batched_flat()) {
-        if (batched()) scan_lights(reached);
-        else scan_flat(reached);
+        if (batched())
+          scan_lights(reached);
+        else
+          scan_flat(reached);
         for (int j = 0; j < nL; ++j)
           if (reached[static_cast<std::size_t>(j)] >= 1.0) candidates.push_back(j);
       } else {

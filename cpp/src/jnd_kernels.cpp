@@ -26,8 +26,8 @@ void face_cosines(std::size_t nL, double nx, double ny, double nz, const double*
 
 // A flat pair's contrast c and its change |c - c0| under every light, from its faces' shadings.
 JNDMESH_AVX2_CLONE
-void pair_changes(std::size_t nL, const double* __restrict yf, const double* __restrict yg,
-                  const double* __restrict c0, double black, double* __restrict c, double* __restrict dc) {
+void pair_changes(std::size_t nL, const double* __restrict yf, const double* __restrict yg, const double* __restrict c0,
+                  double black, double* __restrict c, double* __restrict dc) {
   for (std::size_t j = 0; j < nL; ++j) {
     c[j] = pair_contrast(yf[j], yg[j], black);
     dc[j] = std::fabs(c[j] - c0[j]);

@@ -9,8 +9,8 @@ namespace jndmesh::detail {
 void face_cosines(std::size_t nL, double nx, double ny, double nz, const double* __restrict lx,
                   const double* __restrict ly, const double* __restrict lz, bool clamp, double* __restrict y);
 
-void pair_changes(std::size_t nL, const double* __restrict yf, const double* __restrict yg,
-                  const double* __restrict c0, double black, double* __restrict c, double* __restrict dc);
+void pair_changes(std::size_t nL, const double* __restrict yf, const double* __restrict yg, const double* __restrict c0,
+                  double black, double* __restrict c, double* __restrict dc);
 
 bool scan_candidates(std::size_t nL, const double* __restrict dc, const double* __restrict kT,
                      const double* __restrict t_lb, double t, const double* __restrict reached,

@@ -32,7 +32,8 @@ LightSetSampler::LightSetSampler(const LightSet& lights) {
   }
 }
 
-void LightSetSampler::directions(const Eigen::Vector3d& n, double reference_angle, std::vector<Eigen::Vector3d>& out) const {
+void LightSetSampler::directions(const Eigen::Vector3d& n, double reference_angle,
+                                 std::vector<Eigen::Vector3d>& out) const {
   out.clear();
   if (cos_azimuth_.empty()) return;
   // A tangent frame from the axis least aligned with n (deterministic), odd in n: t1 and t2 both change
@@ -59,7 +60,8 @@ void LightSetSampler::directions(const Eigen::Vector3d& n, double reference_angl
 
 }  // namespace detail
 
-std::vector<Eigen::Vector3d> light_directions(const LightSet& lights, const Eigen::Vector3d& n, double reference_angle) {
+std::vector<Eigen::Vector3d> light_directions(const LightSet& lights, const Eigen::Vector3d& n,
+                                              double reference_angle) {
   std::vector<Eigen::Vector3d> out;
   detail::LightSetSampler(lights).directions(n, reference_angle, out);
   return out;

@@ -108,7 +108,8 @@ std::uint64_t cgroup_room() {
     }
   };
   if (!v2.empty()) walk("/sys/fs/cgroup", v2, "memory.max", "memory.current", "inactive_file");
-  if (!v1.empty()) walk("/sys/fs/cgroup/memory", v1, "memory.limit_in_bytes", "memory.usage_in_bytes", "total_inactive_file");
+  if (!v1.empty())
+    walk("/sys/fs/cgroup/memory", v1, "memory.limit_in_bytes", "memory.usage_in_bytes", "total_inactive_file");
   return room;
 }
 
@@ -128,12 +129,24 @@ std::uint64_t env_limit() {
   std::string suffix(end);
   for (char& c : suffix) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
   double scale = 0;
-  for (const auto& [name, factor] : {std::pair<const char*, double>{"", 1}, {"B", 1}, {"K", 0x1p10}, {"KB", 0x1p10},
-                                     {"KIB", 0x1p10}, {"M", 0x1p20}, {"MB", 0x1p20}, {"MIB", 0x1p20}, {"G", 0x1p30},
-                                     {"GB", 0x1p30}, {"GIB", 0x1p30}, {"T", 0x1p40}, {"TB", 0x1p40}, {"TIB", 0x1p40}})
+  for (const auto& [name, factor] : {std::pair<const char*, double>{"", 1},
+                                     {"B", 1},
+                                     {"K", 0x1p10},
+                                     {"KB", 0x1p10},
+                                     {"KIB", 0x1p10},
+                                     {"M", 0x1p20},
+                                     {"MB", 0x1p20},
+                                     {"MIB", 0x1p20},
+                                     {"G", 0x1p30},
+                                     {"GB", 0x1p30},
+                                     {"GIB", 0x1p30},
+                                     {"T", 0x1p40},
+                                     {"TB", 0x1p40},
+                                     {"TIB", 0x1p40}})
     if (suffix == name) scale = factor;
   if (end == s || !(value >= 0) || scale == 0)
-    throw InvalidInput(std::string("JNDMESH_MEMORY_LIMIT: cannot read '") + s + "' (bytes, or a number with K, M, G or T)");
+    throw InvalidInput(std::string("JNDMESH_MEMORY_LIMIT: cannot read '") + s +
+                       "' (bytes, or a number with K, M, G or T)");
   return static_cast<std::uint64_t>(std::min(value * scale, 1.8e19));
 }
 
@@ -146,8 +159,8 @@ std::uint64_t available_memory() {
 #if defined(__linux__)
   const SelfUsage self = self_usage();
   if (room != kUnknown) room = less(room, self.resident);
-  room = std::min({room, mem_available(), cgroup_room(), rlimit_room(RLIMIT_AS, self.mapped),
-                   rlimit_room(RLIMIT_DATA, self.data)});
+  room = std::min(
+      {room, mem_available(), cgroup_room(), rlimit_room(RLIMIT_AS, self.mapped), rlimit_room(RLIMIT_DATA, self.data)});
 #endif
   return room;
 }
@@ -155,8 +168,9 @@ std::uint64_t available_memory() {
 void require_memory(std::uint64_t bytes, const std::string& what) {
   const std::uint64_t room = available_memory();
   if (bytes <= room) return;
-  throw OutOfMemory(what + " needs about " + mib(bytes) + ", only " + mib(room) +
-                    " are available (system, cgroup, ulimit or JNDMESH_MEMORY_LIMIT); use a smaller request or free memory");
+  throw OutOfMemory(
+      what + " needs about " + mib(bytes) + ", only " + mib(room) +
+      " are available (system, cgroup, ulimit or JNDMESH_MEMORY_LIMIT); use a smaller request or free memory");
 }
 
 }  // namespace jndmesh

@@ -98,10 +98,8 @@ Mesh::Mesh(const ArrayView2D& V, const ArrayView2D& F) : om_(std::make_shared<Tr
   // --- shapes and types ------------------------------------------------------------------------
   if (V.data == nullptr && V.rows > 0) throw InvalidInput("vertices: null data pointer");
   if (F.data == nullptr && F.rows > 0) throw InvalidInput("faces: null data pointer");
-  if (!is_floating(V.type))
-    throw InvalidInput("vertices must be float32 or float64, got " + scalar_type_name(V.type));
-  if (is_floating(F.type))
-    throw InvalidInput("faces must be an integer array, got " + scalar_type_name(F.type));
+  if (!is_floating(V.type)) throw InvalidInput("vertices must be float32 or float64, got " + scalar_type_name(V.type));
+  if (is_floating(F.type)) throw InvalidInput("faces must be an integer array, got " + scalar_type_name(F.type));
   if (V.cols != 3) throw InvalidInput("vertices must have shape (N, 3), got " + shape_string(V));
   if (F.cols != 3) {
     throw InvalidInput("faces must have shape (M, 3) (triangles only; Mesh.load triangulates polygons), got " +
@@ -114,8 +112,8 @@ Mesh::Mesh(const ArrayView2D& V, const ArrayView2D& F) : om_(std::make_shared<Tr
   if (F.rows > static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max() / 3))
     throw InvalidInput("mesh too large: " + std::to_string(F.rows) + " faces (at most (2^31 - 1) / 3)");
   // Before anything large is allocated: a clear error rather than the out-of-memory killer.
-  require_memory(memory_cost::mesh(V.rows, F.rows), "a mesh of " + std::to_string(V.rows) + " vertices and " +
-                                                        std::to_string(F.rows) + " faces");
+  require_memory(memory_cost::mesh(V.rows, F.rows),
+                 "a mesh of " + std::to_string(V.rows) + " vertices and " + std::to_string(F.rows) + " faces");
   n_vertices_ = V.rows;
 
   // --- faces: range check on the full 64-bit value, before narrowing to int32 --------------------
@@ -161,7 +159,8 @@ Mesh::Mesh(const ArrayView2D& V, const ArrayView2D& F) : om_(std::make_shared<Tr
 }
 
 void Mesh::build_openmesh(const ArrayView2D& V) {
-  om_->reserve(n_vertices_, 3 * static_cast<std::size_t>(faces_.rows()) / 2 + 1, static_cast<std::size_t>(faces_.rows()));
+  om_->reserve(n_vertices_, 3 * static_cast<std::size_t>(faces_.rows()) / 2 + 1,
+               static_cast<std::size_t>(faces_.rows()));
   for (std::size_t i = 0; i < n_vertices_; ++i) {
     const OpenMesh::Vec3d p(V.real(i, 0), V.real(i, 1), V.real(i, 2));
     if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2])) {
@@ -229,7 +228,8 @@ void Mesh::check_manifold() const {
     // to its first wedge is a closed fan.
     std::sort(wedge.begin(), wedge.end());
     auto find_from = [&](std::int32_t from) {
-      const auto it = std::lower_bound(wedge.begin(), wedge.end(), std::make_pair(from, std::numeric_limits<std::int32_t>::min()));
+      const auto it =
+          std::lower_bound(wedge.begin(), wedge.end(), std::make_pair(from, std::numeric_limits<std::int32_t>::min()));
       return (it != wedge.end() && it->first == from) ? static_cast<std::ptrdiff_t>(it - wedge.begin()) : -1;
     };
     used.assign(wedge.size(), 0);
@@ -350,8 +350,8 @@ MeshStatistics Mesh::statistics() const {
   s.mean_edge_length = sum_len / static_cast<double>(n_len);
   for (std::size_t v = 0; v < n_vertices_; ++v)
     if (vertex_faces_[v].empty()) ++s.n_unreferenced_vertices;
-  s.euler_characteristic = static_cast<long>(s.n_vertices - s.n_unreferenced_vertices) -
-                           static_cast<long>(s.n_edges) + static_cast<long>(s.n_faces);
+  s.euler_characteristic = static_cast<long>(s.n_vertices - s.n_unreferenced_vertices) - static_cast<long>(s.n_edges) +
+                           static_cast<long>(s.n_faces);
   return s;
 }
 

@@ -94,7 +94,7 @@ void read_om(const std::string& path, SoupImporter& soup, CapturedDiagnostics& d
     // The default actions, whatever handlers the parent installed (Python's faulthandler, a fuzzer's):
     // a crash here must only end this child.
     for (const int sig : {SIGABRT, SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGALRM}) std::signal(sig, SIG_DFL);
-    ::alarm(600);  // a reader caught in a loop ends too
+    ::alarm(600);                    // a reader caught in a loop ends too
     limit_address_space(om_budget);  // and one that allocates without bound fails, as bad_alloc
     auto put = [&](const void* data, std::size_t n) {
       const char* c = static_cast<const char*>(data);

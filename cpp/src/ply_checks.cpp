@@ -70,7 +70,8 @@ void check_ply_layout(const std::string& path, const std::vector<PlyElement>& la
   if (!vertex) fail("no 'vertex' element");
   if (!face) fail("no 'face' element");
   for (const char* axis : {"x", "y", "z"})
-    if (std::none_of(vertex->properties.begin(), vertex->properties.end(), [&](const PlyProperty& p) { return p.name == axis; }))
+    if (std::none_of(vertex->properties.begin(), vertex->properties.end(),
+                     [&](const PlyProperty& p) { return p.name == axis; }))
       fail(std::string("the vertex element has no '") + axis + "' property");
   for (const PlyProperty& p : vertex->properties)
     if (!p.item_type.empty()) fail("the vertex element has a list property '" + p.name + "'");
@@ -83,8 +84,9 @@ void check_ply_layout(const std::string& path, const std::vector<PlyElement>& la
              " (it must be uchar or int)");
   // Binary properties OpenMesh maps by name but cannot convert from every type: it then skips no bytes,
   // and every later value is shifted.
-  static const char* const float_names[] = {"x", "y", "z", "nx", "ny", "nz", "u", "v", "s", "t", "texture_u", "texture_v"};
-  static const char* const color_names[] = {"red", "green", "blue", "alpha",
+  static const char* const float_names[] = {"x", "y", "z", "nx", "ny",        "nz",
+                                            "u", "v", "s", "t",  "texture_u", "texture_v"};
+  static const char* const color_names[] = {"red",         "green",         "blue",         "alpha",
                                             "diffuse_red", "diffuse_green", "diffuse_blue", "diffuse_alpha"};
   auto named = [](const std::string& name, const auto& names) {
     return std::any_of(std::begin(names), std::end(names), [&](const char* n) { return name == n; });
@@ -94,9 +96,11 @@ void check_ply_layout(const std::string& path, const std::vector<PlyElement>& la
       if (!binary || !p.item_type.empty()) continue;
       const bool is_float = p.type == "float" || p.type == "float32" || p.type == "double" || p.type == "float64";
       if (el == vertex && named(p.name, float_names) && !is_float)
-        fail("the vertex property '" + p.name + "' is stored as " + p.type + " (binary files must use float or double)");
+        fail("the vertex property '" + p.name + "' is stored as " + p.type +
+             " (binary files must use float or double)");
       if (named(p.name, color_names) && (p.type == "double" || p.type == "float64"))
-        fail("the " + el->name + " colour '" + p.name + "' is stored as double (binary files must use an integer type or float)");
+        fail("the " + el->name + " colour '" + p.name +
+             "' is stored as double (binary files must use an integer type or float)");
     }
   }
   auto indices = std::find_if(face->properties.begin(), face->properties.end(), [](const PlyProperty& p) {
@@ -143,15 +147,15 @@ class ChunkReader {
 void check_ply_binary_body(const std::string& path, std::istream& stream, const std::vector<PlyElement>& layout,
                            std::uint64_t start, std::uint64_t file_size, bool little_endian) {
   ChunkReader in(stream, start);
-  auto fail = [&](const std::string& why) {
-    throw IOError(quoted(path) + ": truncated or corrupt: " + why);
-  };
+  auto fail = [&](const std::string& why) { throw IOError(quoted(path) + ": truncated or corrupt: " + why); };
   for (const PlyElement& element : layout) {
     std::uint64_t fixed = 0;
     bool has_list = false;
     for (const PlyProperty& p : element.properties) {
-      if (p.item_size) has_list = true;
-      else fixed += p.size;
+      if (p.item_size)
+        has_list = true;
+      else
+        fixed += p.size;
     }
     if (!has_list) {  // counts were checked against the file size already: no overflow here
       in.skip(element.count * fixed);
@@ -166,8 +170,8 @@ void check_ply_binary_body(const std::string& path, std::istream& stream, const 
         const std::uint64_t at = in.position();
         unsigned char b[8] = {};
         if (at > file_size || !in.read(b, p.size))
-          fail(element.name + " " + std::to_string(r) + " starts at byte " + std::to_string(at) + ", past the end of the file (" +
-               std::to_string(file_size) + " bytes)");
+          fail(element.name + " " + std::to_string(r) + " starts at byte " + std::to_string(at) +
+               ", past the end of the file (" + std::to_string(file_size) + " bytes)");
         std::uint64_t n = 0;
         for (std::uint64_t k = 0; k < p.size; ++k) n |= std::uint64_t{b[little_endian ? k : p.size - 1 - k]} << (8 * k);
         if (p.signed_count && (n >> (8 * p.size - 1)) & 1u)
@@ -211,7 +215,8 @@ void check_ply_ascii_body(const std::string& path, const std::vector<PlyElement>
       std::istringstream ls(line);
       std::vector<std::string> tok;
       for (std::string t; ls >> t;) tok.push_back(t);
-      const std::string where = quoted(path) + ": line " + std::to_string(line_no) + ": " + el.name + " " + std::to_string(r);
+      const std::string where =
+          quoted(path) + ": line " + std::to_string(line_no) + ": " + el.name + " " + std::to_string(r);
       std::size_t next = 0;
       auto value = [&](const std::string& type, const std::string& name) -> const std::string& {
         if (next >= tok.size())
@@ -248,7 +253,8 @@ void check_ply_ascii_body(const std::string& path, const std::vector<PlyElement>
         }
       }
       if (next < tok.size())
-        throw IOError(where + " has " + std::to_string(tok.size() - next) + " values after its last property (corrupt file)");
+        throw IOError(where + " has " + std::to_string(tok.size() - next) +
+                      " values after its last property (corrupt file)");
     }
   }
 }
@@ -268,7 +274,8 @@ void check_ply(const std::string& path, std::istream& in, std::uint64_t file_siz
     // Lower bound of an element's size: binary, its fixed-size properties plus the count of each
     // list; ASCII, two characters ("0 ") per scalar.
     // Saturating: "element vertex 2^62" times 12 bytes wrapped to 0 and passed the size check.
-    const std::uint64_t record = std::max<std::uint64_t>(min_record, 1), most = std::numeric_limits<std::uint64_t>::max();
+    const std::uint64_t record = std::max<std::uint64_t>(min_record, 1),
+                        most = std::numeric_limits<std::uint64_t>::max();
     const std::uint64_t bytes = count > (most - min_bytes) / record ? most - min_bytes : count * record;
     min_bytes += bytes;
     min_record = 0;
@@ -313,7 +320,8 @@ void check_ply(const std::string& path, std::istream& in, std::uint64_t file_siz
       if (t == "list") {
         std::string list_name;
         ls >> list_name;
-        if (ply_type_size(a) == 0 || ply_type_size(b) == 0 || list_name.empty()) fail("bad property line '" + line + "'");
+        if (ply_type_size(a) == 0 || ply_type_size(b) == 0 || list_name.empty())
+          fail("bad property line '" + line + "'");
         min_record += binary ? ply_type_size(a) : 2;
         layout.back().properties.push_back(
             PlyProperty{list_name, a, b, ply_type_size(a), ply_type_size(b), is_signed_ply_type(a)});

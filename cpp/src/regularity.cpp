@@ -130,8 +130,11 @@ std::vector<std::int32_t> regularity_neighborhood(const Mesh& mesh, const Centro
 }
 
 LocalRegularity::LocalRegularity(const Mesh& mesh, const Scene& scene)
-    : mesh_(mesh), view_(view_geometry(scene, mesh)), frequency_(scene.regularity_frequency),
-      centroids_(face_centroids(mesh)), mark_(mesh.n_faces(), -1) {}
+    : mesh_(mesh),
+      view_(view_geometry(scene, mesh)),
+      frequency_(scene.regularity_frequency),
+      centroids_(face_centroids(mesh)),
+      mark_(mesh.n_faces(), -1) {}
 
 void LocalRegularity::neighborhood(Eigen::Index f, std::vector<std::int32_t>& out) {
   if (++stamp_ == std::numeric_limits<std::int32_t>::max()) {

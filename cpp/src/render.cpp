@@ -27,7 +27,8 @@ Frame camera_frame(const Scene& scene, const Mesh& mesh) {
   Eigen::Vector3d d = mesh.bounding_box().center() - f.eye;
   if (!(d.norm() > 0)) d = Eigen::Vector3d(0, 0, -1);
   f.forward = d.normalized();
-  const Eigen::Vector3d world_up = std::fabs(f.forward.y()) > 0.999 ? Eigen::Vector3d(0, 0, 1) : Eigen::Vector3d(0, 1, 0);
+  const Eigen::Vector3d world_up =
+      std::fabs(f.forward.y()) > 0.999 ? Eigen::Vector3d(0, 0, 1) : Eigen::Vector3d(0, 1, 0);
   f.right = f.forward.cross(world_up).normalized();
   f.up = f.right.cross(f.forward);
   return f;
@@ -123,7 +124,8 @@ RenderImage render(const Mesh& mesh, const Scene& scene, const RenderOptions& op
           // Perspective-correct: interpolate 1/z, and the attributes over z.
           const double iz = w0 / a[2] + w1 / b[2] + w2 / c[2];
           const double z = 1.0 / iz;
-          const std::size_t p = static_cast<std::size_t>(y) * static_cast<std::size_t>(img.width) + static_cast<std::size_t>(x);
+          const std::size_t p =
+              static_cast<std::size_t>(y) * static_cast<std::size_t>(img.width) + static_cast<std::size_t>(x);
           if (z > depth[p] || (z == depth[p] && f > img.face[p])) continue;
           w0 *= z / a[2], w1 *= z / b[2], w2 = 1.0 - w0 - w1;
           const Eigen::Vector3d bc(w0, w1, std::max(0.0, w2));

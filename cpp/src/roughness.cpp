@@ -22,7 +22,8 @@ struct Corner {
 Corner corner(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   const Eigen::Vector3d e1 = a - p, e2 = b - p;
   const double s = e1.cross(e2).norm(), c = e1.dot(e2);
-  const double cot = s > 0 ? c / s : (c < 0 ? -std::numeric_limits<double>::infinity() : std::numeric_limits<double>::infinity());
+  const double cot =
+      s > 0 ? c / s : (c < 0 ? -std::numeric_limits<double>::infinity() : std::numeric_limits<double>::infinity());
   return {std::atan2(s, c), cot};
 }
 
@@ -57,7 +58,8 @@ Eigen::VectorXd angle_deficit(const Mesh& mesh) {
     for (const std::int32_t f : faces) {
       int k = 0;
       while (F(f, k) != i) ++k;
-      sum += corner(V.row(i).transpose(), V.row(F(f, (k + 1) % 3)).transpose(), V.row(F(f, (k + 2) % 3)).transpose()).angle;
+      sum += corner(V.row(i).transpose(), V.row(F(f, (k + 1) % 3)).transpose(), V.row(F(f, (k + 2) % 3)).transpose())
+                 .angle;
     }
     K[i] = (boundary[static_cast<std::size_t>(i)] ? kPi : 2.0 * kPi) - sum;
   }

@@ -68,14 +68,16 @@ void validate(const Scene& s) {
   // s(r) runs between gamma and 1 - delta (Eq. 13): a slope <= 0 would mask a zero contrast infinitely
   // (dis(0) = 0^s), and the searches' bounds rely on dis(0) = 1.
   require(m.gamma > 0 && m.delta < 1, "masking slope range [gamma, 1 - delta] must be positive: gamma > 0, delta < 1");
-  require(std::isfinite(s.psychometric.exponent) && s.psychometric.exponent > 0, "psychometric exponent must be positive");
+  require(std::isfinite(s.psychometric.exponent) && s.psychometric.exponent > 0,
+          "psychometric exponent must be positive");
   // What the computation derives must be finite too (values that pass one by one can overflow together:
   // a viewer 1e300 cm away, a light of energy 1e-320): for a directional light the global luminance and
   // the CSF's factors at it (a point light's depends on the mesh: effective_energy checks it), and
   // below, the pixels per degree and the model's functions over their working range.
   if (const auto* dl = std::get_if<DirectionalLight>(&s.light)) require_global_luminance(s, std::min(dl->energy, 1.0));
   const SakrisonCSF& fc = s.flat_csf;
-  require(all_finite({fc.a, fc.f0, fc.p}) && fc.f0 > 0 && fc.p > 0, "flat_csf parameters must be finite, with f0, p > 0");
+  require(all_finite({fc.a, fc.f0, fc.p}) && fc.f0 > 0 && fc.p > 0,
+          "flat_csf parameters must be finite, with f0, p > 0");
   const DalyMasking& fm = s.flat_masking;
   require(all_finite({fm.k1, fm.k2, fm.s, fm.b}) && fm.k1 > 0 && fm.k2 > 0 && fm.s > 0 && fm.b > 0,
           "flat_masking parameters must be finite and positive");
@@ -89,7 +91,8 @@ namespace {
 // masking and threshold over the frequencies, contrasts and regularities it meets.
 void require_finite_model(const Scene& s) {
   const double w = s.display.width_px, h = s.display.height_px;
-  const double ppd = s.viewer.distance_cm * std::tan(M_PI / 180.0) * std::sqrt(w * w + h * h) / (s.display.diagonal_in * 2.54);
+  const double ppd =
+      s.viewer.distance_cm * std::tan(M_PI / 180.0) * std::sqrt(w * w + h * h) / (s.display.diagonal_in * 2.54);
   require(std::isfinite(ppd) && ppd >= 1e-3 && ppd <= 1e6,
           "the viewer distance and the display give " + std::to_string(ppd) +
               " pixels per degree, outside [1e-3, 1e6] (check distance_cm and the display's size and resolution)");
@@ -108,7 +111,8 @@ void require_finite_model(const Scene& s) {
       }
     const double Tf = threshold_flat(0.5, f, s.flat_csf, s.flat_masking);
     require(std::isfinite(Tf) && Tf > 0, "the flat model's threshold is " + std::to_string(Tf) + " at " +
-                                             std::to_string(f) + " cpd: its CSF or masking parameters overflow or vanish");
+                                             std::to_string(f) +
+                                             " cpd: its CSF or masking parameters overflow or vanish");
   }
 }
 }  // namespace
@@ -116,8 +120,8 @@ void require_finite_model(const Scene& s) {
 ViewGeometry view_geometry(const Scene& s, const Mesh& mesh) {
   ViewGeometry g;
   const BoundingBox& box = mesh.bounding_box();
-  g.camera_position = s.camera.position ? *s.camera.position
-                                        : Eigen::Vector3d(box.center() + Eigen::Vector3d(0, 0, box.diagonal()));
+  g.camera_position =
+      s.camera.position ? *s.camera.position : Eigen::Vector3d(box.center() + Eigen::Vector3d(0, 0, box.diagonal()));
   g.tan_half_fov = std::tan(0.5 * s.camera.fov_deg * M_PI / 180.0);
   g.viewport_height_px = s.camera.viewport_height_px ? *s.camera.viewport_height_px : s.display.height_px;
   const double w = s.display.width_px, h = s.display.height_px;
@@ -142,7 +146,7 @@ double effective_energy(const Scene& s, const Mesh& mesh, bool* capped) {
   }
   if (capped) *capped = E > 1.0;
   require_global_luminance(s, std::min(E, 1.0));  // a far point light can leave the scene black
-  return std::min(E, 1.0);  // a display cannot exceed its peak
+  return std::min(E, 1.0);                        // a display cannot exceed its peak
 }
 
 }  // namespace jndmesh

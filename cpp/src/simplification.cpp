@@ -38,7 +38,8 @@ double point_triangle_distance(const Vec3& p, const Vec3& a, const Vec3& b, cons
   const double vb = d5 * d2 - d1 * d6;
   if (vb <= 0 && d2 >= 0 && d6 <= 0) return (p - (a + ac * (d2 / (d2 - d6)))).norm();
   const double va = d3 * d6 - d5 * d4;
-  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) return (p - (b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6))))).norm();
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0)
+    return (p - (b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6))))).norm();
   const double denom = va + vb + vc;
   if (!(std::fabs(denom) > 0)) {  // degenerate triangle: the nearest of its edges
     auto seg = [&](const Vec3& u, const Vec3& v) {
@@ -210,11 +211,13 @@ SimplifyResult simplify(const Mesh& mesh, const Eigen::VectorXd& jnd, const Simp
   if (!(options.max_normal_deviation_deg > 0 && options.max_normal_deviation_deg <= 180))
     throw InvalidInput("simplify: max_normal_deviation_deg must be in (0, 180]");
   // The Decimater's working copy with its status, quadric and tracking properties.
-  require_memory(2 * memory_cost::mesh(mesh.n_vertices(), mesh.n_faces()), "simplify on " + std::to_string(mesh.n_faces()) + " faces");
+  require_memory(2 * memory_cost::mesh(mesh.n_vertices(), mesh.n_faces()),
+                 "simplify on " + std::to_string(mesh.n_faces()) + " faces");
   TriMesh m = working_copy(mesh);
   const RowMatrixX3d original = mesh.vertices();  // the tracked points
   Eigen::VectorXd limit(jnd.size());
-  for (Eigen::Index i = 0; i < jnd.size(); ++i) limit[i] = std::isfinite(jnd[i]) && jnd[i] > 0 ? options.margin * jnd[i] : 0.0;
+  for (Eigen::Index i = 0; i < jnd.size(); ++i)
+    limit[i] = std::isfinite(jnd[i]) && jnd[i] > 0 ? options.margin * jnd[i] : 0.0;
   using Decimater = OpenMesh::Decimater::DecimaterT<TriMesh>;
   std::size_t collapses = 0;
   {

@@ -46,7 +46,8 @@ struct FixedView {
   double black = 0.0;
   BartenAtLuminance sensitivity;
   FixedView(const Scene& s, const Mesh& reference)
-      : scene(s), view(view_geometry(s, reference)),
+      : scene(s),
+        view(view_geometry(s, reference)),
         sensitivity(s.display.peak_luminance * effective_energy(s, reference), s.csf) {
     const double l = s.display.peak_luminance * effective_energy(s, reference);
     black = s.display.black_luminance / l;
@@ -68,11 +69,13 @@ Eigen::Matrix3d corners(const RowMatrixX3d& V, const RowMatrixX3i& F, Eigen::Ind
   return P;
 }
 
-Eigen::VectorXd visibility_scores(const RowMatrixX3d& V, const RowMatrixX3i& F, const RowMatrixX3d& N, const FixedView& fv) {
+Eigen::VectorXd visibility_scores(const RowMatrixX3d& V, const RowMatrixX3i& F, const RowMatrixX3d& N,
+                                  const FixedView& fv) {
   Eigen::VectorXd score(F.rows());
 #pragma omp parallel for schedule(static) num_threads(num_threads())
   for (Eigen::Index f = 0; f < F.rows(); ++f) {
-    score[f] = face_pattern(fv.scene, fv.view, fv.sensitivity, fv.black, corners(N, F, f), corners(V, F, f)).normalized_contrast();
+    score[f] = face_pattern(fv.scene, fv.view, fv.sensitivity, fv.black, corners(N, F, f), corners(V, F, f))
+                   .normalized_contrast();
   }
   return score;
 }
@@ -146,7 +149,7 @@ struct EdgeTable {
   std::vector<std::int32_t> face0, face1;  // per edge: its faces (-1: none)
   std::vector<std::int32_t> mid;           // per edge: its midpoint vertex (-1: not split or not created yet)
   std::vector<char> split;
-  std::vector<std::int32_t> offset;        // per vertex: its bucket in `entry`
+  std::vector<std::int32_t> offset;                          // per vertex: its bucket in `entry`
   std::vector<std::pair<std::int32_t, std::int32_t>> entry;  // (higher vertex, edge id)
 
   /// The id of edge a-b, or -1.
@@ -161,7 +164,10 @@ struct EdgeTable {
   EdgeTable(const std::vector<Tri>& F, std::size_t n_vertices) {
     offset.assign(n_vertices + 1, 0);
     for (const Tri& t : F)
-      for (int k = 0; k < 3; ++k) ++offset[static_cast<std::size_t>(std::min(t[static_cast<std::size_t>(k)], t[static_cast<std::size_t>((k + 1) % 3)])) + 1];
+      for (int k = 0; k < 3; ++k)
+        ++offset[static_cast<std::size_t>(
+                     std::min(t[static_cast<std::size_t>(k)], t[static_cast<std::size_t>((k + 1) % 3)])) +
+                 1];
     for (std::size_t v = 0; v < n_vertices; ++v) offset[v + 1] += offset[v];
     std::vector<std::int32_t> fill(offset.begin(), offset.end() - 1);
     entry.assign(3 * F.size(), {-1, -1});
@@ -207,7 +213,6 @@ struct Round {
 // child along that half bisected at the half's midpoint: the closure one level down, which keeps the
 // mesh conforming without splitting any face twice in a round.
 
-
 Round merge_greens(const Work& w, const Eigen::VectorXd& score) {
   Round r;
   std::vector<std::int32_t> base_of_green(w.greens.size(), -1);
@@ -240,8 +245,9 @@ Round merge_greens(const Work& w, const Eigen::VectorXd& score) {
 
 // Most selected first; ties by index (deterministic). Only a budget needs the order.
 void sort_by_score(Round& r) {
-  std::stable_sort(r.order.begin(), r.order.end(),
-                   [&](std::int32_t a, std::int32_t b) { return r.score[static_cast<std::size_t>(a)] > r.score[static_cast<std::size_t>(b)]; });
+  std::stable_sort(r.order.begin(), r.order.end(), [&](std::int32_t a, std::int32_t b) {
+    return r.score[static_cast<std::size_t>(a)] > r.score[static_cast<std::size_t>(b)];
+  });
 }
 
 // Red-green closure, one selected face at a time: a refined (red) face splits its three edges; a face
@@ -272,8 +278,10 @@ bool close(const Round& r, EdgeTable& E, std::vector<char>& red, std::size_t max
       const auto uf = static_cast<std::size_t>(f);
       ++nsplit[uf];
       if (red[uf]) continue;
-      if (nsplit[uf] == 1) faces += 1;                 // 1 -> 2 (green)
-      else if (nsplit[uf] == 2) stack.push_back(f);    // turns red
+      if (nsplit[uf] == 1)
+        faces += 1;  // 1 -> 2 (green)
+      else if (nsplit[uf] == 2)
+        stack.push_back(f);  // turns red
     }
     // A half of a merged green parent's edge: the parent turns red, its child there is bisected.
     if (const std::int32_t y = half_owner[static_cast<std::size_t>(e)]; y >= 0) {
@@ -379,7 +387,8 @@ void build(Work& w, const Round& r, EdgeTable& E, const std::vector<char>& red) 
   constexpr double kUnknown = std::numeric_limits<double>::quiet_NaN();
   // A bisection of triangle t at the midpoint m of its edge k (a green pair), orientation kept.
   auto bisect = [&](const Tri& t, int k, std::int32_t m) {
-    const std::int32_t a = t[static_cast<std::size_t>(k)], b = t[static_cast<std::size_t>((k + 1) % 3)], c = t[static_cast<std::size_t>((k + 2) % 3)];
+    const std::int32_t a = t[static_cast<std::size_t>(k)], b = t[static_cast<std::size_t>((k + 1) % 3)],
+                       c = t[static_cast<std::size_t>((k + 2) % 3)];
     const auto g = static_cast<std::int32_t>(greens.size());
     greens.push_back({t, k, m});
     F.push_back({a, m, c});
@@ -448,7 +457,9 @@ void evaluate_new(Work& w, const FixedView& fv) {
     if (!std::isnan(w.visible[uf])) continue;
     const Tri& t = w.F[uf];
     Eigen::Matrix3d N, P;
-    for (int k = 0; k < 3; ++k) N.col(k) = w.N[static_cast<std::size_t>(t[static_cast<std::size_t>(k)])], P.col(k) = w.P[static_cast<std::size_t>(t[static_cast<std::size_t>(k)])];
+    for (int k = 0; k < 3; ++k)
+      N.col(k) = w.N[static_cast<std::size_t>(t[static_cast<std::size_t>(k)])],
+      P.col(k) = w.P[static_cast<std::size_t>(t[static_cast<std::size_t>(k)])];
     w.visible[uf] = face_pattern(fv.scene, fv.view, fv.sensitivity, fv.black, N, P).normalized_contrast();
     w.pixels[uf] = face_pixels(P, fv.view);
   }
@@ -472,7 +483,8 @@ Eigen::VectorXd normalized_contrast(const RowMatrixX3d& vertices, const RowMatri
     throw IndexOutOfRange("normalized_contrast: a face index is outside the vertex array");
   if (normals && normals->rows() != vertices.rows())
     throw InvalidInput("normalized_contrast: normals must have one row per vertex");
-  return visibility_scores(vertices, faces, normals ? *normals : area_weighted_normals(vertices, faces), FixedView(scene, reference));
+  return visibility_scores(vertices, faces, normals ? *normals : area_weighted_normals(vertices, faces),
+                           FixedView(scene, reference));
 }
 
 SubdivisionResult adaptive_subdivide(const Mesh& mesh, const Scene& scene, const SubdivisionOptions& options) {
@@ -480,7 +492,8 @@ SubdivisionResult adaptive_subdivide(const Mesh& mesh, const Scene& scene, const
   validate(scene);
   if (scene.shading == Shading::Flat)
     throw InvalidInput("adaptive_subdivide: the criterion is per face (smooth or cell shading), not flat");
-  if (!(options.alpha >= 0.0 && options.alpha <= 1.0)) throw InvalidInput("adaptive_subdivide: alpha must be in [0, 1]");
+  if (!(options.alpha >= 0.0 && options.alpha <= 1.0))
+    throw InvalidInput("adaptive_subdivide: alpha must be in [0, 1]");
   if (options.max_rounds < 0) throw InvalidInput("adaptive_subdivide: max_rounds must be >= 0");
   if (!(options.contour_pixels > 0.0)) throw InvalidInput("adaptive_subdivide: contour_pixels must be positive");
   if (!(options.min_pixels >= 0.0 && std::isfinite(options.min_pixels)))
@@ -491,7 +504,8 @@ SubdivisionResult adaptive_subdivide(const Mesh& mesh, const Scene& scene, const
   w.alpha = options.alpha;
   const auto V0 = mesh.vertices();
   const auto N0 = mesh.vertex_normals();
-  for (Eigen::Index i = 0; i < V0.rows(); ++i) w.P.push_back(V0.row(i).transpose()), w.N.push_back(N0.row(i).transpose());
+  for (Eigen::Index i = 0; i < V0.rows(); ++i)
+    w.P.push_back(V0.row(i).transpose()), w.N.push_back(N0.row(i).transpose());
   for (Eigen::Index f = 0; f < mesh.faces().rows(); ++f)
     w.F.push_back({mesh.faces()(f, 0), mesh.faces()(f, 1), mesh.faces()(f, 2)});
   w.green_of.assign(w.F.size(), -1);

@@ -37,9 +37,12 @@ Visibility visibility(const Mesh& mesh, const RowMatrixX3d& displaced, const Sce
   // whatever the threshold, which is reported), any direction for one without a normal (no face).
   RowMatrixX3d u(nv, 3);
   for (Eigen::Index i = 0; i < nv; ++i) {
-    if (mag[i] > 0) u.row(i) = d.row(i) / mag[i];
-    else if (N.row(i).squaredNorm() > 0) u.row(i) = N.row(i);
-    else u.row(i) = Eigen::RowVector3d(0, 0, 1);
+    if (mag[i] > 0)
+      u.row(i) = d.row(i) / mag[i];
+    else if (N.row(i).squaredNorm() > 0)
+      u.row(i) = N.row(i);
+    else
+      u.row(i) = Eigen::RowVector3d(0, 0, 1);
   }
   const JndResult r = jnd(mesh, scene, &u, options);
   Visibility out;

@@ -58,8 +58,8 @@ std::vector<Case> cases() {
   c.push_back({"isolated vertices only", tv, F3(0, 3), Expect::Error});
   c.push_back({"duplicate vertices", rows({{1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {1, 0, 0}, {2, 1, 0}, {2, 0, 1}}),
                tris({{0, 1, 2}, {3, 4, 5}}), Expect::Works});
-  c.push_back({"zero-area face", rows({{0, 0, 0}, {1, 0, 0}, {2, 0, 0}, {1, 1, 0}}), tris({{0, 1, 3}, {1, 2, 3}, {0, 2, 1}}),
-               Expect::Either});
+  c.push_back({"zero-area face", rows({{0, 0, 0}, {1, 0, 0}, {2, 0, 0}, {1, 1, 0}}),
+               tris({{0, 1, 3}, {1, 2, 3}, {0, 2, 1}}), Expect::Either});
   c.push_back({"needle face", rows({{0, 0, 0}, {1, 0, 0}, {0.5, 1e-12, 0}, {0.5, 1, 0}}), tris({{0, 2, 1}, {0, 1, 3}}),
                Expect::Works});
   c.push_back({"open boundary", tv, tf.topRows(3), Expect::Works});
@@ -85,8 +85,8 @@ std::vector<Case> cases() {
   c.push_back({"closed fan meets a fan", stack(tv, rows({{-1, -1, 0}, {-1, 0, -1}})), stack(tf, tris({{0, 4, 5}})),
                Expect::Error});
   // Two open fans meeting at boundary vertex 0 (a bow-tie): OpenMesh represents it; results finite.
-  c.push_back({"bow-tie vertex", rows({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {-1, 0, 0}, {0, -1, 0}}), tris({{0, 1, 2}, {0, 3, 4}}),
-               Expect::Either});
+  c.push_back({"bow-tie vertex", rows({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {-1, 0, 0}, {0, -1, 0}}),
+               tris({{0, 1, 2}, {0, 3, 4}}), Expect::Either});
   return c;
 }
 
@@ -160,10 +160,12 @@ TEST_CASE("bad-input matrix: each mesh works with finite results or raises a typ
 TEST_CASE("bad-input matrix: hostile files raise IOError or InvalidInput naming the file", "[robustness][io]") {
   const std::vector<std::pair<std::string, std::string>> files = {
       {"empty.ply", ""},
-      {"truncated.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
-                        "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n"},
-      {"billions.ply", "ply\nformat binary_little_endian 1.0\nelement vertex 4000000000\nproperty float x\nproperty float y\n"
-                       "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"},
+      {"truncated.ply",
+       "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+       "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n"},
+      {"billions.ply",
+       "ply\nformat binary_little_endian 1.0\nelement vertex 4000000000\nproperty float x\nproperty float y\n"
+       "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"},
       {"billions.off", "OFF\n3000000000 1 0\n0 0 0\n"},
       {"garbage.stl", std::string("\x00\x01garbage", 9)},
       {"wrong_format.obj", "ply\nformat ascii 1.0\n"},
@@ -190,7 +192,8 @@ TEST_CASE("bad-input matrix: hostile files raise IOError or InvalidInput naming 
 }
 
 TEST_CASE("bad-input matrix: quads and polygons are split into fans, or rejected on request", "[robustness][io]") {
-  const std::string path = write_file("quad.obj", "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0.5 1.5 0\nf 1 2 3 4\nf 4 3 5\n");
+  const std::string path =
+      write_file("quad.obj", "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0.5 1.5 0\nf 1 2 3 4\nf 4 3 5\n");
   const Mesh m = read_mesh(path);
   CHECK(m.n_faces() == 3);  // (1 2 3), (1 3 4), (4 3 5)
   check_everything_finite(m, "quad mesh");

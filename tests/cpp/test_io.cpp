@@ -27,9 +27,7 @@ fs::path scratch_dir(const std::string& name) {
   return d;
 }
 
-void write_text(const fs::path& p, const std::string& text) {
-  std::ofstream(p, std::ios::binary) << text;
-}
+void write_text(const fs::path& p, const std::string& text) { std::ofstream(p, std::ios::binary) << text; }
 
 std::string read_bytes(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
@@ -134,7 +132,8 @@ TEST_CASE("OM keeps double precision, the text and PLY writers keep float32", "[
   CHECK(jndmesh::read_mesh((dir / "t.om").string()).vertices()(0, 0) == V(0, 0));
   for (const std::string ext : {".obj", ".off", ".ply"}) {
     jndmesh::write_mesh(m, (dir / ("t" + ext)).string());
-    CHECK(jndmesh::read_mesh((dir / ("t" + ext)).string()).vertices()(0, 0) == static_cast<double>(static_cast<float>(V(0, 0))));
+    CHECK(jndmesh::read_mesh((dir / ("t" + ext)).string()).vertices()(0, 0) ==
+          static_cast<double>(static_cast<float>(V(0, 0))));
   }
   fs::remove_all(dir);
 }
@@ -159,7 +158,8 @@ TEST_CASE("bad files raise IOError or a validation error naming the file", "[io]
   const std::string sample = read_bytes(testing::sample_mesh());
   auto path = [&](const std::string& name) { return (dir / name).string(); };
 
-  CHECK_THROWS_MATCHES(jndmesh::read_mesh(path("missing.ply")), jndmesh::IOError, Catch::Message("'" + path("missing.ply") + "': no such file"));
+  CHECK_THROWS_MATCHES(jndmesh::read_mesh(path("missing.ply")), jndmesh::IOError,
+                       Catch::Message("'" + path("missing.ply") + "': no such file"));
   CHECK_THROWS_WITH(jndmesh::read_mesh(dir.string()), Contains("is a directory"));
   write_text(dir / "empty.ply", "");
   CHECK_THROWS_WITH(jndmesh::read_mesh(path("empty.ply")), Contains("the file is empty"));
@@ -199,8 +199,10 @@ TEST_CASE("bad files raise IOError or a validation error naming the file", "[io]
 
   // Valid syntax, invalid mesh: the validation error keeps its type and gains the path.
   write_text(dir / "bad_index.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n");
-  CHECK_THROWS_MATCHES(jndmesh::read_mesh(path("bad_index.obj")), jndmesh::IndexOutOfRange,
-                       Catch::Message("'" + path("bad_index.obj") + "': face 0 refers to vertex 8, but the mesh has 3 vertices (valid indices are 0..2)"));
+  CHECK_THROWS_MATCHES(
+      jndmesh::read_mesh(path("bad_index.obj")), jndmesh::IndexOutOfRange,
+      Catch::Message("'" + path("bad_index.obj") +
+                     "': face 0 refers to vertex 8, but the mesh has 3 vertices (valid indices are 0..2)"));
   write_text(dir / "nan.obj", "v 0 0 0\nv 1 nan 0\nv 0 1 0\nf 1 2 3\n");
   CHECK_THROWS_AS(jndmesh::read_mesh(path("nan.obj")), jndmesh::Error);
   fs::remove_all(dir);

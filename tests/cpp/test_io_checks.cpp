@@ -49,9 +49,10 @@ TEST_CASE("PLY layouts OpenMesh misreads are refused", "[io]") {
 }
 
 TEST_CASE("binary PLY: a list longer than the rest of the file is refused before reading", "[io]") {
-  std::string b = "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
-                  "property float z\nelement face 1\nproperty list int int vertex_indices\nend_header\n";
-  b += std::string(36, '\0');                       // three vertices at the origin
+  std::string b =
+      "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+      "property float z\nelement face 1\nproperty list int int vertex_indices\nend_header\n";
+  b += std::string(36, '\0');                              // three vertices at the origin
   const char count[4] = {'\x00', '\x65', '\xcd', '\x1d'};  // 500,000,000
   b.append(count, 4);
   b += std::string(12, '\0');
@@ -65,6 +66,6 @@ TEST_CASE("binary PLY: a list longer than the rest of the file is refused before
 
 TEST_CASE("OFF counts: three integers on a line of their own", "[io]") {
   CHECK_NOTHROW(off("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"));
-  CHECK_THROWS_AS(off("OFF\n3 1\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"), IOError);  // E missing
+  CHECK_THROWS_AS(off("OFF\n3 1\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"), IOError);   // E missing
   CHECK_THROWS_AS(off("OFF 3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"), IOError);  // on the keyword's line
 }

@@ -26,7 +26,8 @@ TEST_CASE("jnd thresholds sit where the probability crosses tau", "[jnd]") {
     std::int32_t face = -1;
     CHECK(displacement_probability(m, s, base, static_cast<std::int32_t>(v), n, t, {}, &face) >= 0.95);
     CHECK(face == r.deciding_face[v]);
-    if (t > 1e-6 * D) CHECK(displacement_probability(m, s, base, static_cast<std::int32_t>(v), n, t * (1 - 1e-4)) < 0.95);
+    if (t > 1e-6 * D)
+      CHECK(displacement_probability(m, s, base, static_cast<std::int32_t>(v), n, t * (1 - 1e-4)) < 0.95);
     ++checked;
   }
   CHECK(checked > 40);
@@ -76,7 +77,9 @@ TEST_CASE("the fast search finds the reference's thresholds", "[jnd]") {
     Scene scene;
     LightSet lights;
   };
-  const Setting settings[] = {{Scene{}, std::monostate{}}, {Scene{}, GrazingBandLights{8}}, {flat, std::monostate{}},
+  const Setting settings[] = {{Scene{}, std::monostate{}},
+                              {Scene{}, GrazingBandLights{8}},
+                              {flat, std::monostate{}},
                               {flat, GrazingBandLights{8}}};
   for (const Setting& s : settings) {
     JndOptions fast, reference;
@@ -150,7 +153,8 @@ TEST_CASE("jnd along several direction fields at once equals one call per field"
                            Setting{Scene{}, std::monostate{}}, Setting{flat, GrazingBandLights{4}}}) {
     JndOptions o;
     o.lights = s.lights;
-    if (std::holds_alternative<HemisphereLights>(s.lights)) o.vertices = std::vector<std::int32_t>{0, 7, 11, 400, 2501, 11};
+    if (std::holds_alternative<HemisphereLights>(s.lights))
+      o.vertices = std::vector<std::int32_t>{0, 7, 11, 400, 2501, 11};
     const std::vector<const RowMatrixX3d*> fields = {&random, nullptr, &inward, &random};
     const std::vector<JndResult> many = jnd_many(m, s.scene, fields, o);
     REQUIRE(many.size() == fields.size());
@@ -175,14 +179,16 @@ TEST_CASE("light sets are odd in the normal, their band keeps the two-ring lit, 
   for (const std::int32_t v : {0, 17, 1200, 2901}) {
     const Eigen::Vector3d n = VN.row(v).transpose();
     const double a = band_reference_angle(m, v);
-    const std::vector<Eigen::Vector3d> up = light_directions(GrazingBandLights{}, n, a), down = light_directions(GrazingBandLights{}, -n, a);
+    const std::vector<Eigen::Vector3d> up = light_directions(GrazingBandLights{}, n, a),
+                                       down = light_directions(GrazingBandLights{}, -n, a);
     REQUIRE(up.size() == 64);
     for (std::size_t i = 0; i < up.size(); ++i) {
       CHECK(down[i] == -up[i]);  // exactly: a reversed winding gets the same thresholds
       for (const std::int32_t g : m.two_ring_faces()[static_cast<std::size_t>(v)])
         for (int k = 0; k < 3; ++k) CHECK(VN.row(F(g, k)).dot(up[i]) > 0.0);  // no terminator in the two-ring
     }
-    const std::vector<Eigen::Vector3d> r = refinement_directions(n, up[5], 64, 8), rd = refinement_directions(-n, -up[5], 64, 8);
+    const std::vector<Eigen::Vector3d> r = refinement_directions(n, up[5], 64, 8),
+                                       rd = refinement_directions(-n, -up[5], 64, 8);
     REQUIRE(r.size() == 8);
     for (std::size_t i = 0; i < r.size(); ++i) {
       CHECK(r[i].dot(n) == Approx(up[5].dot(n)).margin(1e-12));  // the same polar angle
@@ -205,7 +211,8 @@ TEST_CASE("unseen faces: the back-face test, ignored by both searches", "[jnd]")
   const std::vector<std::uint8_t> seen = camera_facing_faces(m, view);
   std::size_t n_seen = 0;
   for (Eigen::Index f = 0; f < m.faces().rows(); ++f) {
-    const Eigen::Vector3d a = m.vertices().row(m.faces()(f, 0)).transpose(), b = m.vertices().row(m.faces()(f, 1)).transpose(),
+    const Eigen::Vector3d a = m.vertices().row(m.faces()(f, 0)).transpose(),
+                          b = m.vertices().row(m.faces()(f, 1)).transpose(),
                           c = m.vertices().row(m.faces()(f, 2)).transpose();
     const bool front = (b - a).cross(c - a).dot(view.camera_position - (a + b + c) / 3.0) > 0;
     CHECK(static_cast<bool>(seen[static_cast<std::size_t>(f)]) == front);

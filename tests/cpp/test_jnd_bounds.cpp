@@ -55,12 +55,13 @@ TEST_CASE("BoundTable is a monotone lower envelope of its bound", "[bounds]") {
   std::uniform_real_distribution<double> u01(0.0, 1.0);
   for (int i = 0; i < 5000; ++i) {
     const double c0 = u01(rng);
-    REQUIRE(table(c0) <= bound(c0));                // the bin's lower end: the bound grows with c0
+    REQUIRE(table(c0) <= bound(c0));  // the bin's lower end: the bound grows with c0
     CHECK(table(c0) >= bound(std::max(0.0, c0 - 1.0 / 1024)) * (1 - 1e-12));  // and no lower than one bin below
   }
 }
 
-TEST_CASE("smooth_critical_change: moving both extremes by less changes the contrast by less than kappa T", "[bounds]") {
+TEST_CASE("smooth_critical_change: moving both extremes by less changes the contrast by less than kappa T",
+          "[bounds]") {
   std::mt19937_64 rng(11);
   std::uniform_real_distribution<double> u01(0.0, 1.0);
   for (int i = 0; i < 5000; ++i) {

@@ -27,7 +27,8 @@ std::uint64_t mem_available_kb() {
 TEST_CASE("available memory is positive and at most the system's", "[memory]") {
   const std::uint64_t room = available_memory();
   CHECK(room > (std::uint64_t{16} << 20));
-  if (const std::uint64_t kb = mem_available_kb()) CHECK(room <= kb * 1024 + (std::uint64_t{64} << 20));  // it may grow meanwhile
+  if (const std::uint64_t kb = mem_available_kb())
+    CHECK(room <= kb * 1024 + (std::uint64_t{64} << 20));  // it may grow meanwhile
   {
     LimitScope limit("1T");
     CHECK(available_memory() <= room + (std::uint64_t{64} << 20));  // a generous limit changes nothing

@@ -118,7 +118,8 @@ Mesh octasphere(int levels) {
   V3 V(static_cast<Eigen::Index>(pts.size()), 3);
   for (std::size_t i = 0; i < pts.size(); ++i) V.row(static_cast<Eigen::Index>(i)) = pts[i].transpose();
   F3 F(static_cast<Eigen::Index>(tris.size()), 3);
-  for (std::size_t i = 0; i < tris.size(); ++i) F.row(static_cast<Eigen::Index>(i)) << tris[i][0], tris[i][1], tris[i][2];
+  for (std::size_t i = 0; i < tris.size(); ++i)
+    F.row(static_cast<Eigen::Index>(i)) << tris[i][0], tris[i][1], tris[i][2];
   return Mesh(V, F);
 }
 
@@ -160,7 +161,8 @@ void check_neighborhoods_brute_force(const Mesh& m) {
     const auto nrow = m.vertex_neighbors()[v];
     REQUIRE(std::vector<int>(nrow.begin(), nrow.end()) == std::vector<int>(vv[v].begin(), vv[v].end()));
     std::set<int> two(vf[v].begin(), vf[v].end());
-    for (const int w : vv[v]) two.insert(vf[static_cast<std::size_t>(w)].begin(), vf[static_cast<std::size_t>(w)].end());
+    for (const int w : vv[v])
+      two.insert(vf[static_cast<std::size_t>(w)].begin(), vf[static_cast<std::size_t>(w)].end());
     const auto trow = m.two_ring_faces()[v];
     REQUIRE(std::vector<int>(trow.begin(), trow.end()) == std::vector<int>(two.begin(), two.end()));
   }
@@ -197,8 +199,8 @@ TEST_CASE("every input layout and scalar type gives the same mesh", "[mesh][layo
   const Mesh ref = jndmesh::read_mesh(testing::sample_mesh());
   const V3 V = ref.vertices();
   const F3 F = ref.faces();
-  const Eigen::MatrixXd Vcol = V;                                      // column-major
-  const Eigen::MatrixXf Vf = V.cast<float>();                          // float32 (exact: data are float32)
+  const Eigen::MatrixXd Vcol = V;              // column-major
+  const Eigen::MatrixXf Vf = V.cast<float>();  // float32 (exact: data are float32)
   const Eigen::Matrix<std::uint32_t, Eigen::Dynamic, 3> Fu = F.cast<std::uint32_t>();
   const Eigen::Matrix<std::int64_t, Eigen::Dynamic, 3, Eigen::RowMajor> Fl = F.cast<std::int64_t>();
   for (const Mesh& m : {Mesh(Vcol, F), Mesh(Vf, Fu), Mesh(V, Fl)}) {
@@ -220,7 +222,8 @@ TEST_CASE("invalid input throws a typed, precise error", "[mesh][validation]") {
     CHECK_THROWS_MATCHES(Mesh(V, F3(0, 3)), jndmesh::InvalidInput, Catch::Message("empty mesh: faces has no rows"));
   }
   SECTION("shapes and types") {
-    CHECK_THROWS_WITH(Mesh(Eigen::MatrixXd::Zero(4, 2).eval(), F), Contains("vertices must have shape (N, 3), got (4, 2)"));
+    CHECK_THROWS_WITH(Mesh(Eigen::MatrixXd::Zero(4, 2).eval(), F),
+                      Contains("vertices must have shape (N, 3), got (4, 2)"));
     CHECK_THROWS_WITH(Mesh(V, Eigen::MatrixXi::Zero(1, 4).eval()), Contains("faces must have shape (M, 3)"));
     CHECK_THROWS_WITH(Mesh(V.cast<int>().eval(), F), Contains("vertices must be float32 or float64, got int32"));
     CHECK_THROWS_WITH(Mesh(V, F.cast<double>().eval()), Contains("faces must be an integer array, got float64"));
@@ -228,15 +231,17 @@ TEST_CASE("invalid input throws a typed, precise error", "[mesh][validation]") {
   SECTION("non-finite coordinates name the vertex") {
     V3 bad = V;
     bad(2, 1) = std::numeric_limits<double>::quiet_NaN();
-    CHECK_THROWS_MATCHES(Mesh(bad, F), jndmesh::InvalidInput, Catch::Message("vertex 2 has a non-finite coordinate (0, nan, 0)"));
+    CHECK_THROWS_MATCHES(Mesh(bad, F), jndmesh::InvalidInput,
+                         Catch::Message("vertex 2 has a non-finite coordinate (0, nan, 0)"));
     bad(2, 1) = std::numeric_limits<double>::infinity();
     CHECK_THROWS_AS(Mesh(bad, F), jndmesh::InvalidInput);
   }
   SECTION("indices out of range, before and after narrowing") {
     F3 bad = F;
     bad(0, 2) = 4;
-    CHECK_THROWS_MATCHES(Mesh(V, bad), jndmesh::IndexOutOfRange,
-                         Catch::Message("face 0 refers to vertex 4, but the mesh has 4 vertices (valid indices are 0..3)"));
+    CHECK_THROWS_MATCHES(
+        Mesh(V, bad), jndmesh::IndexOutOfRange,
+        Catch::Message("face 0 refers to vertex 4, but the mesh has 4 vertices (valid indices are 0..3)"));
     bad(0, 2) = -1;
     CHECK_THROWS_AS(Mesh(V, bad), jndmesh::IndexOutOfRange);
     // 2^32 + 1 narrows to 1, a valid index: it must be rejected on its 64-bit value.

@@ -100,7 +100,8 @@ TEST_CASE("exact extremes bound a dense sampling of the luminance", "[model][con
     const Eigen::Vector3d axis = Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized();
     const double spread = 1.0 * u(rng);
     Eigen::Matrix3d N;
-    for (int k = 0; k < 3; ++k) N.col(k) = (axis + spread * Eigen::Vector3d(g(rng), g(rng), g(rng)) / std::sqrt(3.0)).normalized();
+    for (int k = 0; k < 3; ++k)
+      N.col(k) = (axis + spread * Eigen::Vector3d(g(rng), g(rng), g(rng)) / std::sqrt(3.0)).normalized();
     const Eigen::Vector3d l = Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized();
     const FaceExtremes e = extremes_exact(N, l);
     double smax = 0.0, smin = 1.0;
@@ -134,13 +135,15 @@ TEST_CASE("batched exact extremes equal the one-light function", "[model][contra
     const Eigen::Vector3d axis = Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized();
     const double spread = t % 10 == 0 ? 1e-9 : 1.2 * u(rng);
     Eigen::Matrix3d N;
-    for (int k = 0; k < 3; ++k) N.col(k) = (axis + spread * Eigen::Vector3d(g(rng), g(rng), g(rng)) / std::sqrt(3.0)).normalized();
+    for (int k = 0; k < 3; ++k)
+      N.col(k) = (axis + spread * Eigen::Vector3d(g(rng), g(rng), g(rng)) / std::sqrt(3.0)).normalized();
     const PreparedNormals p = prepare_normals(N);
     if (!p.hemisphere) continue;
     for (std::size_t k = 0; k < n; ++k) {
       // Half the lights near the normals' axis, so that some fall inside their cone.
       const Eigen::Vector3d l = (k % 2 ? Eigen::Vector3d(axis + 0.3 * Eigen::Vector3d(g(rng), g(rng), g(rng)))
-                                       : Eigen::Vector3d(g(rng), g(rng), g(rng))).normalized();
+                                       : Eigen::Vector3d(g(rng), g(rng), g(rng)))
+                                    .normalized();
       lx[k] = l[0], ly[k] = l[1], lz[k] = l[2];
     }
     extremes_exact_cosines(p, lx.data(), ly.data(), lz.data(), n, y_max.data(), y_min.data());
@@ -174,7 +177,7 @@ TEST_CASE("frequency follows the viewing geometry and clamps", "[model][frequenc
   CHECK(f == Approx(v.d_1deg / (px / v.ppcm)).epsilon(1e-12));
   s.viewer.distance_cm = 100;
   const ViewGeometry v2 = view_geometry(s, m);
-  CHECK(spatial_frequency(len, d, v2) == Approx(2 * f).epsilon(1e-12));  // twice as far: twice the cpd
+  CHECK(spatial_frequency(len, d, v2) == Approx(2 * f).epsilon(1e-12));     // twice as far: twice the cpd
   CHECK(spatial_frequency(len / 2, d, v) == Approx(2 * f).epsilon(1e-12));  // twice as dense
   CHECK(spatial_frequency(0.0, d, v) == v.f_nyquist);
   CHECK(spatial_frequency(1e9, d, v) == v.f_min);
@@ -198,7 +201,8 @@ TEST_CASE("regularity neighbourhood: the ball by hand, united with the vertex-sh
   const Mesh m = testing::plane_grid(10);  // unit squares, centroids on a regular lattice
   Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> C(m.n_faces(), 3);
   for (Eigen::Index f = 0; f < C.rows(); ++f)
-    C.row(f) = (m.vertices().row(m.faces()(f, 0)) + m.vertices().row(m.faces()(f, 1)) + m.vertices().row(m.faces()(f, 2))) / 3;
+    C.row(f) =
+        (m.vertices().row(m.faces()(f, 0)) + m.vertices().row(m.faces()(f, 1)) + m.vertices().row(m.faces()(f, 2))) / 3;
   const Eigen::Index f = 2 * (5 * 10 + 5);  // a face in the middle
   for (const double R : {0.0, 1.0, 2.5}) {
     std::set<int> expected;
@@ -287,7 +291,8 @@ TEST_CASE("local regularity equals the mesh-wide one", "[model][regularity]") {
   const FaceAnalysis a = analyze(m, s);
   LocalRegularity local(m, s);
   const std::function<double(std::int32_t)> contrast = [&](std::int32_t g) { return a.contrast[g]; };
-  for (Eigen::Index f = 0; f < a.contrast.size(); f += 7) CHECK(local(f, contrast) == Approx(a.regularity[f]).margin(1e-15));
+  for (Eigen::Index f = 0; f < a.contrast.size(); f += 7)
+    CHECK(local(f, contrast) == Approx(a.regularity[f]).margin(1e-15));
 }
 
 TEST_CASE("a fit over the returned neighbourhood equals the local regularity", "[model][regularity]") {

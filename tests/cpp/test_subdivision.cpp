@@ -38,7 +38,7 @@ TEST_CASE("refined sample mesh: every edge in two faces, budget kept, determinis
     }
   bool all_two = true;
   for (const auto& [e, n] : count) all_two = all_two && n == 2;
-  CHECK(all_two);  // the sample mesh is closed: no crack, no T-junction
+  CHECK(all_two);                           // the sample mesh is closed: no crack, no T-junction
   const Mesh refined(r.vertices, r.faces);  // validates manifoldness and orientation
   CHECK(refined.statistics().n_boundary_edges == 0);
   jndmesh::set_num_threads(1);

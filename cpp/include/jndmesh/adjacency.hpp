@@ -26,9 +26,7 @@ struct Adjacency {
 
   std::size_t rows() const { return offsets.size() - 1; }
   std::size_t nnz() const { return indices.size(); }
-  Row operator[](std::size_t i) const {
-    return Row{indices.data() + offsets[i], indices.data() + offsets[i + 1]};
-  }
+  Row operator[](std::size_t i) const { return Row{indices.data() + offsets[i], indices.data() + offsets[i + 1]}; }
 };
 
 }  // namespace jndmesh

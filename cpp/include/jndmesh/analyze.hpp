@@ -21,27 +21,27 @@ using RowMatrixX2i = Eigen::Matrix<std::int32_t, Eigen::Dynamic, 2, Eigen::RowMa
 /// Results per face. Where the contrast is 0 there is no pattern: frequency and threshold are NaN
 /// (MODEL_NOTES §3) and the normalized contrast is 0.
 struct FaceAnalysis {
-  Eigen::VectorXd contrast;             ///< Michelson contrast c on displayed luminance
-  RowMatrixX3d brightest;               ///< x_max (3-D point on the face)
-  RowMatrixX3d darkest;                 ///< x_min
-  Eigen::VectorXd luminance_max;        ///< displayed luminance at x_max, cd/m²
-  Eigen::VectorXd luminance_min;        ///< displayed luminance at x_min, cd/m²
-  Eigen::VectorXd frequency;            ///< cycles per degree (NaN where c = 0)
-  Eigen::VectorXd regularity;           ///< r (Eq. 12)
-  Eigen::VectorXd normalized_contrast;  ///< c · csf(f, l)
-  Eigen::VectorXd threshold;            ///< T (Eq. 14; NaN where c = 0)
+  Eigen::VectorXd contrast;                                   ///< Michelson contrast c on displayed luminance
+  RowMatrixX3d brightest;                                     ///< x_max (3-D point on the face)
+  RowMatrixX3d darkest;                                       ///< x_min
+  Eigen::VectorXd luminance_max;                              ///< displayed luminance at x_max, cd/m²
+  Eigen::VectorXd luminance_min;                              ///< displayed luminance at x_min, cd/m²
+  Eigen::VectorXd frequency;                                  ///< cycles per degree (NaN where c = 0)
+  Eigen::VectorXd regularity;                                 ///< r (Eq. 12)
+  Eigen::VectorXd normalized_contrast;                        ///< c · csf(f, l)
+  Eigen::VectorXd threshold;                                  ///< T (Eq. 14; NaN where c = 0)
   Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 1> degenerate;  ///< zero area, or extremes found by the sampling fallback
-  double global_luminance = 0.0;        ///< l = L_peak · E, cd/m²
-  double effective_energy = 0.0;        ///< E (MODEL_NOTES §4)
-  bool energy_capped = false;           ///< E was capped at 1
+  double global_luminance = 0.0;                              ///< l = L_peak · E, cd/m²
+  double effective_energy = 0.0;                              ///< E (MODEL_NOTES §4)
+  bool energy_capped = false;                                 ///< E was capped at 1
   std::size_t n_degenerate = 0;
-  double seconds = 0.0;                 ///< wall time of the C++ computation
+  double seconds = 0.0;  ///< wall time of the C++ computation
 };
 
 /// Results per interior edge for the flat-shaded model (MODEL_NOTES §8).
 struct EdgeAnalysis {
-  RowMatrixX2i edges;   ///< the edge's two vertices
-  RowMatrixX2i faces;   ///< its two faces
+  RowMatrixX2i edges;  ///< the edge's two vertices
+  RowMatrixX2i faces;  ///< its two faces
   Eigen::VectorXd contrast;
   Eigen::VectorXd frequency;  ///< pattern between the two vertices opposite the edge (NaN where c = 0)
   Eigen::VectorXd normalized_contrast;

@@ -19,17 +19,48 @@ std::string scalar_type_name(ScalarType type);
 /// True for Float32 and Float64.
 constexpr bool is_floating(ScalarType type) { return type == ScalarType::Float32 || type == ScalarType::Float64; }
 
-template <class T> struct scalar_type_of;
-template <> struct scalar_type_of<float> { static constexpr ScalarType value = ScalarType::Float32; };
-template <> struct scalar_type_of<double> { static constexpr ScalarType value = ScalarType::Float64; };
-template <> struct scalar_type_of<std::int8_t> { static constexpr ScalarType value = ScalarType::Int8; };
-template <> struct scalar_type_of<std::int16_t> { static constexpr ScalarType value = ScalarType::Int16; };
-template <> struct scalar_type_of<std::int32_t> { static constexpr ScalarType value = ScalarType::Int32; };
-template <> struct scalar_type_of<std::int64_t> { static constexpr ScalarType value = ScalarType::Int64; };
-template <> struct scalar_type_of<std::uint8_t> { static constexpr ScalarType value = ScalarType::UInt8; };
-template <> struct scalar_type_of<std::uint16_t> { static constexpr ScalarType value = ScalarType::UInt16; };
-template <> struct scalar_type_of<std::uint32_t> { static constexpr ScalarType value = ScalarType::UInt32; };
-template <> struct scalar_type_of<std::uint64_t> { static constexpr ScalarType value = ScalarType::UInt64; };
+template <class T>
+struct scalar_type_of;
+template <>
+struct scalar_type_of<float> {
+  static constexpr ScalarType value = ScalarType::Float32;
+};
+template <>
+struct scalar_type_of<double> {
+  static constexpr ScalarType value = ScalarType::Float64;
+};
+template <>
+struct scalar_type_of<std::int8_t> {
+  static constexpr ScalarType value = ScalarType::Int8;
+};
+template <>
+struct scalar_type_of<std::int16_t> {
+  static constexpr ScalarType value = ScalarType::Int16;
+};
+template <>
+struct scalar_type_of<std::int32_t> {
+  static constexpr ScalarType value = ScalarType::Int32;
+};
+template <>
+struct scalar_type_of<std::int64_t> {
+  static constexpr ScalarType value = ScalarType::Int64;
+};
+template <>
+struct scalar_type_of<std::uint8_t> {
+  static constexpr ScalarType value = ScalarType::UInt8;
+};
+template <>
+struct scalar_type_of<std::uint16_t> {
+  static constexpr ScalarType value = ScalarType::UInt16;
+};
+template <>
+struct scalar_type_of<std::uint32_t> {
+  static constexpr ScalarType value = ScalarType::UInt32;
+};
+template <>
+struct scalar_type_of<std::uint64_t> {
+  static constexpr ScalarType value = ScalarType::UInt64;
+};
 
 /// Element (i, j) lives at `static_cast<const char*>(data) + i * row_stride + j * col_stride`
 /// (strides in bytes, as NumPy reports them).

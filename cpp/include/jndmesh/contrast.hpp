@@ -40,8 +40,9 @@ double shade_point(const Eigen::Matrix3d& N, const Eigen::Matrix3d& P, const Eig
 /// many lights (the light-independent JND) prepares it once.
 struct PreparedNormals {
   Eigen::Matrix3d N = Eigen::Matrix3d::Zero();
-  Eigen::Vector3d c23 = Eigen::Vector3d::Zero(), c31 = Eigen::Vector3d::Zero(), c12 = Eigen::Vector3d::Zero();  ///< n2 x n3, n3 x n1, n1 x n2
-  double det = 0.0;  ///< n1 · (n2 x n3)
+  Eigen::Vector3d c23 = Eigen::Vector3d::Zero(), c31 = Eigen::Vector3d::Zero(),
+                  c12 = Eigen::Vector3d::Zero();  ///< n2 x n3, n3 x n1, n1 x n2
+  double det = 0.0;                               ///< n1 · (n2 x n3)
   Eigen::Matrix2d edge_inverse[3] = {Eigen::Matrix2d::Zero(), Eigen::Matrix2d::Zero(), Eigen::Matrix2d::Zero()};
   bool edge_ok[3] = {false, false, false};  ///< the edge's two normals are not parallel
   bool hemisphere = false;                  ///< the normals lie in an open hemisphere
@@ -65,8 +66,8 @@ FaceExtremes extremes_exact(const PreparedNormals& N, const Eigen::Vector3d& l);
 /// written as one branch-free loop over the lights so that it vectorizes: the light-independent JND
 /// shades each face under dozens of lights per step. Requires N.hemisphere (otherwise extremes_exact
 /// samples the face); equal to extremes_exact's y_max, y_min up to rounding.
-void extremes_exact_cosines(const PreparedNormals& N, const double* lx, const double* ly, const double* lz, std::size_t n,
-                            double* y_max, double* y_min);
+void extremes_exact_cosines(const PreparedNormals& N, const double* lx, const double* ly, const double* lz,
+                            std::size_t n, double* y_max, double* y_min);
 /// The same for one light (the same arithmetic, so the same values as the batch).
 void extremes_exact_cosines(const PreparedNormals& N, const Eigen::Vector3d& l, double* y_max, double* y_min);
 

@@ -42,8 +42,6 @@ namespace jndmesh {
 /// ignored (they contribute p = 0). MODEL_NOTES §7.
 enum class DarkFaces { Count, Ignore };
 
-
-
 /// How the threshold is searched (MODEL_NOTES §7). Reference: every light, scan point and bisection
 /// step recomputes the affected contrasts from scratch, to a bracket of `bisection_tolerance`. Fast
 /// (the default): the same first crossing of the same scan grid, found by evaluating only the lights
@@ -55,14 +53,14 @@ enum class JndSearch { Fast, Reference };
 /// Every setting of the JND profile, with its default: what a caller chooses once and hands over whole
 /// (the Python layer's JndSettings reads these defaults, and every application passes one through).
 struct JndSettings {
-  LightSet lights;                      ///< default: the scene's light
+  LightSet lights;  ///< default: the scene's light
   JndSearch search = JndSearch::Fast;
-  double tau = 0.95;                    ///< detection probability the threshold reaches
+  double tau = 0.95;  ///< detection probability the threshold reaches
   DarkFaces dark_faces = DarkFaces::Count;
   UnseenFaces unseen_faces = UnseenFaces::Count;
-  double scan_start = 1e-6;             ///< first scanned displacement, relative to the diagonal D
-  double scan_end = 0.1;                ///< largest displacement, relative to D (saturation)
-  double bisection_tolerance = 1e-4;    ///< bracket width relative to its upper end, in [1e-12, 1)
+  double scan_start = 1e-6;           ///< first scanned displacement, relative to the diagonal D
+  double scan_end = 0.1;              ///< largest displacement, relative to D (saturation)
+  double bisection_tolerance = 1e-4;  ///< bracket width relative to its upper end, in [1e-12, 1)
 };
 
 /// InvalidInput naming the first setting out of its range (tau in (0, 1), the scan grid, the light set);
@@ -85,8 +83,9 @@ struct JndResult {
   Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 1> saturated;  ///< the scan never reached tau: threshold = 0.1 D
   Eigen::VectorXi deciding_face;  ///< the face whose probability crossed tau (-1 when saturated)
   Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 1> decided_by_dark_face;  ///< that face had Ymax = 0 before the move
-  Eigen::VectorXi light_index;  ///< the light of the set that gave the minimum (0 for the scene's light; -1 if saturated;
-                                ///< n + k: the k-th refinement light of a grazing band)
+  Eigen::VectorXi
+      light_index;  ///< the light of the set that gave the minimum (0 for the scene's light; -1 if saturated;
+                    ///< n + k: the k-th refinement light of a grazing band)
   double tau = 0.95;
   JndSearch search = JndSearch::Fast;  ///< the search that produced it
   std::uint64_t evaluations = 0;       ///< probability evaluations (one per light and search step), all vertices
@@ -115,7 +114,7 @@ JndResult jnd(const Mesh& mesh, const Scene& scene, const RowMatrixX3d* directio
 /// `evaluations` may be lower, the shared state saving some). Under a light set the fast search
 /// computes what does not depend on the direction (the light set, the faces' initial contrasts,
 /// regularities and frequencies) once per vertex: the quantization search evaluates two levels so.
-std::vector<JndResult> jnd_many(const Mesh& mesh, const Scene& scene, const std::vector<const RowMatrixX3d*>& directions,
-                                const JndOptions& options = {});
+std::vector<JndResult> jnd_many(const Mesh& mesh, const Scene& scene,
+                                const std::vector<const RowMatrixX3d*>& directions, const JndOptions& options = {});
 
 }  // namespace jndmesh

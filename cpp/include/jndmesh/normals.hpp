@@ -16,8 +16,8 @@ using RowMatrixX3i = Eigen::Matrix<std::int32_t, Eigen::Dynamic, 3, Eigen::RowMa
 
 /// Unnormalized cross product (p1 - p0) x (p2 - p0) of face f: its direction is the face normal,
 /// its length twice the face area.
-inline Eigen::Vector3d face_cross(const Eigen::Ref<const RowMatrixX3d>& V,
-                                  const Eigen::Ref<const RowMatrixX3i>& F, Eigen::Index f) {
+inline Eigen::Vector3d face_cross(const Eigen::Ref<const RowMatrixX3d>& V, const Eigen::Ref<const RowMatrixX3i>& F,
+                                  Eigen::Index f) {
   const Eigen::Vector3d p0 = V.row(F(f, 0)).transpose();
   const Eigen::Vector3d p1 = V.row(F(f, 1)).transpose();
   const Eigen::Vector3d p2 = V.row(F(f, 2)).transpose();

@@ -21,8 +21,9 @@ namespace jndmesh {
 Eigen::Vector3d neighbor_contrasts(const Mesh& mesh, const Eigen::VectorXd& contrast, Eigen::Index f);
 
 /// Regularity neighbourhood of face f (ascending face indices).
-std::vector<std::int32_t> regularity_neighborhood(const Mesh& mesh, const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>& centroids,
-                                                  Eigen::Index f, double radius);
+std::vector<std::int32_t> regularity_neighborhood(
+    const Mesh& mesh, const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>& centroids, Eigen::Index f,
+    double radius);
 
 /// The least-squares fit of Eq. (11) from its rows: add each neighbourhood face's descending neighbour
 /// contrasts `a` and its own contrast `c`, in a fixed order (the sums then do not depend on threads),

@@ -19,7 +19,8 @@ struct Display {
   int height_px = 1200;
   double diagonal_in = 20.0;
   double peak_luminance = 300.0;  ///< L_peak, cd/m²
-  double black_luminance = 2.0;   ///< L_black, cd/m²: the effective black, fitted on Fig. 10a (docs/model.md); 0 gives the paper's contrast
+  double black_luminance =
+      2.0;  ///< L_black, cd/m²: the effective black, fitted on Fig. 10a (docs/model.md); 0 gives the paper's contrast
 };
 
 /// The observer.
@@ -31,7 +32,7 @@ struct Viewer {
 /// bounding-box centre at one diagonal from it, looking along -z (MODEL_NOTES §3).
 struct Camera {
   std::optional<Eigen::Vector3d> position;
-  double fov_deg = 60.0;                 ///< vertical field of view
+  double fov_deg = 60.0;                  ///< vertical field of view
   std::optional<int> viewport_height_px;  ///< default: the display height
 };
 
@@ -61,7 +62,8 @@ struct BartenCSF {
 /// Contrast masking with visual regularity (Eq. 13, MODEL_NOTES §6).
 struct Masking {
   double k1 = 0.015, k2 = 392.5, b = 4.0;
-  double gamma = 0.63, delta = -0.23, beta = -0.12, epsilon = -3.5;  ///< regularity slope s(r), in [gamma, 1 - delta] (> 0)
+  double gamma = 0.63, delta = -0.23, beta = -0.12,
+         epsilon = -3.5;  ///< regularity slope s(r), in [gamma, 1 - delta] (> 0)
   LogBase log_base = LogBase::Natural;
 };
 
@@ -89,7 +91,7 @@ struct Scene {
   Shading shading = Shading::Smooth;
   int cell_bands = 4;  ///< K for cell shading
   ContrastMethod method = ContrastMethod::Exact;
-  double f_min = 0.5;                ///< lowest frequency (cpd); the highest is Nyquist
+  double f_min = 0.5;                 ///< lowest frequency (cpd); the highest is Nyquist
   double regularity_frequency = 3.5;  ///< the regularity neighbourhood is one cycle at this frequency (§5)
   BartenCSF csf;
   Masking masking;
@@ -107,9 +109,9 @@ struct ViewGeometry {
   Eigen::Vector3d camera_position;
   double tan_half_fov = 0.0;
   double viewport_height_px = 0.0;
-  double ppcm = 0.0;     ///< display pixels per cm
-  double d_1deg = 0.0;   ///< size of one degree on the display (cm): d_eye tan(1°)
-  double ppd = 0.0;      ///< pixels per degree
+  double ppcm = 0.0;    ///< display pixels per cm
+  double d_1deg = 0.0;  ///< size of one degree on the display (cm): d_eye tan(1°)
+  double ppd = 0.0;     ///< pixels per degree
   double f_min = 0.0;
   double f_nyquist = 0.0;
   /// World size of one pixel at depth d: 2 d tan(fov/2) / H.

@@ -16,8 +16,8 @@
 namespace jndmesh {
 
 struct SimplifyOptions {
-  std::size_t target_faces = 0;   ///< stop at this many faces (0: as far as the JND allows)
-  double margin = 1.0;            ///< an original vertex may move up to margin * its JND
+  std::size_t target_faces = 0;            ///< stop at this many faces (0: as far as the JND allows)
+  double margin = 1.0;                     ///< an original vertex may move up to margin * its JND
   double max_normal_deviation_deg = 90.0;  ///< OpenMesh's normal-flipping module: largest face normal turn
 };
 

@@ -31,7 +31,7 @@ double minkowski_score(const Eigen::Ref<const Eigen::VectorXd>& theta, double p 
 /// ϑ and S of moving the mesh's vertices to `displaced` (N x 3, same connectivity), each vertex's JND
 /// taken along its own displacement under `options` (the settings; `vertices` must be unset). Another
 /// connectivity: give each vertex's closest point on the other surface (the Python layer does, with libigl).
-Visibility visibility(const Mesh& mesh, const RowMatrixX3d& displaced, const Scene& scene, const JndOptions& options = {},
-                      double p = kMinkowskiExponent);
+Visibility visibility(const Mesh& mesh, const RowMatrixX3d& displaced, const Scene& scene,
+                      const JndOptions& options = {}, double p = kMinkowskiExponent);
 
 }  // namespace jndmesh

@@ -28,8 +28,12 @@ int main(int argc, char** argv) {
     put(out, a->indices.data(), a->indices.size());
   }
   const auto s = m.statistics();
-  const double stats[] = {s.surface_area, s.min_edge_length, s.mean_edge_length, s.max_edge_length,
-                          static_cast<double>(s.n_edges), static_cast<double>(s.euler_characteristic)};
+  const double stats[] = {s.surface_area,
+                          s.min_edge_length,
+                          s.mean_edge_length,
+                          s.max_edge_length,
+                          static_cast<double>(s.n_edges),
+                          static_cast<double>(s.euler_characteristic)};
   put(out, stats, 6);
   std::cout << "openmp " << jndmesh::has_openmp() << ", threads " << jndmesh::num_threads() << "\n";
   return out ? 0 : 1;
