@@ -1,41 +1,17 @@
-// The fast JND search (MODEL_NOTES §7): the reference's definition of the threshold, the first
-// crossing of tau on the scan grid and then the bisection of its bracket, found with far fewer
-// contrast evaluations.
-//
-//  1. One move, all lights. The vertex normals of v and of its one-ring after a move t u are
-//     normalize(s_w + t a_w): each face's area vector is affine in the moved vertex. Each search step
-//     updates them once, for every light.
-//  2. Proven silence. Between displacements t' and t a vertex normal normalize(s + t a) turns by at
-//     most asin(|t - t'| |a| / |s + t' a|) (the angle between x and x + e is at most asin(|e| / |x|)),
-//     an interpolated normal N b (|N b| >= rho, rho^2 the smallest dot product of the face's vertex
-//     normals) by at most asin(chord / rho). A rotation by phi keeps a cosine cos(theta) within
-//     [cos(theta + phi), cos(theta - phi)]: with each vertex's own rotation this boxes a face's Ymin
-//     (a vertex cosine) and Ymax, hence its contrast change; a face reaches tau only if dc >= kappa T,
-//     with T bounded below over every frequency it could have (Eqs. 13-14 at the CSF's peak, exact where
-//     the masking slope s <= 1) and, until the face's regularity is known, every regularity (the end of
-//     s's range that gives the smaller T). The bound restarts from each face's last exact evaluation (its
-//     anchor). From t' = 0 it gives each face and light a displacement below which it cannot reach tau
-//     (a dark face: until its brightest normal turns past the terminator): the scan skips the grid points
-//     below every light's, and evaluates only the faces and lights past theirs and not boxed below
-//     kappa T. The first grid point where some light reaches tau is the reference's, exactly (up to
-//     rounding at the threshold). Flat shading bounds only from t' = 0: its exact evaluation, two dot
-//     products with face normals updated once per step, costs less than a box.
-//  3. Only candidates bisect. A light that does not reach tau at that grid point cannot beat one that
-//     does. Each candidate bisects the same bracket as the reference to the same tolerance, visiting
-//     the same midpoints (so a p that is not monotone in the bracket gives the same crossing), and
-//     stops as soon as its lower end passes the best threshold so far; the candidates bisect together,
-//     depth first, lights on the same path sharing each step (solve_group). Under a light set the scan
-//     point's lights are decided only until one reaches tau: a light whose reach would need a
-//     regularity fit is left undecided, bisected against the best (which rules most out at the first
-//     midpoints, smaller moves than the scan point), and counted only if it reaches tau at the scan
-//     point too.
-//  4. Lazy state. A face's initial threshold T(c0, f0, l, r0) (under a light of a set: its
-//     regularity from the contrasts of its neighbourhood under that light) is computed only when the
-//     face's contrast change passes the lower bound; the exact probability (frequency after the move,
-//     CSF, masking) only when it falls between the bound and the initial threshold.
-//  5. Under a light set the scan shades each face under all lights at once (extremes_exact_cosines).
-// Cell shading bounds by the distance of the extremes to the next band edge (and quantizes the box);
-// point lights and the gnomonic method are not bounded (every light and face is evaluated at every step).
+// The fast JND search (MODEL_NOTES §7): the reference's thresholds (the first crossing of tau on the
+// scan grid, then the bisection of its bracket) with far fewer contrast evaluations. docs/model.md,
+// "Two searches, one definition", explains the five points; where each lives:
+//  1. one move, all lights (vertex normals affine in the move): FastSearch::set_step, setup_smooth
+//     and setup_flat;
+//  2. proven silence (rotation boxes, the threshold's lower bound): jnd_bounds.hpp, and their per-light
+//     loops in jnd_kernels.cpp; applied in setup_lights_smooth, setup_flat_lights, scan_lights and
+//     contrast_change_bound_smooth;
+//  3. only candidates bisect: FastSearch::search and the bisection walk;
+//  4. lazy state (T0, r0, f0 when a bound cannot rule a face out): initial_threshold_smooth,
+//     regularity_under, initial_frequency, threshold_after;
+//  5. all lights at once (extremes_exact_cosines): FastSearch::scan_lights.
+// Cell shading bounds by the distance to the next band edge; point lights and the gnomonic method are
+// not bounded (every light and face is evaluated at every step).
 #include <algorithm>
 #include <array>
 #include <cmath>
