@@ -1,5 +1,7 @@
 #include "jndmesh/subdivision.hpp"
 
+#include "jndmesh/normals.hpp"
+
 #include <algorithm>
 #include <array>
 #include <chrono>
@@ -23,20 +25,6 @@ using Tri = std::array<std::int32_t, 3>;
 std::uint64_t edge_key(std::int32_t a, std::int32_t b) {
   if (a > b) std::swap(a, b);
   return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) | static_cast<std::uint32_t>(b);
-}
-
-// Area-weighted unit vertex normals (MODEL_NOTES §1), summed in face order: deterministic.
-RowMatrixX3d area_weighted_normals(const RowMatrixX3d& V, const RowMatrixX3i& F) {
-  RowMatrixX3d N = RowMatrixX3d::Zero(V.rows(), 3);
-  for (Eigen::Index f = 0; f < F.rows(); ++f) {
-    const Eigen::RowVector3d c = face_cross(V, F, f).transpose();
-    for (int k = 0; k < 3; ++k) N.row(F(f, k)) += c;
-  }
-  for (Eigen::Index i = 0; i < N.rows(); ++i) {
-    const double n = N.row(i).norm();
-    if (n > 0) N.row(i) /= n;
-  }
-  return N;
 }
 
 // What the criteria need of the scene, fixed by the input mesh: its camera and luminance.
@@ -483,7 +471,7 @@ Eigen::VectorXd normalized_contrast(const RowMatrixX3d& vertices, const RowMatri
     throw IndexOutOfRange("normalized_contrast: a face index is outside the vertex array");
   if (normals && normals->rows() != vertices.rows())
     throw InvalidInput("normalized_contrast: normals must have one row per vertex");
-  return visibility_scores(vertices, faces, normals ? *normals : area_weighted_normals(vertices, faces),
+  return visibility_scores(vertices, faces, normals ? *normals : area_weighted_vertex_normals(vertices, faces),
                            FixedView(scene, reference));
 }
 

@@ -33,4 +33,11 @@ void compute_face_normals(const Eigen::Ref<const RowMatrixX3d>& V, const Eigen::
 void compute_vertex_normals(const Eigen::Ref<const RowMatrixX3d>& V, const Eigen::Ref<const RowMatrixX3i>& F,
                             const Adjacency& vertex_faces, Eigen::Ref<RowMatrixX3d> normals);
 
+/// Each vertex's faces, ascending (the layout of Mesh::vertex_faces()), for a face array not held by a Mesh.
+Adjacency vertex_face_adjacency(const Eigen::Ref<const RowMatrixX3i>& F, Eigen::Index n_vertices);
+
+/// Area-weighted unit vertex normals of a face array not held by a Mesh (a refined mesh between rounds):
+/// compute_vertex_normals over vertex_face_adjacency, so the same sums in the same order as a Mesh's.
+RowMatrixX3d area_weighted_vertex_normals(const Eigen::Ref<const RowMatrixX3d>& V, const Eigen::Ref<const RowMatrixX3i>& F);
+
 }  // namespace jndmesh
