@@ -104,12 +104,7 @@ void check_face_line(const std::string& path, const std::string& line, std::size
   for (long long k = 1; k <= n; ++k) {
     const std::string& t = tok[static_cast<std::size_t>(k)];
     if (!is_int(t)) throw InvalidInput(where + " has the vertex index '" + t + "', not an integer");
-    errno = 0;
-    const long long index = std::strtoll(t.c_str(), nullptr, 10);
-    if (errno == ERANGE || index < 0 || static_cast<unsigned long long>(index) >= n_vertices)
-      throw IndexOutOfRange(where + " has the vertex index " + t + ", outside 0.." +
-                            std::to_string(n_vertices == 0 ? 0 : n_vertices - 1) + " (the file declares " +
-                            std::to_string(n_vertices) + " vertices)");
+    check_vertex_index(where, t, n_vertices);
   }
   if (exact && tok.size() - 1 > static_cast<std::size_t>(n))
     throw IOError(where + " has " + std::to_string(tok.size() - 1 - static_cast<std::size_t>(n)) +
@@ -117,6 +112,15 @@ void check_face_line(const std::string& path, const std::string& line, std::size
 }
 
 }  // namespace
+
+void check_vertex_index(const std::string& where, const std::string& token, std::uint64_t n_vertices) {
+  errno = 0;
+  const long long index = std::strtoll(token.c_str(), nullptr, 10);
+  if (errno == ERANGE || index < 0 || static_cast<unsigned long long>(index) >= n_vertices)
+    throw IndexOutOfRange(where + " has the vertex index " + token + ", outside 0.." +
+                          std::to_string(n_vertices == 0 ? 0 : n_vertices - 1) + " (the file declares " +
+                          std::to_string(n_vertices) + " vertices)");
+}
 
 std::size_t line_number_at(std::istream& in, std::streamoff pos) {
   // Counted from the start and the stream put back where it was.

@@ -34,6 +34,11 @@ bool is_decimal(const std::string& token);
 /// Why a token is not a coordinate the readers store exactly, or "" when it is one.
 std::string coordinate_problem(const std::string& token);
 
+/// A text face's vertex index `token` (already known to be an integer) within [0, n_vertices), or
+/// IndexOutOfRange naming it (`where`: the file, line and face); a value beyond 64 bits is out of range
+/// too (the readers read 32 bits: -4294967293 wrapped to 3 and loaded).
+void check_vertex_index(const std::string& where, const std::string& token, std::uint64_t n_vertices);
+
 /// 1-based number of the line that starts at byte `pos` of the stream (which is put back where it was).
 std::size_t line_number_at(std::istream& in, std::streamoff pos);
 

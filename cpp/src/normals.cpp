@@ -44,11 +44,13 @@ Adjacency vertex_face_adjacency(const Eigen::Ref<const RowMatrixX3i>& F, Eigen::
   a.indices.resize(static_cast<std::size_t>(a.offsets.back()));
   std::vector<std::int32_t> next(a.offsets.begin(), a.offsets.end() - 1);
   for (Eigen::Index f = 0; f < F.rows(); ++f)  // ascending f: each row comes out sorted
-    for (int k = 0; k < 3; ++k) a.indices[static_cast<std::size_t>(next[static_cast<std::size_t>(F(f, k))]++)] = static_cast<std::int32_t>(f);
+    for (int k = 0; k < 3; ++k)
+      a.indices[static_cast<std::size_t>(next[static_cast<std::size_t>(F(f, k))]++)] = static_cast<std::int32_t>(f);
   return a;
 }
 
-RowMatrixX3d area_weighted_vertex_normals(const Eigen::Ref<const RowMatrixX3d>& V, const Eigen::Ref<const RowMatrixX3i>& F) {
+RowMatrixX3d area_weighted_vertex_normals(const Eigen::Ref<const RowMatrixX3d>& V,
+                                          const Eigen::Ref<const RowMatrixX3i>& F) {
   RowMatrixX3d N(V.rows(), 3);
   compute_vertex_normals(V, F, vertex_face_adjacency(F, V.rows()), N);
   return N;

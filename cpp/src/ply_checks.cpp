@@ -243,13 +243,7 @@ void check_ply_ascii_body(const std::string& path, const std::vector<PlyElement>
         const bool indices = el.name == "face" && (p.name == "vertex_indices" || p.name == "vertex_index");
         for (long long k = 0; k < n; ++k) {
           const std::string& t = value(p.item_type, p.name);
-          if (!indices) continue;
-          errno = 0;
-          const long long index = std::strtoll(t.c_str(), nullptr, 10);
-          if (errno == ERANGE || index < 0 || static_cast<unsigned long long>(index) >= n_vertices)
-            throw IndexOutOfRange(where + " has the vertex index " + t + ", outside 0.." +
-                                  std::to_string(n_vertices == 0 ? 0 : n_vertices - 1) + " (the file declares " +
-                                  std::to_string(n_vertices) + " vertices)");
+          if (indices) check_vertex_index(where, t, n_vertices);
         }
       }
       if (next < tok.size())

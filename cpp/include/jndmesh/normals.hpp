@@ -38,6 +38,7 @@ Adjacency vertex_face_adjacency(const Eigen::Ref<const RowMatrixX3i>& F, Eigen::
 
 /// Area-weighted unit vertex normals of a face array not held by a Mesh (a refined mesh between rounds):
 /// compute_vertex_normals over vertex_face_adjacency, so the same sums in the same order as a Mesh's.
-RowMatrixX3d area_weighted_vertex_normals(const Eigen::Ref<const RowMatrixX3d>& V, const Eigen::Ref<const RowMatrixX3i>& F);
+RowMatrixX3d area_weighted_vertex_normals(const Eigen::Ref<const RowMatrixX3d>& V,
+                                          const Eigen::Ref<const RowMatrixX3i>& F);
 
 }  // namespace jndmesh
