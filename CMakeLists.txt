@@ -70,6 +70,7 @@ add_library(jndmesh
   cpp/src/openmesh_io.cpp
   cpp/src/jnd.cpp
   cpp/src/jnd_fast.cpp
+  cpp/src/jnd_reference.cpp
   cpp/src/jnd_kernels.cpp
   cpp/src/light_set.cpp
   cpp/src/mesh.cpp
