@@ -66,11 +66,42 @@ py::array readonly_view(const T* data, std::size_t rows, std::size_t cols, py::h
   return a;
 }
 
+/// An enumeration's values and their Python spellings: one table serves both directions.
+template <typename E>
+using Names = std::vector<std::pair<E, const char*>>;
+
+/// The Python spelling of `e` in `names`.
+template <typename E>
+const char* name_of(const Names<E>& names, E e) {
+  for (const auto& [x, name] : names)
+    if (x == e) return name;
+  return "";
+}
+
+/// The value `s` spells in `names`, or nullptr.
+template <typename E>
+const E* value_of(const Names<E>& names, const std::string& s) {
+  for (const auto& [e, name] : names)
+    if (s == name) return &e;
+  return nullptr;
+}
+
+/// "'a' or 'b'": the spellings, for messages.
+template <typename E>
+std::string spellings(const Names<E>& names, const char* sep = " or ", bool quote = true) {
+  std::string all;
+  for (const auto& [e, name] : names)
+    all += (all.empty() ? "" : sep) + (quote ? "'" + std::string(name) + "'" : std::string(name));
+  return all;
+}
+
+inline const Names<jndmesh::UnseenFaces> kUnseenFaces = {{jndmesh::UnseenFaces::Count, "count"},
+                                                         {jndmesh::UnseenFaces::Ignore, "ignore"}};
+
 /// `unseen_faces` from its Python spelling ("count" or "ignore"), for the JND and the subdivision.
 inline jndmesh::UnseenFaces parse_unseen_faces(const std::string& s) {
-  if (s == "count") return jndmesh::UnseenFaces::Count;
-  if (s == "ignore") return jndmesh::UnseenFaces::Ignore;
-  throw jndmesh::InvalidInput("unseen_faces must be 'count' or 'ignore', got '" + s + "'");
+  if (const auto* e = value_of(kUnseenFaces, s)) return *e;
+  throw jndmesh::InvalidInput("unseen_faces must be " + spellings(kUnseenFaces) + ", got '" + s + "'");
 }
 
 /// What a progress callback returned: None or True go on, False stops. Anything else raises

@@ -50,28 +50,16 @@ py::object light_set_dict(const LightSet& lights) {
   return py::none();
 }
 
-// The settings' enumerations and their Python names, both ways, in one table each.
-template <typename E>
-using Names = std::vector<std::pair<E, const char*>>;
+// The settings' enumerations and their Python names (kUnseenFaces: bindings.hpp, shared with subdivision).
 const Names<DarkFaces> kDarkFaces = {{DarkFaces::Count, "count"}, {DarkFaces::Ignore, "ignore"}};
-const Names<UnseenFaces> kUnseenFaces = {{UnseenFaces::Count, "count"}, {UnseenFaces::Ignore, "ignore"}};
 const Names<JndSearch> kSearch = {{JndSearch::Fast, "fast"}, {JndSearch::Reference, "reference"}};
 
+// A setting's value from a Python str spelling it (anything else is refused, naming the setting).
 template <typename E>
 E parse_name(const Names<E>& names, const py::handle& value, const std::string& setting) {
-  std::string allowed;
-  for (const auto& [e, name] : names) {
-    if (py::isinstance<py::str>(value) && value.cast<std::string>() == name) return e;
-    allowed += (allowed.empty() ? "'" : " or '") + std::string(name) + "'";
-  }
-  throw InvalidInput(setting + " must be " + allowed + ", got " + py::repr(value).cast<std::string>());
-}
-
-template <typename E>
-const char* name_of(const Names<E>& names, E e) {
-  for (const auto& [x, name] : names)
-    if (x == e) return name;
-  return "";
+  if (py::isinstance<py::str>(value))
+    if (const E* e = value_of(names, value.cast<std::string>())) return *e;
+  throw InvalidInput(setting + " must be " + spellings(names) + ", got " + py::repr(value).cast<std::string>());
 }
 
 // A JndSettings from the Python layer's dict (jndmesh.JndSettings.to_dict()): each key optional, an

@@ -40,14 +40,11 @@ py::dict as_dict(const py::handle& h, const std::string& section) {
 }
 
 template <class E>
-E parse_enum(const py::handle& h, std::initializer_list<std::pair<const char*, E>> names, const char* what) {
+E parse_enum(const py::handle& h, const Names<E>& names, const char* what) {
   const std::string s = py::str(h);
-  std::string all;
-  for (const auto& [n, e] : names) {
-    if (s == n) return e;
-    all += (all.empty() ? "" : ", ") + std::string(n);
-  }
-  throw InvalidInput(std::string("invalid scene: ") + what + " must be one of " + all + ", got '" + s + "'");
+  if (const E* e = value_of(names, s)) return *e;
+  throw InvalidInput(std::string("invalid scene: ") + what + " must be one of " + spellings(names, ", ", false) +
+                     ", got '" + s + "'");
 }
 
 // The scene's number fields, section by section: the one table both directions (dict -> Scene,
@@ -161,19 +158,9 @@ void read_keys(const py::handle& section_value, const char* section, const std::
   }
 }
 
-const std::initializer_list<std::pair<const char*, Shading>> kShadings = {
-    {"smooth", Shading::Smooth}, {"flat", Shading::Flat}, {"cell", Shading::Cell}};
-const std::initializer_list<std::pair<const char*, ContrastMethod>> kMethods = {{"exact", ContrastMethod::Exact},
-                                                                                {"gnomonic", ContrastMethod::Gnomonic}};
-const std::initializer_list<std::pair<const char*, LogBase>> kLogBases = {{"e", LogBase::Natural},
-                                                                          {"10", LogBase::Ten}};
-
-template <class E>
-const char* name_of(std::initializer_list<std::pair<const char*, E>> names, E e) {
-  for (const auto& [n, x] : names)
-    if (x == e) return n;
-  return "";
-}
+const Names<Shading> kShadings = {{Shading::Smooth, "smooth"}, {Shading::Flat, "flat"}, {Shading::Cell, "cell"}};
+const Names<ContrastMethod> kMethods = {{ContrastMethod::Exact, "exact"}, {ContrastMethod::Gnomonic, "gnomonic"}};
+const Names<LogBase> kLogBases = {{LogBase::Natural, "e"}, {LogBase::Ten, "10"}};
 
 Light light_from_dict(const py::handle& v) {
   const py::dict ld = as_dict(v, "light");
