@@ -17,6 +17,14 @@ void require(bool ok, const std::string& what) {
 }
 bool finite3(const Eigen::Vector3d& v) { return v.allFinite(); }
 void require_finite_model(const Scene& s);
+
+// Pixels per cm of the display and the length of one degree of visual angle at the viewer's distance:
+// their product is the pixels per degree (MODEL_NOTES §2).
+double pixels_per_cm(const Display& d) {
+  const double w = d.width_px, h = d.height_px;
+  return std::sqrt(w * w + h * h) / (d.diagonal_in * 2.54);
+}
+double degree_length_cm(const Viewer& v) { return v.distance_cm * std::tan(M_PI / 180.0); }  // exactly tan
 }  // namespace
 
 // Below a millionth of a cd/m² (a thousand times darker than a moonless night sky) the fitted CSF
@@ -90,9 +98,7 @@ namespace {
 // silently. The derived values are checked where the model works: the pixels per degree, and the CSF,
 // masking and threshold over the frequencies, contrasts and regularities it meets.
 void require_finite_model(const Scene& s) {
-  const double w = s.display.width_px, h = s.display.height_px;
-  const double ppd =
-      s.viewer.distance_cm * std::tan(M_PI / 180.0) * std::sqrt(w * w + h * h) / (s.display.diagonal_in * 2.54);
+  const double ppd = degree_length_cm(s.viewer) * pixels_per_cm(s.display);  // as view_geometry
   require(std::isfinite(ppd) && ppd >= 1e-3 && ppd <= 1e6,
           "the viewer distance and the display give " + std::to_string(ppd) +
               " pixels per degree, outside [1e-3, 1e6] (check distance_cm and the display's size and resolution)");
@@ -124,9 +130,8 @@ ViewGeometry view_geometry(const Scene& s, const Mesh& mesh) {
       s.camera.position ? *s.camera.position : Eigen::Vector3d(box.center() + Eigen::Vector3d(0, 0, box.diagonal()));
   g.tan_half_fov = std::tan(0.5 * s.camera.fov_deg * M_PI / 180.0);
   g.viewport_height_px = s.camera.viewport_height_px ? *s.camera.viewport_height_px : s.display.height_px;
-  const double w = s.display.width_px, h = s.display.height_px;
-  g.ppcm = std::sqrt(w * w + h * h) / (s.display.diagonal_in * 2.54);
-  g.d_1deg = s.viewer.distance_cm * std::tan(M_PI / 180.0);  // exactly tan, not the paper's d π/180
+  g.ppcm = pixels_per_cm(s.display);
+  g.d_1deg = degree_length_cm(s.viewer);  // exactly tan, not the paper's d π/180
   g.ppd = g.d_1deg * g.ppcm;
   g.f_nyquist = g.ppd / 2.0;
   g.f_min = s.f_min;

@@ -7,9 +7,15 @@
 
 namespace jndmesh {
 
-double minkowski_score(const Eigen::Ref<const Eigen::VectorXd>& theta, double p) {
+namespace {
+void check_minkowski_exponent(double p) {
   if (!(p >= 1.0 && p <= 1e6))
     throw InvalidInput("the Minkowski exponent p must be in [1, 1e6], got " + std::to_string(p));
+}
+}  // namespace
+
+double minkowski_score(const Eigen::Ref<const Eigen::VectorXd>& theta, double p) {
+  check_minkowski_exponent(p);
   if (theta.size() == 0) return 0.0;
   if (!theta.allFinite() || (theta.array() < 0).any()) throw InvalidInput("ϑ must be finite and non-negative");
   const double m = theta.maxCoeff();
@@ -27,8 +33,7 @@ Visibility visibility(const Mesh& mesh, const RowMatrixX3d& displaced, const Sce
                        std::to_string(displaced.rows()) + ", 3)");
   if (!displaced.allFinite()) throw InvalidInput("visibility: displaced vertices contain non-finite values");
   if (options.vertices) throw InvalidInput("visibility: the score pools every vertex (options.vertices must be unset)");
-  if (!(p >= 1.0 && p <= 1e6))
-    throw InvalidInput("the Minkowski exponent p must be in [1, 1e6], got " + std::to_string(p));
+  check_minkowski_exponent(p);  // before the JND, not after it
   const auto V = mesh.vertices();
   const auto N = mesh.vertex_normals();
   const RowMatrixX3d d = displaced - V;
