@@ -43,7 +43,7 @@ import sys
 import time
 import traceback
 import uuid
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable, Dict, Iterable, List, Optional, Sequence, Union
 
@@ -51,10 +51,10 @@ import numpy as np
 
 from . import _core
 from ._files import atomic_write
-from .quantization import DEFAULT_BITS
+from .quantization import DEFAULT_BITS, _check_bits
 from .quantization import DEFAULT_SETTINGS as QUANTIZATION_SETTINGS
 from .scene import Scene
-from .settings import JndSettings, known_settings, resolve
+from .settings import JndSettings, resolve
 
 TASKS = ("analyze", "jnd", "quantize")
 SUMMARY_FIELDS = ["mesh", "name", "task", "status", "error", "vertices", "faces", "seconds", "threads", "cached"]
@@ -312,7 +312,7 @@ def run(paths, task: str, scene: Optional[Scene] = None, client=None, out_dir=No
     elif scene is not None and not isinstance(scene, Scene):
         raise _core.InputError(f"batch: scene must be a jndmesh.Scene or a dict, got {type(scene).__name__}")
     settings = resolve(settings, QUANTIZATION_SETTINGS if task == "quantize" else JndSettings(),
-                       **known_settings(conveniences))
+                       **conveniences)
     bits = _checked_bits(bits)
     files = _unique(mesh_paths(paths))
     if not files:
@@ -403,10 +403,7 @@ def _checked_bits(bits) -> tuple:
         raise _core.InputError(f"batch: bits must be a sequence of levels, got {bits!r}") from None
     if not levels or len(levels) > 30:
         raise _core.InputError(f"batch: bits must name 1 to 30 levels in [1, 30], got {len(levels)}")
-    for b in levels:
-        if isinstance(b, bool) or not isinstance(b, (int, np.integer)) or not 1 <= b <= 30:
-            raise _core.InputError(f"batch: bits must be integers in [1, 30], got {b!r}")
-    return tuple(sorted({int(b) for b in levels}))
+    return tuple(sorted({_check_bits(b) for b in levels}))
 
 
 def _row(job: Job, **values) -> Dict[str, Any]:

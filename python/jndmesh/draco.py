@@ -22,7 +22,7 @@ from ._files import atomic_write
 from .scene import SceneLike
 from .quantization import (DEFAULT_BITS, DEFAULT_SETTINGS, GLTFPACK_MAX_BITS, QuantizationGrid, QuantizationResult,
                            _check_bits, quantization_grid, select_quantization)
-from .settings import JndSettings, known_settings, resolve
+from .settings import JndSettings, resolve
 from .visibility import visibility
 
 
@@ -103,7 +103,7 @@ def encode_draco(
     """Write ``mesh`` as a Draco file at the lowest invisible quantization level (or at ``bits``) and
     check the decoded positions with `visibility` under the same scene and JND ``settings`` (default
     `select_quantization`'s, ``DEFAULT_SETTINGS``; or their fields as keywords)."""
-    settings = resolve(settings, DEFAULT_SETTINGS, **known_settings(conveniences))
+    settings = resolve(settings, DEFAULT_SETTINGS, **conveniences)
     path = Path(path)
     compression_level = _check_compression_level(compression_level)
     if bits is not None:

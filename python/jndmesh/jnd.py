@@ -14,7 +14,7 @@ import numpy as np
 from . import _core
 from .lights import GrazingBandLights, HemisphereLights  # noqa: F401 - their home before lights.py
 from .scene import SceneLike, as_scene_dict
-from .settings import JndSettings, known_settings, resolve
+from .settings import JndSettings, resolve
 
 #: The settings' defaults, from C++ (jndmesh::JndSettings): tau, dark_faces, unseen_faces, lights, search
 #: and the grid of MODEL_NOTES §7 (scan_start and scan_end relative to the bounding-box diagonal,
@@ -70,7 +70,7 @@ def jnd_many(
     Under a light set the fast search computes what does not depend on the direction (the light set,
     the faces' initial contrasts, regularities and frequencies) once per vertex, so k fields cost less
     than k profiles (the quantization search evaluates two levels so). Other arguments as for ``jnd``."""
-    settings = resolve(settings, JndSettings(), **known_settings(conveniences))
+    settings = resolve(settings, JndSettings(), **conveniences)
     if isinstance(directions, (str, np.ndarray)) or not hasattr(directions, "__iter__"):
         raise _core.InputError(f"directions must be a sequence of direction fields, got {type(directions).__name__}")
     fields = [_direction_field(d, mesh.n_vertices) for d in directions]

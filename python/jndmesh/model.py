@@ -4,7 +4,6 @@ NumPy arrays. The computation is in C++; these functions only route the scene to
 from __future__ import annotations
 
 import warnings
-from typing import Optional, Union
 
 import numpy as np
 

@@ -24,7 +24,7 @@ from ._checks import seed as checked_seed
 from .distance import surface_distance
 from .jnd import jnd
 from .scene import SceneLike
-from .settings import JndSettings, known_settings, resolve
+from .settings import JndSettings, resolve
 from .visibility import minkowski_score, visibility
 
 MODES = ("uniform", "roughness", "jnd")
@@ -130,7 +130,7 @@ def inject_noise(
     ``beta * roughness(v)`` ("roughness") or ``beta * jnd(v; rnd dir)`` ("jnd", under ``scene`` and
     the JND ``settings`` as in `jnd`, or their fields as keywords). ``direction`` and ``seed`` as in
     `noise_pattern`. The mesh is not modified."""
-    settings = resolve(settings, JndSettings(), **known_settings(conveniences))
+    settings = resolve(settings, JndSettings(), **conveniences)
     if mode not in MODES:
         raise _core.InputError(f"mode must be one of {', '.join(MODES)}, got {mode!r}")
     beta = _check_beta(beta)
@@ -174,7 +174,7 @@ def calibrate_noise(
     S = 1 (the paper's Fig. 9 protocol with the model as observer) and the MRMS it then injects.
     All modes share the seed's pattern of signs and directions, hence one JND profile (under the JND
     ``settings``, or their fields as keywords). Returns {mode: NoiseCalibration}."""
-    settings = resolve(settings, JndSettings(), **known_settings(conveniences))
+    settings = resolve(settings, JndSettings(), **conveniences)
     modes = MODES if mode == "all" else ((mode,) if isinstance(mode, str) else tuple(mode))
     for m in modes:
         if m not in MODES:

@@ -36,7 +36,7 @@ import numpy as np
 from . import _core
 from .jnd import jnd_many
 from .scene import SceneLike
-from .settings import JndSettings, known_settings, resolve
+from .settings import JndSettings, resolve
 from ._checks import integer, real
 from .visibility import check_minkowski_exponent, minkowski_score
 
@@ -194,7 +194,7 @@ def select_quantization(
     camera does not see ignored), or its fields as keywords: ``lights=GrazingBandLights()`` for the
     light-independent JND, for unknown lighting (see the module docstring: not the more cautious
     choice); ``unseen_faces="count"`` for an interactive viewer. See the module docstring for the search."""
-    settings = resolve(settings, DEFAULT_SETTINGS, **known_settings(conveniences))
+    settings = resolve(settings, DEFAULT_SETTINGS, **conveniences)
     meshes = _as_list(mesh)
     p = check_minkowski_exponent(p)
     if isinstance(bits, (str, bytes)) or not hasattr(bits, "__iter__"):

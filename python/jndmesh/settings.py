@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
-from typing import Optional, Union
+from typing import Optional
 
 from . import _core
 from .lights import GrazingBandLights, HemisphereLights, LightSet, light_set_from_dict
@@ -84,7 +84,8 @@ def known_settings(conveniences: dict) -> dict:
 
 def resolve(settings: Optional[JndSettings], default: JndSettings, **conveniences) -> JndSettings:
     """The settings a function runs with: ``settings`` (or the function's ``default``), with the keyword
-    conveniences that were given replacing their fields; checked."""
+    conveniences that were given replacing their fields (each a field of JndSettings); checked."""
+    known_settings(conveniences)
     if settings is None:
         settings = default
     elif not isinstance(settings, JndSettings):

@@ -14,7 +14,7 @@ the result removes as much as stays invisible as a whole (S pools the vertices).
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import List, Optional, Union
+from typing import List, Optional
 
 import numpy as np
 
@@ -22,7 +22,7 @@ from . import _core
 from ._checks import integer, real
 from .jnd import jnd
 from .scene import SceneLike
-from .settings import JndSettings, known_settings, resolve
+from .settings import JndSettings, resolve
 from .visibility import visibility
 
 _D = _core.simplify_defaults
@@ -45,7 +45,7 @@ class Simplification:
 def normal_jnd(mesh: _core.Mesh, scene: SceneLike = None, settings: Optional[JndSettings] = None, progress=None,
                **conveniences) -> np.ndarray:
     """Per-vertex min(jnd along +n, jnd along -n)."""
-    settings = resolve(settings, JndSettings(), **known_settings(conveniences))
+    settings = resolve(settings, JndSettings(), **conveniences)
     n = np.asarray(mesh.vertex_normals, dtype=np.float64).copy()
     n[~n.any(axis=1)] = (0.0, 0.0, 1.0)
     up = np.asarray(jnd(mesh, scene, direction=n, settings=settings, progress=progress).threshold)
@@ -72,10 +72,9 @@ def simplify(
     widens (doubling, then bisecting) while S stays <= 1, keeping the smallest invisible result
     (``max_attempts`` decimations in all). ``settings``: the JND's (default ``JndSettings()``), or its
     fields as keywords."""
-    settings = resolve(settings, JndSettings(), **known_settings(conveniences))
+    settings = resolve(settings, JndSettings(), **conveniences)
     # A bound on the decimations: max_attempts = 10**30 ran the retry loop past any time limit.
-    if isinstance(max_attempts, bool) or not isinstance(max_attempts, (int, np.integer)) or not 1 <= max_attempts <= 64:
-        raise _core.InputError(f"max_attempts must be an integer in [1, 64], got {max_attempts!r}")
+    max_attempts = integer("max_attempts", max_attempts, 1, 64)
     margin = real("margin", margin, 0.0, 100.0, lo_open=True)  # 1e308 returned a visible 4-face mesh
     max_normal_deviation_deg = real("max_normal_deviation_deg", max_normal_deviation_deg, 0.0, 180.0)
     if target_faces is not None and (isinstance(target_faces, bool) or not isinstance(target_faces, (int, np.integer))
@@ -93,7 +92,7 @@ def simplify(
             score = visibility(mesh, out, scene, settings=settings, probabilities=False).score
         return out, score, d["seconds"]
 
-    budget = max(1, int(max_attempts))
+    budget = max_attempts
     m = float(margin)
     best = attempt(m)
     best_m = m

@@ -10,7 +10,7 @@ import numpy as np
 
 from . import _core
 from .scene import SceneLike, as_scene_dict
-from .settings import JndSettings, known_settings, resolve
+from .settings import JndSettings, resolve
 
 
 @dataclass(frozen=True)
@@ -80,7 +80,7 @@ def visibility(
     ``probabilities=False`` skips the per-vertex detection probabilities (a second pass over the mesh)
     when only ϑ and S are needed.
     """
-    settings = resolve(settings, JndSettings(), **known_settings(conveniences))
+    settings = resolve(settings, JndSettings(), **conveniences)
     V = np.asarray(mesh.vertices)
     if isinstance(distorted, _core.Mesh):
         try:
