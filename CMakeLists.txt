@@ -70,6 +70,11 @@ add_library(jndmesh
   cpp/src/openmesh_io.cpp
   cpp/src/jnd.cpp
   cpp/src/jnd_fast.cpp
+  cpp/src/jnd_fast_anchor.cpp
+  cpp/src/jnd_fast_cache.cpp
+  cpp/src/jnd_fast_face_scan.cpp
+  cpp/src/jnd_fast_faces.cpp
+  cpp/src/jnd_fast_pairs.cpp
   cpp/src/jnd_reference.cpp
   cpp/src/jnd_kernels.cpp
   cpp/src/light_set.cpp

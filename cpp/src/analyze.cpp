@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "edge_pairs.hpp"
 #include "jndmesh/contrast.hpp"
 #include "jndmesh/csf.hpp"
 #include "jndmesh/errors.hpp"
@@ -158,9 +159,9 @@ EdgeAnalysis analyze_flat(const Mesh& mesh, const Scene& scene) {
 #pragma omp parallel for schedule(static) num_threads(num_threads())
   for (Eigen::Index e = 0; e < ne; ++e) {
     const auto [f, k, g] = list[static_cast<std::size_t>(e)];
-    const std::int32_t a = F(f, k), b = F(f, (k + 1) % 3);
-    const std::int32_t opp_f = F(f, (k + 2) % 3), opp_g = opposite_vertex(F, g, a, b);
-    out.edges.row(e) << a, b;
+    const detail::EdgeFaces edge = detail::edge_faces(F, f, k, g);
+    const std::int32_t opp_f = edge.opp_f, opp_g = edge.opp_g;
+    out.edges.row(e) << F(f, k), F(f, (k + 1) % 3);
     out.faces.row(e) << f, g;
     const double y1 = shade(f), y2 = shade(g);
     out.contrast[e] = michelson(std::max(y1, y2), std::min(y1, y2), b_black);

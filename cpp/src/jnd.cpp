@@ -1,5 +1,6 @@
 #include "jndmesh/jnd.hpp"
 
+#include "edge_pairs.hpp"
 #include "jnd_common.hpp"
 #include "jnd_reference.hpp"
 
@@ -28,29 +29,22 @@ namespace detail {
 std::vector<EdgePair> flat_base(const Context& ctx, const Light& light, std::int32_t v) {
   const Mesh& mesh = ctx.mesh;
   const auto& F = mesh.faces();
-  const auto& A = mesh.face_adjacency();
   const auto V = mesh.vertices();
   auto centroid = [&](std::int32_t f) -> Eigen::Vector3d {
     return (V.row(F(f, 0)) + V.row(F(f, 1)) + V.row(F(f, 2))).transpose() / 3.0;
   };
+  std::vector<EdgeFaces> edges;
+  affected_edges(mesh, v, edges);
   std::vector<EdgePair> pairs;
-  for (const std::int32_t f : mesh.vertex_faces()[static_cast<std::size_t>(v)]) {
-    for (int k = 0; k < 3; ++k) {
-      const std::int32_t g = A(f, k);
-      if (g < 0) continue;
-      bool seen = false;
-      for (const EdgePair& p : pairs) seen = seen || (p.f == g && p.g == f) || (p.f == f && p.g == g);
-      if (seen) continue;
-      const std::int32_t a = F(f, k), b = F(f, (k + 1) % 3);
-      EdgePair p{f, g, F(f, (k + 2) % 3), opposite_vertex(F, g, a, b), 0.0, 0.0, false};
-      const double y1 = flat_shade(light, mesh.face_normals().row(f).transpose(), centroid(f));
-      const double y2 = flat_shade(light, mesh.face_normals().row(g).transpose(), centroid(g));
-      p.c0 = michelson(std::max(y1, y2), std::min(y1, y2), ctx.black);
-      p.f0 = p.c0 > 0 ? spatial_frequency(V.row(p.opp_f).transpose(), V.row(p.opp_g).transpose(), ctx.view)
-                      : std::numeric_limits<double>::quiet_NaN();
-      p.dark = y1 == 0.0 && y2 == 0.0;
-      pairs.push_back(p);
-    }
+  for (const EdgeFaces& e : edges) {
+    EdgePair p{e.f, e.g, e.opp_f, e.opp_g, 0.0, 0.0, false};
+    const double y1 = flat_shade(light, mesh.face_normals().row(e.f).transpose(), centroid(e.f));
+    const double y2 = flat_shade(light, mesh.face_normals().row(e.g).transpose(), centroid(e.g));
+    p.c0 = michelson(std::max(y1, y2), std::min(y1, y2), ctx.black);
+    p.f0 = p.c0 > 0 ? spatial_frequency(V.row(p.opp_f).transpose(), V.row(p.opp_g).transpose(), ctx.view)
+                    : std::numeric_limits<double>::quiet_NaN();
+    p.dark = y1 == 0.0 && y2 == 0.0;
+    pairs.push_back(p);
   }
   return pairs;
 }

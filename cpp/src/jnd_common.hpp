@@ -128,8 +128,7 @@ struct EdgePair {
   bool dark;                  // both faces unlit before the move
 };
 
-// The pairs affected when v moves: every interior edge of a face incident to v (the edges incident to
-// v and those opposite it), each once, with their state under `light`.
+// The pairs affected when v moves (edge_pairs.hpp's affected_edges), with their state under `light`.
 std::vector<EdgePair> flat_base(const Context& ctx, const Light& light, std::int32_t v);
 
 // The scan of MODEL_NOTES §7: t_k = t_first 2^k while below t_last, then t_last itself.

@@ -1,0 +1,102 @@
+// The face units' anchored bounds (point 2 of jnd_fast.cpp's map): from the last displacement at which a
+// face was evaluated exactly, how far its normals can have turned, and so how much its contrast can have
+// changed (jnd_bounds.hpp holds the bounds of plain numbers these rest on).
+#include <algorithm>
+#include <cmath>
+
+#include "jnd_fast_faces.hpp"
+
+namespace jndmesh::detail {
+
+// The rotation bound of a face's normals between displacements t' (the anchor) and t. Smooth: a moved
+// vertex normal normalize(s + t a) turns by at most asin(|t - t'| |a| / |s + t' a|), and
+// |s + t' a| >= |s| (1 - t' |a| / |s|), so by at most asin(x), x = |t - t'| Q / (1 - t' Q) with Q the largest
+// |a| / |s| of the face's corners; its chord is at most 2 sin(asin(x) / 2) = x sqrt(2 / (1 + sqrt(1 - x^2))), and an
+// interpolated normal N b, |N b| >= rho, turns by at most asin(chord / rho) (which also bounds the
+// vertex normals).
+Rotation rotation_from(const Face& fc, double anchor_t, double rho, double t) {
+  Rotation r;
+  const double room = 1.0 - anchor_t * fc.Q;
+  if (!(room > 0.0)) {
+    r.unbounded = true;
+    return r;
+  }
+  const double x = std::fabs(t - anchor_t) * fc.Q / room;
+  if (x == 0.0) return r;
+  if (!(x < 1.0)) {
+    r.unbounded = true;
+    return r;
+  }
+  // 2 - 2 sqrt(1 - x^2) = 2 x^2 / (1 + sqrt(1 - x^2)), without the cancellation that made the chord of a
+  // rotation below ~1e-8 rad exactly 0 (a bound of 0 then let a face near the terminator, where the
+  // contrast is steepest, be skipped at a bisection step that changed its contrast).
+  const double chord = x * std::sqrt(2.0 / (1.0 + std::sqrt(1.0 - x * x)));
+  if (!(chord < rho)) {
+    r.unbounded = true;
+    return r;
+  }
+  const double sin_phi = chord / rho;
+  r.s = sin_phi;
+  r.c = std::sqrt(1.0 - sin_phi * sin_phi);
+  return r;
+}
+
+void anchor_face(UnitLight& u, FaceAnchor& x, const Eigen::Matrix3d& N, double y_max, bool exact, bool degenerate,
+                 const Eigen::Vector3d& l, double t) {
+  double vc_min = 2.0, vc_max = -2.0, min_dot = 1.0;
+  for (int k = 0; k < 3; ++k) {
+    const double vc = std::clamp(N.col(k).dot(l), -1.0, 1.0);
+    vc_min = std::min(vc_min, vc), vc_max = std::max(vc_max, vc);
+    x.vc[k] = vc, x.vs[k] = std::sqrt(1.0 - vc * vc);
+    min_dot = std::min(min_dot, N.col(k).dot(N.col((k + 1) % 3)));
+  }
+  x.anchor_t = t;
+  x.silent = 0.0;
+  u.anchored = true;
+  x.lit = exact && y_max > 0.0;
+  // Where the face is dark, the brightest cosine is at most the largest vertex cosine (<= 0).
+  x.cos_a = std::clamp(y_max > 0.0 ? y_max : vc_max, -1.0, 1.0), x.sin_a = std::sqrt(1.0 - x.cos_a * x.cos_a);
+  x.cos_b = std::clamp(vc_min, -1.0, 1.0), x.sin_b = std::sqrt(1.0 - x.cos_b * x.cos_b);
+  x.rho_anchor = (min_dot > 0.0 && !degenerate) ? std::sqrt(min_dot) : 0.0;
+}
+
+double silent_radius(const Face& fc, const UnitLight& x, const FaceAnchor& a, double A, double dc, double kappa) {
+  // From the anchor each extreme moves by at most the chord delta of the interpolated normals' rotation,
+  // so the contrast by at most 2 delta / (A - 2 delta) (smooth_critical_change): it stays below kappa T_lb
+  // while that is below the room kappa T_lb - dc. rotation_from's bound, inverted for delta.
+  const double room = kappa * x.T_lb - dc;
+  const double q_room = 1.0 - a.anchor_t * fc.Q;
+  if (!(room > 0.0) || !(a.rho_anchor > 0.0) || !(q_room > 0.0) || !std::isfinite(fc.Q)) return 0.0;
+  const double delta = smooth_critical_change(A, room);
+  return delta >= 2.0 ? kInf : smallest_displacement(fc.Q / q_room, a.rho_anchor, true, sin_of_chord(delta));
+}
+
+double contrast_change_bound(const Context& ctx, const UnitLight& u, const FaceAnchor& x, const Rotation& r,
+                             const Face& fc, double t) {
+  const Scene& sc = ctx.scene;
+  Interval M = cosine_interval(r, x.cos_a, x.sin_a), m = cosine_interval(r, x.cos_b, x.sin_b);
+  if (!x.lit) M.lo = 0.0;  // only an upper bound of the dark face's brightest cosine is known
+  // Each vertex normal turns by its own bound (v's own normal not at all inside the mesh: the area
+  // vector of its closed fan does not depend on it): the darkest cosine lies between the smallest lower
+  // and the smallest upper vertex bound, and the brightest is at least every vertex's lower bound.
+  const double room = std::fabs(t - x.anchor_t);
+  double m_lo = 2.0, m_hi = 2.0, M_lo = 0.0;
+  for (int k = 0; k < 3; ++k) {
+    const double g = 1.0 - x.anchor_t * fc.q[k];
+    const double xk = fc.q[k] == 0.0 ? 0.0 : (g > 0.0 ? room * fc.q[k] / g : 2.0);
+    const Rotation rk = xk < 1.0 ? Rotation{std::sqrt(1.0 - xk * xk), xk, false} : r;
+    const Interval vk = cosine_interval(rk, x.vc[k], x.vs[k]);
+    m_lo = std::min(m_lo, vk.lo), m_hi = std::min(m_hi, vk.hi), M_lo = std::max(M_lo, vk.lo);
+  }
+  m = {std::max(m.lo, m_lo), std::min(m.hi, m_hi)};
+  M.lo = std::max(M.lo, M_lo);
+  if (sc.shading == Shading::Cell) {
+    M = {cell_quantize(M.lo, sc.cell_bands), cell_quantize(M.hi, sc.cell_bands)};
+    m = {cell_quantize(m.lo, sc.cell_bands), cell_quantize(m.hi, sc.cell_bands)};
+  }
+  const double c_max = michelson(M.hi, m.lo, ctx.black);
+  const double c_min = M.lo > m.hi ? michelson(M.lo, m.hi, ctx.black) : 0.0;
+  return std::max(c_max - u.c0, u.c0 - c_min);
+}
+
+}  // namespace jndmesh::detail
