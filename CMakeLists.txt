@@ -75,6 +75,7 @@ add_library(jndmesh
   cpp/src/jnd_fast_face_scan.cpp
   cpp/src/jnd_fast_faces.cpp
   cpp/src/jnd_fast_pairs.cpp
+  cpp/src/jnd_fast_point.cpp
   cpp/src/jnd_reference.cpp
   cpp/src/jnd_kernels.cpp
   cpp/src/light_set.cpp

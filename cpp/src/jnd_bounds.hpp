@@ -5,7 +5,7 @@
 //    and BoundTable, the same precomputed over c0 (the plain precomputed struct of the bounds);
 //  - smooth_critical_change, sin_of_chord, vertex_sin_for, smallest_displacement: how far a face's
 //    extremes and normals may move before its contrast can change by kappa T;
-//  - Rotation, cosine_interval: the cosines a normal rotated by at most phi can take;
+//  - Rotation, widened, cosine_interval: the cosines a normal rotated by at most phi can take;
 //  - band_edge_distance: cell shading's distance to the next band edge.
 #pragma once
 
@@ -110,6 +110,17 @@ struct Rotation {
   double up(double cos_t, double sin_t) const { return cos_t >= c ? 1.0 : cos_t * c + sin_t * s; }
   double down(double cos_t, double sin_t) const { return cos_t <= -c ? -1.0 : cos_t * c - sin_t * s; }
 };
+
+// The rotation r followed by one of at most alpha (sin alpha given, alpha <= pi / 2): at most phi + alpha,
+// unbounded where that may reach pi. (A normal rotated by phi against a light direction rotated by
+// alpha: their angle changes by at most phi + alpha.)
+inline Rotation widened(const Rotation& r, double sin_alpha) {
+  if (r.unbounded || !(sin_alpha < 1.0)) return Rotation{1.0, 0.0, true};
+  const double ca = std::sqrt(1.0 - sin_alpha * sin_alpha);
+  Rotation w{r.c * ca - r.s * sin_alpha, r.s * ca + r.c * sin_alpha, false};
+  w.unbounded = !(w.s > 0.0) && w.c < 0.0;
+  return w;
+}
 
 // The cosine interval of a unit normal at angle theta from the light, clamped at 0 as Y = max(0, n · l).
 struct Interval {

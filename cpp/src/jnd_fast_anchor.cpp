@@ -72,9 +72,12 @@ double silent_radius(const Face& fc, const UnitLight& x, const FaceAnchor& a, do
 }
 
 double contrast_change_bound(const Context& ctx, const UnitLight& u, const FaceAnchor& x, const Rotation& r,
-                             const Face& fc, double t) {
+                             const Face& fc, double t, const LightSpread* spread) {
   const Scene& sc = ctx.scene;
-  Interval M = cosine_interval(r, x.cos_a, x.sin_a), m = cosine_interval(r, x.cos_b, x.sin_b);
+  // A point light's direction also turns, across the face and as v moves: the angles to the brightest
+  // and darkest points change by at most the normals' rotation plus the face's spread.
+  const Rotation rf = spread ? widened(r, spread->face) : r;
+  Interval M = cosine_interval(rf, x.cos_a, x.sin_a), m = cosine_interval(rf, x.cos_b, x.sin_b);
   if (!x.lit) M.lo = 0.0;  // only an upper bound of the dark face's brightest cosine is known
   // Each vertex normal turns by its own bound (v's own normal not at all inside the mesh: the area
   // vector of its closed fan does not depend on it): the darkest cosine lies between the smallest lower
@@ -84,11 +87,14 @@ double contrast_change_bound(const Context& ctx, const UnitLight& u, const FaceA
   for (int k = 0; k < 3; ++k) {
     const double g = 1.0 - x.anchor_t * fc.q[k];
     const double xk = fc.q[k] == 0.0 ? 0.0 : (g > 0.0 ? room * fc.q[k] / g : 2.0);
-    const Rotation rk = xk < 1.0 ? Rotation{std::sqrt(1.0 - xk * xk), xk, false} : r;
+    Rotation rk = xk < 1.0 ? Rotation{std::sqrt(1.0 - xk * xk), xk, false} : rf;
+    if (spread && k == fc.corner_v) rk = widened(rk, spread->corner_v);  // (the others do not move)
+    if (rk.unbounded) rk = Rotation{-1.0, 0.0, false};                   // any cosine
     const Interval vk = cosine_interval(rk, x.vc[k], x.vs[k]);
     m_lo = std::min(m_lo, vk.lo), m_hi = std::min(m_hi, vk.hi), M_lo = std::max(M_lo, vk.lo);
   }
-  m = {std::max(m.lo, m_lo), std::min(m.hi, m_hi)};
+  // Under a point light the darkest point need not be a corner: only the face's bound holds below.
+  m = {spread ? m.lo : std::max(m.lo, m_lo), std::min(m.hi, m_hi)};
   M.lo = std::max(M.lo, M_lo);
   if (sc.shading == Shading::Cell) {
     M = {cell_quantize(M.lo, sc.cell_bands), cell_quantize(M.hi, sc.cell_bands)};
@@ -97,6 +103,41 @@ double contrast_change_bound(const Context& ctx, const UnitLight& u, const FaceA
   const double c_max = michelson(M.hi, m.lo, ctx.black);
   const double c_min = M.lo > m.hi ? michelson(M.lo, m.hi, ctx.black) : 0.0;
   return std::max(c_max - u.c0, u.c0 - c_min);
+}
+
+LightSpread light_spread(const FaceAnchor& a, double d, bool incident) {
+  // From a point p of the face at the anchor to p + e at d later (|e| <= d, e != 0 only at v's corner),
+  // seen from the light at distance light_d of the centroid: |p + e - centroid| <= radius + d, so the
+  // direction turns by at most asin((radius + d) / light_d) (1: no bound).
+  LightSpread s;
+  const double reach = a.radius + (incident ? d : 0.0);
+  s.face = a.light_d > 0.0 && reach < a.light_d ? reach / a.light_d : 1.0;
+  s.corner_v = a.light_dv > 0.0 && d < a.light_dv ? d / a.light_dv : 1.0;
+  return s;
+}
+
+void anchor_point(UnitLight& x, FaceAnchor& a, const Eigen::Matrix3d& N, const Eigen::Matrix3d& P, int corner_v,
+                  const PreparedNormals& prepared, bool degenerate, const Eigen::Vector3d& light, double t) {
+  const Eigen::Vector3d centroid = P.rowwise().mean(), to_light = light - centroid;
+  const double d = to_light.norm();
+  const bool ok = prepared.hemisphere && !degenerate && d > 0.0;
+  const Eigen::Vector3d l = ok ? Eigen::Vector3d(to_light / d) : Eigen::Vector3d::UnitZ();
+  double y_max = 0.0, y_min = 0.0;
+  if (ok) extremes_exact_cosines(prepared, l, &y_max, &y_min);
+  // The brightest cosine under the centroid's direction (exact: the face's normals in a hemisphere), the
+  // darkest at a vertex; not `lit` (the point light's brightest point is not that one).
+  anchor_face(x, a, N, y_max, false, !ok, l, t);
+  a.light_d = d, a.radius = 0.0, a.light_dv = 0.0;
+  for (int k = 0; k < 3; ++k) {
+    a.radius = std::max(a.radius, (P.col(k) - centroid).norm());
+    // Each corner under its own direction (the search of the extremes evaluates every corner).
+    const Eigen::Vector3d lk = light - P.col(k);
+    const double nk = lk.norm();
+    const double vc = nk > 0.0 ? std::clamp(N.col(k).dot(lk / nk), -1.0, 1.0) : 0.0;
+    a.vc[k] = vc, a.vs[k] = std::sqrt(1.0 - vc * vc);
+  }
+  if (corner_v >= 0) a.light_dv = (light - P.col(corner_v)).norm();
+  if (!ok) a.rho_anchor = 0.0;  // no bound: rotation_from is unbounded
 }
 
 }  // namespace jndmesh::detail

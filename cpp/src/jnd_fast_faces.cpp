@@ -55,7 +55,8 @@ FaceUnits::FaceUnits(const FastShared& shared, const Step& step, const VertexLig
     : Units(shared.ctx, step, lights),
       sh_(shared),
       mesh_(shared.ctx.mesh),
-      scan_all_(!shared.fixed_light && shared.bounded) {
+      scan_all_(!shared.fixed_light && shared.bounded),
+      point_(shared.fixed_light && std::holds_alternative<PointLight>(shared.ctx.scene.light)) {
   if (!shared.fixed_light) cache_.emplace(shared.ctx, lights, shared.bounded);
 }
 
@@ -307,6 +308,7 @@ double FaceUnits::threshold_after(int i, int j, double f_t, double c, double dc,
 }
 
 double FaceUnits::evaluate(int j, bool margin, std::int32_t* face, bool* dark) {
+  if (point_) return evaluate_point(j, margin, face, dark);
   const double kappa = sh_.kappa;
   const double t = step_.t;
   const Eigen::Vector3d& l = lights_.dirs[static_cast<std::size_t>(j)];

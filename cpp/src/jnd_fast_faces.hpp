@@ -60,10 +60,22 @@ struct FaceAnchor {
   // its contrast at the anchor and the rotation bound, or the box at a step that far), so the reach
   // test skips it without the box.
   double silent = 0.0;
+  // Point light: the anchor's face seen from the light, its centroid's distance to the light, the largest
+  // distance of a corner from the centroid, and v's corner's distance to the light (0: no bound).
+  double light_d = 0.0, radius = 0.0, light_dv = 0.0;
 };
 
-// The anchor at displacement t, from the face's normals N there and its brightest cosine y_max (`exact`:
-// y_max is the brightest cosine, else an upper bound of it).
+// A point light's directions across a face, from its anchor to a displacement d = |t - anchor_t| later:
+// the sine of the largest angle between the direction to the light from any point of the face and from
+// the anchor's centroid (`face`), and between the directions from v's corner before and after (`corner_v`;
+// the other corners do not move). Positions move by at most d (|u| = 1), and only at v's corner.
+struct LightSpread {
+  double face = 0.0, corner_v = 0.0;
+};
+LightSpread light_spread(const FaceAnchor& a, double d, bool incident);
+
+// The anchor at displacement t, from the face's normals N there and its brightest cosine y_max under the
+// light direction l (`exact`: y_max is the brightest cosine, else an upper bound of it).
 void anchor_face(UnitLight& x, FaceAnchor& a, const Eigen::Matrix3d& N, double y_max, bool exact, bool degenerate,
                  const Eigen::Vector3d& l, double t);
 // Bound on the rotation of a face's (interpolated) normals between the anchor and displacement t.
@@ -71,9 +83,15 @@ Rotation rotation_from(const Face& fc, double anchor_t, double rho, double t);
 // The half-width of the displacements around unit (x, a)'s anchor at which it provably stays below
 // kappa T_lb, given its extremes' sum A and contrast change dc there (smooth shading; 0: none).
 double silent_radius(const Face& fc, const UnitLight& x, const FaceAnchor& a, double A, double dc, double kappa);
-// Upper bound of the contrast change of a unit at displacement t (box over the cosine intervals).
+// Point light: the anchor at displacement t of a face with normals N (prepared) and positions P, its
+// directions taken from the centroid (MODEL_NOTES §2's shading at each point: the brightest and darkest
+// cosines under the centroid's direction, the corners' under their own).
+void anchor_point(UnitLight& x, FaceAnchor& a, const Eigen::Matrix3d& N, const Eigen::Matrix3d& P, int corner_v,
+                  const PreparedNormals& prepared, bool degenerate, const Eigen::Vector3d& light, double t);
+// Upper bound of the contrast change of a unit at displacement t (box over the cosine intervals); under a
+// point light (`spread`), of the contrast its extremes' search finds (which keeps every corner's value).
 double contrast_change_bound(const Context& ctx, const UnitLight& x, const FaceAnchor& a, const Rotation& r,
-                             const Face& fc, double t);
+                             const Face& fc, double t, const LightSpread* spread = nullptr);
 
 class FaceUnits final : public Units {
  public:
@@ -87,6 +105,8 @@ class FaceUnits final : public Units {
   double evaluate(int j, bool margin, std::int32_t* face, bool* dark) override;
 
  private:
+  // evaluate under the scene's point light (jnd_fast_point.cpp).
+  double evaluate_point(int j, bool margin, std::int32_t* face, bool* dark);
   // setup's unit loop for face i under a light set (smooth shading, its extremes in columns_): the same
   // values in loops that vectorize.
   void setup_lights(int i);
@@ -116,6 +136,7 @@ class FaceUnits final : public Units {
   const FastShared& sh_;
   const Mesh& mesh_;
   const bool scan_all_;                 // a light set of directional lights, bounded: scan decides all lights
+  const bool point_;                    // the scene's point light
   std::optional<LightSetCache> cache_;  // light sets (the fixed light's state comes from sh_.analysis)
   MovingNormals normals_;
   std::vector<Face> faces_;  // v's two-ring

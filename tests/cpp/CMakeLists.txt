@@ -15,6 +15,7 @@ add_executable(jndmesh_tests
   test_visibility.cpp
   test_io_checks.cpp
   test_jnd_bounds.cpp
+  test_jnd_point_bounds.cpp
 )
 target_link_libraries(jndmesh_tests PRIVATE jndmesh::jndmesh Catch2::Catch2)
 # The internal headers of units tested directly (io_checks.hpp: the pre-parse checks on byte strings).

@@ -142,3 +142,34 @@ TEST_CASE("band_edge_distance: a shading moved by less stays in its band", "[bou
     CHECK(std::min(y - edge_lo, edge_hi - y) == Approx(d).margin(1e-15));
   }
 }
+
+TEST_CASE("widened: a normal turned by phi against a light turned by alpha keeps its cosine in the interval",
+          "[bounds]") {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  for (int trial = 0; trial < 3000; ++trial) {
+    const Eigen::Vector3d n = random_unit(rng), l = random_unit(rng);
+    const double phi = 0.6 * u01(rng), alpha = 0.6 * u01(rng);
+    const Rotation r{std::cos(phi), std::sin(phi), false};
+    const Rotation w = widened(r, std::sin(alpha));
+    REQUIRE(!w.unbounded);
+    REQUIRE(w.c == Approx(std::cos(phi + alpha)).margin(1e-12));
+    const double cos_t = std::clamp(n.dot(l), -1.0, 1.0), sin_t = std::sqrt(1 - cos_t * cos_t);
+    const Interval box = cosine_interval(w, cos_t, sin_t);
+    for (int k = 0; k < 10; ++k) {
+      const Eigen::Vector3d n2 = rotate(n, random_unit(rng), phi * u01(rng));
+      const Eigen::Vector3d l2 = rotate(l, random_unit(rng), alpha * u01(rng));
+      const double y = std::max(0.0, n2.dot(l2));
+      REQUIRE(y >= box.lo - 1e-12);
+      REQUIRE(y <= box.hi + 1e-12);
+    }
+    // Attained: both turned towards each other in their common plane.
+    const Eigen::Vector3d axis = n.cross(l);
+    if (axis.norm() > 1e-6 && std::acos(cos_t) > phi + alpha) {
+      const Eigen::Vector3d k = axis.normalized();
+      CHECK(std::max(0.0, rotate(n, k, phi).dot(rotate(l, k, -alpha))) == Approx(box.hi).margin(1e-9));
+    }
+  }
+  CHECK(widened(Rotation{0.0, 1.0, false}, 1.0).unbounded);  // pi / 2 + pi / 2
+  CHECK(widened(Rotation{1.0, 0.0, true}, 0.1).unbounded);
+}

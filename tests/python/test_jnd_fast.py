@@ -154,3 +154,25 @@ def test_shaded_cosines_never_exceed_one(sample_mesh):
         a = jndmesh.analyze(sample_mesh, scene)
         top = scene.display.black_luminance + a.global_luminance
         assert np.all(np.asarray(a.luminance_max) <= top * (1 + 1e-15))
+
+
+@pytest.mark.parametrize("shading", ["smooth", "cell"])
+@pytest.mark.parametrize("distance", [0.15, 0.6, 2.0], ids=["close light", "near light", "far light"])
+def test_point_light_bounds_keep_the_reference_thresholds(real_mesh, shading, distance):
+    """Under a point light the fast search bounds each face with the light's spread across it added to
+    its normals' rotation (jnd_fast_point.cpp): the bounds hold for what the extremes' search finds, so
+    the thresholds, lights, deciding faces and dark flags are the reference's exactly, for lights from
+    0.15 to 2 diagonals away (every fifth vertex of two meshes: the reference's point light is slow)."""
+    for name in ("bimba_2502.ply", "lion_vase_2502.ply"):
+        mesh = real_mesh(name)
+        V = np.asarray(mesh.vertices)
+        D = float(np.linalg.norm(V.max(0) - V.min(0)))
+        position = V.mean(0) + distance * D * np.array([0.3, 0.5, 0.8]) / np.linalg.norm([0.3, 0.5, 0.8])
+        scene = jndmesh.Scene(shading=shading, light=jndmesh.PointLight(position=tuple(position)))
+        vertices = np.arange(0, mesh.n_vertices, 5)
+        fast = jndmesh.jnd(mesh, scene, vertices=vertices)
+        ref = jndmesh.jnd(mesh, scene, vertices=vertices, search="reference")
+        np.testing.assert_array_equal(fast.threshold, ref.threshold)
+        np.testing.assert_array_equal(fast.deciding_face, ref.deciding_face)
+        np.testing.assert_array_equal(fast.decided_by_dark_face, ref.decided_by_dark_face)
+        assert np.count_nonzero(~fast.saturated) > len(vertices) // 4
