@@ -5,7 +5,7 @@ smooth shading), with 1 and 2 threads.
 
 Table 1, the fast search (the default) on every mesh up to --max-vertices: vertices per second for the
 front light, 64 grazing-band lights, 64 hemisphere lights (smooth shading), the front light and 32
-band lights (flat shading, the predecessor's setting); thread scaling (1-thread time / 2-thread time).
+band lights (flat shading, the predecessor's setting), a point light (smooth and flat); thread scaling (1-thread time / 2-thread time).
 Table 2 (--fields): two direction fields under 64 band lights, jnd_many against one jnd call per field.
 Table 3 (--floor): where the time goes, 2 threads: the mesh's analysis (the fixed light's c0, f0, r0), the
 search with its scan cut off at the first grid point (scan_end = 1.5 scan_start: the analysis where the
@@ -35,7 +35,21 @@ SETTINGS = [
     ("64 hemi", {}, lambda: jndmesh.HemisphereLights(n=64)),
     ("flat front", {"shading": "flat"}, None),
     ("flat 32 band", {"shading": "flat"}, lambda: jndmesh.GrazingBandLights(n=32)),
+    ("point", {"light": "point"}, None),
+    ("flat point", {"shading": "flat", "light": "point"}, None),
 ]
+
+
+def scene_for(mesh, scene_kw):
+    """The setting's scene; "point": a point light 0.6 diagonals from the mesh's centre, up and to the right
+    of the camera's axis (every face's light direction then varies across it)."""
+    kw = dict(scene_kw)
+    if kw.get("light") == "point":
+        V = np.asarray(mesh.vertices)
+        D = float(np.linalg.norm(V.max(0) - V.min(0)))
+        d = np.array([0.3, 0.5, 0.8]) / np.linalg.norm([0.3, 0.5, 0.8])
+        kw["light"] = jndmesh.PointLight(position=tuple(V.mean(0) + 0.6 * D * d))
+    return jndmesh.Scene(**kw)
 
 
 TARGETS = {"front": 0.1, "64 band": 1.0, "flat 32 band": 0.4}  # seconds, 2 threads, feline_49864
@@ -78,7 +92,7 @@ def main() -> None:
     profiles = {}  # (mesh, setting): the 2-thread time and result, reused by --floor
     for path, mesh in selected_meshes(paths, args):
         for label, scene_kw, lights in settings:
-            scene = jndmesh.Scene(**scene_kw)
+            scene = scene_for(mesh, scene_kw)
             t1, _ = timed(mesh, scene, lights, "fast", 1, args.repeat)
             t2, r = timed(mesh, scene, lights, "fast", 2, args.repeat)
             profiles[path.name, label] = t2, r
@@ -117,7 +131,7 @@ def main() -> None:
         start = jndmesh.jnd_defaults["scan_start"]
         for path, mesh in selected_meshes(paths, args):
             for label, scene_kw, lights in settings:
-                scene = jndmesh.Scene(**scene_kw)
+                scene = scene_for(mesh, scene_kw)
                 ta = float("inf")
                 for _ in range(args.repeat):
                     t0 = time.perf_counter()
@@ -139,7 +153,7 @@ def main() -> None:
     print_header(f"{'setting':<14}{'reference s':>12}{'ref v/s':>10}{'ref evals/v':>12}{'fast s':>10}{'speed-up':>10}"
                  f"{'max |rel diff|':>16}")
     for label, scene_kw, lights in settings:
-        scene = jndmesh.Scene(**scene_kw)
+        scene = scene_for(mesh, scene_kw)
         tr, ref = timed(mesh, scene, lights, "reference", 2, 1)
         tf, fast = timed(mesh, scene, lights, "fast", 2, args.repeat)
         diff = float(np.max(np.abs(fast.threshold / ref.threshold - 1)))

@@ -206,9 +206,23 @@ void bind_jnd(py::module_& m) {
     JndOptions opt;
     static_cast<JndSettings&>(opt) = jnd_settings(settings);
     if (!vertices.is_none()) {
-      const auto a = py::array_t<std::int32_t, py::array::c_style | py::array::forcecast>::ensure(vertices);
-      if (!a || a.ndim() != 1) throw InvalidInput("vertices must be a 1-D array of vertex indices");
-      opt.vertices.emplace(a.data(), a.data() + a.shape(0));
+      // Narrowing is checked here, the indices themselves by jnd: integers only (floats would truncate), and
+      // uint64 values past INT64_MAX (no vertex index either) refused before the cast to int64 wraps them.
+      const py::array a = py::array::ensure(vertices);
+      if (!a || a.ndim() != 1 || (a.size() > 0 && a.dtype().kind() != 'i' && a.dtype().kind() != 'u'))
+        throw InvalidInput("jnd: vertices must be a 1-D array of integer vertex indices, got " +
+                           (a ? std::to_string(a.ndim()) + "-D " + std::string(py::str(a.dtype()))
+                              : std::string(py::str(py::type::of(vertices).attr("__name__")))));
+      if (a.dtype().kind() == 'u' && a.itemsize() == 8) {
+        const auto u = py::array_t<std::uint64_t, py::array::c_style | py::array::forcecast>::ensure(a);
+        for (py::ssize_t k = 0; k < u.shape(0); ++k)
+          if (u.data()[k] > static_cast<std::uint64_t>(INT64_MAX))
+            throw InvalidInput("jnd: vertices[" + std::to_string(k) + "] = " + std::to_string(u.data()[k]) +
+                               " is not a vertex index (the mesh has " + std::to_string(mesh.n_vertices()) +
+                               " vertices)");
+      }
+      const auto i64 = py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>::ensure(a);
+      opt.vertices.emplace(i64.data(), i64.data() + i64.shape(0));
     }
     std::vector<RowMatrixX3d> dirs(direction_sets.size());
     std::vector<const RowMatrixX3d*> fields;
@@ -218,8 +232,13 @@ void bind_jnd(py::module_& m) {
         continue;
       }
       const auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(direction_sets[d]);
-      if (!a || a.ndim() != 2 || a.shape(1) != 3 || static_cast<std::size_t>(a.shape(0)) != mesh.n_vertices())
-        throw InvalidInput("directions must be an (N, 3) array with one row per vertex");
+      // The shape the map needs (rows and values are jnd's to check).
+      if (!a || a.ndim() != 2 || a.shape(1) != 3) {
+        std::string shape = "(";
+        for (py::ssize_t k = 0; a && k < a.ndim(); ++k) shape += (k ? ", " : "") + std::to_string(a.shape(k));
+        throw InvalidInput(direction_shape_message(
+            mesh.n_vertices(), a ? shape + (a.ndim() == 1 ? ",)" : ")") : std::string("(not numeric)")));
+      }
       dirs[d] = Eigen::Map<const RowMatrixX3d>(a.data(), a.shape(0), 3);
       fields.push_back(&dirs[d]);
     }

@@ -132,24 +132,34 @@ JndResult jnd(const Mesh& mesh, const Scene& scene, const RowMatrixX3d* directio
   return std::move(jnd_many(mesh, scene, {directions}, options).front());
 }
 
+std::string direction_shape_message(std::size_t n_vertices, const std::string& got) {
+  return "jnd: directions must have shape (N, 3), one row per vertex (N = " + std::to_string(n_vertices) +
+         "), got shape " + got;
+}
+
 std::vector<JndResult> jnd_many(const Mesh& mesh, const Scene& scene,
                                 const std::vector<const RowMatrixX3d*>& direction_sets, const JndOptions& options) {
   const auto start = std::chrono::steady_clock::now();
   if (direction_sets.empty()) throw InvalidInput("jnd: no direction field given");
   validate(static_cast<const JndSettings&>(options));
   const auto nv = static_cast<Eigen::Index>(mesh.n_vertices());
-  for (const RowMatrixX3d* directions : direction_sets)
-    if (directions && (directions->rows() != nv || !directions->allFinite()))
-      throw InvalidInput("jnd: directions must be a finite (N, 3) array with one row per vertex");
+  for (const RowMatrixX3d* directions : direction_sets) {
+    if (!directions) continue;
+    if (directions->rows() != nv)
+      throw InvalidInput(direction_shape_message(mesh.n_vertices(), "(" + std::to_string(directions->rows()) + ", 3)"));
+    for (Eigen::Index v = 0; v < nv; ++v)
+      if (!directions->row(v).allFinite())
+        throw InvalidInput("jnd: direction row " + std::to_string(v) + " has non-finite values");
+  }
 
-  const std::vector<std::int32_t>* subset = options.vertices ? &*options.vertices : nullptr;
+  const std::vector<std::int64_t>* subset = options.vertices ? &*options.vertices : nullptr;
   // A zero row has no direction: it used to give a saturated threshold, silently (a vertex without faces
   // is saturated whatever its row).
   for (const RowMatrixX3d* directions : direction_sets) {
     if (!directions) continue;
     const Eigen::Index count = subset ? static_cast<Eigen::Index>(subset->size()) : nv;
     for (Eigen::Index k = 0; k < count; ++k) {
-      const std::int32_t v = subset ? (*subset)[static_cast<std::size_t>(k)] : static_cast<std::int32_t>(k);
+      const std::int64_t v = subset ? (*subset)[static_cast<std::size_t>(k)] : k;
       if (v < 0 || v >= nv) continue;  // reported below
       if (directions->row(v).cwiseAbs().maxCoeff() == 0.0 && !mesh.vertex_faces()[static_cast<std::size_t>(v)].empty())
         throw InvalidInput("jnd: direction row " + std::to_string(v) +
@@ -222,7 +232,7 @@ std::vector<JndResult> jnd_many(const Mesh& mesh, const Scene& scene,
 #pragma omp for schedule(dynamic, 16)
     for (Eigen::Index i = 0; i < n; ++i) {
       if (cancelled.load(std::memory_order_relaxed)) continue;
-      const std::int32_t v = subset ? (*subset)[static_cast<std::size_t>(i)] : static_cast<std::int32_t>(i);
+      const auto v = static_cast<std::int32_t>(subset ? (*subset)[static_cast<std::size_t>(i)] : i);  // checked above
       for (std::size_t d = 0; d < direction_sets.size(); ++d) {
         const RowMatrixX3d* directions = direction_sets[d];
         Eigen::Vector3d u = directions ? Eigen::Vector3d(directions->row(v).transpose())

@@ -71,8 +71,8 @@ double silent_radius(const Face& fc, const UnitLight& x, const FaceAnchor& a, do
   return delta >= 2.0 ? kInf : smallest_displacement(fc.Q / q_room, a.rho_anchor, true, sin_of_chord(delta));
 }
 
-double contrast_change_bound(const Context& ctx, const UnitLight& u, const FaceAnchor& x, const Rotation& r,
-                             const Face& fc, double t, const LightSpread* spread) {
+Interval contrast_range(const Context& ctx, const FaceAnchor& x, const Rotation& r, const Face& fc, double t,
+                        const LightSpread* spread) {
   const Scene& sc = ctx.scene;
   // A point light's direction also turns, across the face and as v moves: the angles to the brightest
   // and darkest points change by at most the normals' rotation plus the face's spread.
@@ -102,7 +102,13 @@ double contrast_change_bound(const Context& ctx, const UnitLight& u, const FaceA
   }
   const double c_max = michelson(M.hi, m.lo, ctx.black);
   const double c_min = M.lo > m.hi ? michelson(M.lo, m.hi, ctx.black) : 0.0;
-  return std::max(c_max - u.c0, u.c0 - c_min);
+  return {c_min, c_max};
+}
+
+double contrast_change_bound(const Context& ctx, const UnitLight& u, const FaceAnchor& x, const Rotation& r,
+                             const Face& fc, double t, const LightSpread* spread) {
+  const Interval c = contrast_range(ctx, x, r, fc, t, spread);
+  return std::max(c.hi - u.c0, u.c0 - c.lo);
 }
 
 LightSpread light_spread(const FaceAnchor& a, double d, bool incident) {
@@ -138,6 +144,17 @@ void anchor_point(UnitLight& x, FaceAnchor& a, const Eigen::Matrix3d& N, const E
   }
   if (corner_v >= 0) a.light_dv = (light - P.col(corner_v)).norm();
   if (!ok) a.rho_anchor = 0.0;  // no bound: rotation_from is unbounded
+}
+
+bool unlit_everywhere(const Eigen::Matrix3d& N, const Eigen::Matrix3d& P, const Eigen::Vector3d& light) {
+  for (int i = 0; i < 3; ++i)
+    for (int j = i; j < 3; ++j) {
+      const Eigen::Vector3d li = light - P.col(i), lj = light - P.col(j);
+      const double g = 0.5 * (N.col(i).dot(lj) + N.col(j).dot(li));
+      const double scale = std::max(li.norm(), lj.norm()) * std::max(N.col(i).norm(), N.col(j).norm());
+      if (!(g < -1e-9 * scale)) return false;
+    }
+  return true;
 }
 
 }  // namespace jndmesh::detail

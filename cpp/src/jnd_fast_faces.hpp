@@ -88,8 +88,16 @@ double silent_radius(const Face& fc, const UnitLight& x, const FaceAnchor& a, do
 // cosines under the centroid's direction, the corners' under their own).
 void anchor_point(UnitLight& x, FaceAnchor& a, const Eigen::Matrix3d& N, const Eigen::Matrix3d& P, int corner_v,
                   const PreparedNormals& prepared, bool degenerate, const Eigen::Vector3d& light, double t);
-// Upper bound of the contrast change of a unit at displacement t (box over the cosine intervals); under a
-// point light (`spread`), of the contrast its extremes' search finds (which keeps every corner's value).
+// The contrasts a unit can have at displacement t (box over the cosine intervals); under a point light
+// (`spread`), that its extremes' search can find (which keeps every corner's value).
+Interval contrast_range(const Context& ctx, const FaceAnchor& a, const Rotation& r, const Face& fc, double t,
+                        const LightSpread* spread = nullptr);
+// Whether n(b) · (light - p(b)) < 0 at every point b of a face (normals N, positions P), with a margin
+// the extremes' search's rounding cannot cross: its sign is that of (N b) · (light - P b) =
+// sum_ij b_i b_j G_ij, G_ij = n_i · (light - p_j), below -eps whenever every symmetrized G_ij is (b >= 0,
+// sum b = 1). Then every point the search visits is dark, and the contrast it finds is 0.
+bool unlit_everywhere(const Eigen::Matrix3d& N, const Eigen::Matrix3d& P, const Eigen::Vector3d& light);
+// Upper bound of the contrast change of a unit at displacement t: from contrast_range.
 double contrast_change_bound(const Context& ctx, const UnitLight& x, const FaceAnchor& a, const Rotation& r,
                              const Face& fc, double t, const LightSpread* spread = nullptr);
 

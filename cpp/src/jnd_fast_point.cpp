@@ -3,8 +3,10 @@
 // the directional bounds still apply with the direction's spread added to the normals' rotation
 // (jnd_bounds.hpp's widened): seen from the light, the face and v's moves span a small cone. A face is
 // searched only where the bound cannot rule it out, first at its anchor (the bound at zero rotation),
-// then exactly. The bounds hold for what the search finds (it keeps every corner's value), so the
-// thresholds are the reference's.
+// then exactly; the reach test also takes a change the bound shows to be at least kappa T0 as reaching.
+// The bounds hold for what the search finds (it keeps every corner's value), so the thresholds are the
+// reference's.
+#include <algorithm>
 #include <cmath>
 
 #include "jnd_fast_faces.hpp"
@@ -37,12 +39,26 @@ double FaceUnits::evaluate_point(int j, bool margin, std::int32_t* face, bool* d
       if (floor <= 1.0) xa.silent = std::max(xa.silent, d);  // the box grows with d
       return o;
     }
+    // A face unlit before the move that is still unlit everywhere keeps c = 0: no search.
+    if (x.c0 == 0.0) {
+      const Face& fn = face_at_step(i);
+      if (unlit_everywhere(fn.N, fn.P, L)) return o;
+    }
     // A new anchor at this step: the bound there (no rotation, the face's own spread) before the search.
     const Face& fc = prepared_at_step(i);
     anchor_point(x, xa, fc.N, fc.P, fc.corner_v, fc.prepared, x.degenerate, L, t);
     if (xa.rho_anchor > 0.0) {
       const LightSpread here = light_spread(xa, 0.0, incident);
-      if (below(contrast_change_bound(ctx_, x, xa, Rotation{}, fc, t, &here), x, floor)) return o;
+      const Interval c = contrast_range(ctx_, xa, Rotation{}, fc, t, &here);
+      if (below(std::max(c.hi - x.c0, x.c0 - c.lo), x, floor)) return o;
+      // The reach test only asks whether some unit reaches tau: T <= T0 (Eq. 14 takes the smaller of
+      // T0 and the threshold after the move), so a change surely at least kappa T0 reaches it.
+      const double dc_lo = std::max({0.0, c.lo - x.c0, x.c0 - c.hi});
+      if (!margin && x.c0 > 0.0 && std::isfinite(x.T0) && dc_lo * (1.0 - 1e-9) - 1e-12 >= kappa * x.T0) {
+        o.evaluated = true;
+        o.dc = dc_lo, o.T = x.T0, o.ratio = dc_lo / (kappa * x.T0), o.face = fc.id;
+        return o;
+      }
     }
     const FaceExtremes e = extremes(light, ctx_.scene.method, fc.N, fc.P);
     const double c = contrast_of(ctx_, e);

@@ -73,34 +73,16 @@ def jnd_many(
     settings = resolve(settings, JndSettings(), **conveniences)
     if isinstance(directions, (str, np.ndarray)) or not hasattr(directions, "__iter__"):
         raise _core.InputError(f"directions must be a sequence of direction fields, got {type(directions).__name__}")
-    fields = [_direction_field(d, mesh.n_vertices) for d in directions]
+    fields = [_direction_field(d) for d in directions]
     if not fields:
         raise _core.InputError("directions must name at least one direction field")
-    if vertices is not None:
-        vertices = _vertex_indices(vertices, mesh.n_vertices)
     return _core.jnd_many(mesh, as_scene_dict(scene), fields, settings.to_dict(), progress, vertices)
 
 
-def _direction_field(direction, n: int) -> Optional[np.ndarray]:
-    """None for "normal", else the (n, 3) float64 array, or InputError."""
+def _direction_field(direction):
+    """None for "normal", else the array as given (C++ checks its shape and values), or InputError."""
     if isinstance(direction, str):
         if direction != "normal":
             raise _core.InputError(f"direction must be 'normal' or an (N, 3) array, got {direction!r}")
         return None
-    a = np.asarray(direction, dtype=np.float64)
-    if a.shape != (n, 3):
-        raise _core.InputError(f"direction must have shape ({n}, 3), got {a.shape}")
-    if not np.all(np.isfinite(a)):
-        raise _core.InputError("direction has non-finite values")
-    return a
-
-
-def _vertex_indices(vertices, n: int) -> np.ndarray:
-    """``vertices`` as int32 indices into a mesh of ``n`` vertices, or InputError."""
-    a = np.asarray(vertices)
-    if a.ndim != 1 or (a.size and a.dtype.kind not in "iu"):
-        raise _core.InputError(f"vertices must be a 1-D array of integer vertex indices, got shape {a.shape} dtype {a.dtype}")
-    bad = np.flatnonzero((a < 0) | (a >= n))
-    if bad.size:
-        raise _core.InputError(f"vertices[{bad[0]}] = {a[bad[0]]} is not a vertex index (the mesh has {n} vertices)")
-    return np.ascontiguousarray(a, dtype=np.int32)
+    return direction

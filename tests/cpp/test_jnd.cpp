@@ -110,7 +110,7 @@ TEST_CASE("jnd of listed vertices gives the whole profile's thresholds at them",
       JndOptions all, some;
       all.lights = some.lights = lights;
       all.search = some.search = search;
-      some.vertices = std::vector<std::int32_t>{nv - 1, 0, 917, 0, 2000};  // any order, repeats allowed
+      some.vertices = std::vector<std::int64_t>{nv - 1, 0, 917, 0, 2000};  // any order, repeats allowed
       const JndResult a = jnd(m, Scene{}, nullptr, all), b = jnd(m, Scene{}, nullptr, some);
       REQUIRE(b.threshold.size() == 5);
       for (std::size_t k = 0; k < 5; ++k) {
@@ -123,12 +123,12 @@ TEST_CASE("jnd of listed vertices gives the whole profile's thresholds at them",
     }
   }
   JndOptions none;
-  none.vertices = std::vector<std::int32_t>{};
+  none.vertices = std::vector<std::int64_t>{};
   CHECK(jnd(m, Scene{}, nullptr, none).threshold.size() == 0);
   JndOptions bad;
-  bad.vertices = std::vector<std::int32_t>{3, nv};
+  bad.vertices = std::vector<std::int64_t>{3, nv};
   CHECK_THROWS_WITH(jnd(m, Scene{}, nullptr, bad), Catch::Matchers::Contains("vertices[1]"));
-  bad.vertices = std::vector<std::int32_t>{-1};
+  bad.vertices = std::vector<std::int64_t>{-1};
   CHECK_THROWS_AS(jnd(m, Scene{}, nullptr, bad), InvalidInput);
 }
 
@@ -154,7 +154,7 @@ TEST_CASE("jnd along several direction fields at once equals one call per field"
     JndOptions o;
     o.lights = s.lights;
     if (std::holds_alternative<HemisphereLights>(s.lights))
-      o.vertices = std::vector<std::int32_t>{0, 7, 11, 400, 2501, 11};
+      o.vertices = std::vector<std::int64_t>{0, 7, 11, 400, 2501, 11};
     const std::vector<const RowMatrixX3d*> fields = {&random, nullptr, &inward, &random};
     const std::vector<JndResult> many = jnd_many(m, s.scene, fields, o);
     REQUIRE(many.size() == fields.size());

@@ -95,12 +95,15 @@ TEST_CASE("the point-light box holds for the contrast the extremes' search finds
         const Rotation r{std::cos(phi), std::sin(phi), false};
         const LightSpread s = light_spread(a, d, true);
         const double bound = contrast_change_bound(ctx, x, a, r, fc, d, &s);
+        const Interval range = contrast_range(ctx, a, r, fc, d, &s);
         // The face's normals turned together by at most phi, v's corner moved by at most d.
         const Eigen::Matrix3d R = rotation(random_unit(rng), phi * u01(rng));
         Eigen::Matrix3d P = fo.P;
         P.col(corner_v) += d * u01(rng) * random_unit(rng);
         const double c = contrast_of(ctx, extremes_point(R * fo.N, P, L));
         REQUIRE(std::fabs(c - x.c0) <= bound + 1e-12);
+        REQUIRE(c >= range.lo - 1e-12);
+        REQUIRE(c <= range.hi + 1e-12);
         ++checked;
         ruled_out += bound < 0.02 ? 1 : 0;
       }
@@ -108,4 +111,28 @@ TEST_CASE("the point-light box holds for the contrast the extremes' search finds
     CHECK(checked > 500);
     CHECK(ruled_out > checked / 4);  // small enough to rule faces out
   }
+}
+
+TEST_CASE("unlit_everywhere: a face it calls unlit is dark at every point, and few dark faces are missed", "[bounds]") {
+  const Mesh mesh = read_mesh(testing::sample_mesh());
+  const double D = mesh.bounding_box().diagonal();
+  std::mt19937_64 rng(19);
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  int dark = 0, found = 0;
+  for (Eigen::Index f = 0; f < static_cast<Eigen::Index>(mesh.n_faces()); ++f) {
+    const FaceOf fo = face_of(mesh, f);
+    const Eigen::Vector3d L = fo.P.rowwise().mean() + (0.05 + 1.5 * u01(rng)) * D * random_unit(rng);
+    const bool unlit = unlit_everywhere(fo.N, fo.P, L);
+    double brightest = -kInf;
+    constexpr int n = 16;
+    for (int i = 0; i <= n; ++i)
+      for (int j = 0; i + j <= n; ++j) {
+        const Eigen::Vector3d b(double(i) / n, double(j) / n, double(n - i - j) / n);
+        brightest = std::max(brightest, (fo.N * b).dot(L - fo.P * b));
+      }
+    if (unlit) REQUIRE(brightest < 0.0);
+    if (brightest < -1e-6 * D) ++dark, found += unlit ? 1 : 0;  // clearly dark at every sample
+  }
+  CHECK(dark > 1000);
+  CHECK(found >= 0.95 * dark);
 }

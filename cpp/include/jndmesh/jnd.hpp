@@ -25,6 +25,7 @@
 #include <functional>
 #include <variant>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include <Eigen/Core>
@@ -71,8 +72,9 @@ void validate(const JndSettings& settings);
 struct JndOptions : JndSettings {
   /// Only these vertices (unset: every vertex, in order); the result then holds one entry per listed
   /// vertex, in this order (`directions` keeps one row per mesh vertex). Each vertex's threshold is
-  /// the one the whole profile gives it: vertices are searched independently.
-  std::optional<std::vector<std::int32_t>> vertices;
+  /// the one the whole profile gives it: vertices are searched independently. Any integers: jnd checks
+  /// that each is a vertex index (InvalidInput naming the first that is not).
+  std::optional<std::vector<std::int64_t>> vertices;
   /// Called at most every 20 ms, and once at the end, with (vertices done, total); returning false
   /// cancels the computation, which then throws Cancelled. Called from one thread at a time.
   std::function<bool(std::size_t, std::size_t)> progress;
@@ -108,6 +110,10 @@ Eigen::VectorXd displacement_probabilities(const Mesh& mesh, const Scene& scene,
 /// has no face).
 JndResult jnd(const Mesh& mesh, const Scene& scene, const RowMatrixX3d* directions = nullptr,
               const JndOptions& options = {});
+
+/// The message for a direction field of the wrong shape (`got`: its shape, as "(rows, cols)"): jnd's, and
+/// the bindings' where the array is not even 2-D with 3 columns.
+std::string direction_shape_message(std::size_t n_vertices, const std::string& got);
 
 /// Thresholds along several direction fields at once (each N x 3 as for jnd, nullptr: the vertex
 /// normals), one result per field, each equal to its own jnd call (thresholds, lights, faces; its
