@@ -25,6 +25,8 @@ from ._core import (
     supported_extensions,
 )
 from . import data
+from .extras import MissingExtra
+from .meshlike import MeshLike, as_mesh
 from .lights import GrazingBandLights, HemisphereLights, LightSet
 from .settings import JndSettings
 from .jnd import jnd, jnd_defaults, jnd_many
@@ -129,6 +131,9 @@ __all__ = [
     "view_geometry",
     "Error",
     "InputError",
+    "MissingExtra",
+    "MeshLike",
+    "as_mesh",
     "InputIndexError",
     "Mesh",
     "MeshIOError",

@@ -50,6 +50,7 @@ from typing import Any, Callable, Dict, Iterable, List, Optional, Sequence, Unio
 import numpy as np
 
 from . import _core
+from .extras import require
 from ._files import atomic_write
 from .quantization import DEFAULT_BITS, _check_bits
 from .quantization import DEFAULT_SETTINGS as QUANTIZATION_SETTINGS
@@ -321,6 +322,8 @@ def run(paths, task: str, scene: Optional[Scene] = None, client=None, out_dir=No
     # Checked here, once: an invalid count failed in every worker's initializer instead, and each mesh was
     # reported as "its worker process died".
     # (Dask workers run on machines of their own, whose cores set_num_threads checks there.)
+    if client is not None:
+        require("dask", "batch on Dask")
     most = 64 * cores if client is None else 2**31 - 1
     for name, value in (("workers", workers), ("threads", threads)):
         if value is not None and (isinstance(value, bool) or not isinstance(value, (int, np.integer))

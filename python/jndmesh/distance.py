@@ -13,6 +13,7 @@ from typing import Optional, Tuple, Union
 import numpy as np
 
 from . import _core
+from .extras import require
 from ._checks import integer
 from ._checks import seed as checked_seed
 
@@ -97,6 +98,7 @@ def _one_sided(points: np.ndarray, V: np.ndarray, F: np.ndarray) -> Tuple[float,
 def surface_distance(a: SurfaceLike, b: SurfaceLike, samples: Optional[int] = None, seed: int = 0) -> SurfaceDistance:
     """Both one-sided RMS and maximum distances between surfaces ``a`` and ``b``: ``samples`` points on
     each (default: 10 per face of the larger mesh, at least 100 000), plus every vertex for the maxima."""
+    require("geometry", "surface distances (mrms, hausdorff)")
     Va, Fa = _arrays(a, "a")
     Vb, Fb = _arrays(b, "b")
     n = (integer("samples", samples, 1, 10**10) if samples is not None

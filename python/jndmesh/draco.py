@@ -18,6 +18,8 @@ from typing import Optional, Union
 import numpy as np
 
 from . import _core
+from .meshlike import MeshLike, as_mesh
+from .extras import require
 from ._files import atomic_write
 from .scene import SceneLike
 from .quantization import (DEFAULT_BITS, DEFAULT_SETTINGS, GLTFPACK_MAX_BITS, QuantizationGrid, QuantizationResult,
@@ -52,10 +54,9 @@ class DracoResult:
 
 
 def _draco():
-    try:
-        import DracoPy
-    except ImportError as exc:  # pragma: no cover - the test environment has it
-        raise ImportError("encode_draco needs DracoPy: pip install 'jndmesh[draco]'") from exc
+    require("draco", "Draco compression")
+    import DracoPy
+
     return DracoPy
 
 
@@ -65,9 +66,10 @@ def _check_compression_level(level) -> int:
     return int(level)
 
 
-def draco_roundtrip(mesh: _core.Mesh, bits: int, grid: QuantizationGrid, compression_level: int = 7):
+def draco_roundtrip(mesh: MeshLike, bits: int, grid: QuantizationGrid, compression_level: int = 7):
     """Encode ``mesh``'s positions with Draco at ``bits`` on ``grid`` and decode them: (bytes, decoded (N, 3)).
     ``bits`` in [1, 30] (Draco's 0 would store the positions unquantized), ``compression_level`` in [0, 10]."""
+    mesh = as_mesh(mesh)
     bits = _check_bits(bits)
     compression_level = _check_compression_level(compression_level)
     if not isinstance(grid, QuantizationGrid):
@@ -88,7 +90,7 @@ def draco_roundtrip(mesh: _core.Mesh, bits: int, grid: QuantizationGrid, compres
 
 
 def encode_draco(
-    mesh: _core.Mesh,
+    mesh: MeshLike,
     path: Union[str, os.PathLike],
     scene: SceneLike = None,
     bits: Optional[int] = None,
@@ -103,6 +105,8 @@ def encode_draco(
     """Write ``mesh`` as a Draco file at the lowest invisible quantization level (or at ``bits``) and
     check the decoded positions with `visibility` under the same scene and JND ``settings`` (default
     `select_quantization`'s, ``DEFAULT_SETTINGS``; or their fields as keywords)."""
+    mesh = as_mesh(mesh)
+    require("draco", "encode_draco")  # before the quantization search
     settings = resolve(settings, DEFAULT_SETTINGS, **conveniences)
     path = Path(path)
     compression_level = _check_compression_level(compression_level)

@@ -12,6 +12,7 @@ from typing import Callable, List, Optional, Sequence, Union
 import numpy as np
 
 from . import _core
+from .meshlike import MeshLike, as_mesh
 from .lights import GrazingBandLights, HemisphereLights  # noqa: F401 - their home before lights.py
 from .scene import SceneLike, as_scene_dict
 from .settings import JndSettings, resolve
@@ -23,7 +24,7 @@ jnd_defaults = MappingProxyType(dict(_core.jnd_defaults))
 
 
 def jnd(
-    mesh: _core.Mesh,
+    mesh: MeshLike,
     scene: SceneLike = None,
     direction: Union[str, np.ndarray] = "normal",
     settings: Optional[JndSettings] = None,
@@ -53,11 +54,12 @@ def jnd(
     ``progress(done, total)`` is called now and then; returning False raises jndmesh.Cancelled.
     Ctrl-C stops the computation promptly (KeyboardInterrupt). The GIL is released meanwhile.
     """
+    mesh = as_mesh(mesh)
     return jnd_many(mesh, scene, [direction], settings, progress, vertices, **conveniences)[0]
 
 
 def jnd_many(
-    mesh: _core.Mesh,
+    mesh: MeshLike,
     scene: SceneLike = None,
     directions: Sequence[Union[str, np.ndarray]] = ("normal",),
     settings: Optional[JndSettings] = None,
@@ -70,6 +72,7 @@ def jnd_many(
     Under a light set the fast search computes what does not depend on the direction (the light set,
     the faces' initial contrasts, regularities and frequencies) once per vertex, so k fields cost less
     than k profiles (the quantization search evaluates two levels so). Other arguments as for ``jnd``."""
+    mesh = as_mesh(mesh)
     settings = resolve(settings, JndSettings(), **conveniences)
     if isinstance(directions, (str, np.ndarray)) or not hasattr(directions, "__iter__"):
         raise _core.InputError(f"directions must be a sequence of direction fields, got {type(directions).__name__}")

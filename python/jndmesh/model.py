@@ -8,10 +8,11 @@ import warnings
 import numpy as np
 
 from . import _core
+from .meshlike import MeshLike, as_mesh
 from .scene import SceneLike, as_scene_dict
 
 
-def analyze(mesh: _core.Mesh, scene: SceneLike = None):
+def analyze(mesh: MeshLike, scene: SceneLike = None):
     """Analyze every face of ``mesh`` under ``scene`` (default: the paper's setup).
 
     Smooth and cell shading return a :class:`FaceAnalysis` (per face: contrast, brightest/darkest
@@ -19,6 +20,7 @@ def analyze(mesh: _core.Mesh, scene: SceneLike = None):
     returns an :class:`EdgeAnalysis` (the predecessor's per-edge model). Arrays are read-only views
     of C++ storage. The GIL is released while the C++ code runs.
     """
+    mesh = as_mesh(mesh)
     d = as_scene_dict(scene)
     shading = (d or {}).get("shading", "smooth")
     result = _core.analyze_edges(mesh, d) if shading == "flat" else _core.analyze_faces(mesh, d)
@@ -95,6 +97,7 @@ def detection_probability(dc, T, scene: SceneLike = None) -> np.ndarray:
     return _core.detection_probability(*_args(dc=dc, T=T), as_scene_dict(scene))
 
 
-def view_geometry(mesh: _core.Mesh, scene: SceneLike = None) -> dict:
+def view_geometry(mesh: MeshLike, scene: SceneLike = None) -> dict:
     """Camera position (fitted when unset), pixels per cm and per degree, frequency clamps."""
+    mesh = as_mesh(mesh)
     return _core.view_geometry(mesh, as_scene_dict(scene))

@@ -19,6 +19,7 @@ from typing import Dict, Iterable, Optional, Tuple, Union
 import numpy as np
 
 from . import _core
+from .meshlike import MeshLike, as_mesh
 from ._checks import real
 from ._checks import seed as checked_seed
 from .distance import surface_distance
@@ -30,18 +31,20 @@ from .visibility import minkowski_score, visibility
 MODES = ("uniform", "roughness", "jnd")
 
 
-def roughness(mesh: _core.Mesh, min_half_weight: Optional[float] = None, max_half_weight: Optional[float] = None) -> np.ndarray:
+def roughness(mesh: MeshLike, min_half_weight: Optional[float] = None, max_half_weight: Optional[float] = None) -> np.ndarray:
     """Per-vertex local roughness of [WTM12] (MODEL_NOTES §9): ``| |K_i| - sum_j w_ij |K_j| / sum_j w_ij |``
     with K the angle deficit and w the cotangent weights, each half cot/2 clamped to
     [min_half_weight, max_half_weight] (defaults from C++: 0.001, 1000). 0 for unreferenced vertices."""
+    mesh = as_mesh(mesh)
     d = _core.roughness_defaults
     lo = d["min_half_weight"] if min_half_weight is None else real("min_half_weight", min_half_weight, 0.0, None)
     hi = d["max_half_weight"] if max_half_weight is None else real("max_half_weight", max_half_weight, 0.0, None)
     return _core.roughness(mesh, lo, hi)
 
 
-def angle_deficit(mesh: _core.Mesh) -> np.ndarray:
+def angle_deficit(mesh: MeshLike) -> np.ndarray:
     """Per-vertex angle deficit K_i: 2 pi minus the sum of its corner angles (pi minus it on the boundary)."""
+    mesh = as_mesh(mesh)
     return _core.angle_deficit(mesh)
 
 
@@ -62,11 +65,12 @@ class Noise:
         return (self.sign * self.magnitude)[:, None] * self.direction
 
 
-def noise_pattern(mesh: _core.Mesh, direction: Union[str, np.ndarray] = "normal", seed: int = 0) -> Tuple[np.ndarray, np.ndarray]:
+def noise_pattern(mesh: MeshLike, direction: Union[str, np.ndarray] = "normal", seed: int = 0) -> Tuple[np.ndarray, np.ndarray]:
     """The random part of Eq. 16, from ``numpy.random.default_rng(seed)``: first the signs (N draws of
     {-1, +1}), then, for ``direction="random"``, N directions uniform on the sphere (normalized Gaussian
     triples). ``direction`` is "normal" (the vertex normals), "random" or an (N, 3) array (normalized
     here). Unreferenced vertices (zero normal) get a zero direction: they never move."""
+    mesh = as_mesh(mesh)
     n = mesh.n_vertices
     rng = np.random.default_rng(checked_seed(seed))
     sign = (rng.integers(0, 2, size=n) * 2 - 1).astype(np.float64)
@@ -116,7 +120,7 @@ def _pattern_thresholds(mesh, scene, sign, d, settings: JndSettings, progress) -
 
 
 def inject_noise(
-    mesh: _core.Mesh,
+    mesh: MeshLike,
     mode: str = "jnd",
     beta: float = 1.0,
     direction: Union[str, np.ndarray] = "normal",
@@ -130,6 +134,7 @@ def inject_noise(
     ``beta * roughness(v)`` ("roughness") or ``beta * jnd(v; rnd dir)`` ("jnd", under ``scene`` and
     the JND ``settings`` as in `jnd`, or their fields as keywords). ``direction`` and ``seed`` as in
     `noise_pattern`. The mesh is not modified."""
+    mesh = as_mesh(mesh)
     settings = resolve(settings, JndSettings(), **conveniences)
     if mode not in MODES:
         raise _core.InputError(f"mode must be one of {', '.join(MODES)}, got {mode!r}")
@@ -158,7 +163,7 @@ class NoiseCalibration:
 
 
 def calibrate_noise(
-    mesh: _core.Mesh,
+    mesh: MeshLike,
     mode: Union[str, Iterable[str]] = "all",
     scene: SceneLike = None,
     direction: Union[str, np.ndarray] = "normal",
@@ -174,6 +179,7 @@ def calibrate_noise(
     S = 1 (the paper's Fig. 9 protocol with the model as observer) and the MRMS it then injects.
     All modes share the seed's pattern of signs and directions, hence one JND profile (under the JND
     ``settings``, or their fields as keywords). Returns {mode: NoiseCalibration}."""
+    mesh = as_mesh(mesh)
     settings = resolve(settings, JndSettings(), **conveniences)
     modes = MODES if mode == "all" else ((mode,) if isinstance(mode, str) else tuple(mode))
     for m in modes:

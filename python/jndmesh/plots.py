@@ -11,11 +11,13 @@ from typing import Optional, Sequence, Union
 import numpy as np
 
 from ._files import atomic_write
+from .extras import require
 from .scene import SceneLike
 from .model import csf, discrimination
 
 
 def _figure():
+    require("pictures", "plots")
     import matplotlib
 
     matplotlib.use("Agg", force=False)

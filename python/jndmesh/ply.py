@@ -11,10 +11,11 @@ import numpy as np
 
 from . import _core
 from ._files import atomic_write
+from .extras import require
 
 
 def _colours(values: np.ndarray, colormap: str) -> np.ndarray:
-    from matplotlib import colormaps
+    from matplotlib import colormaps  # write_ply required it
 
     v = np.asarray(values, dtype=np.float64)
     finite = np.isfinite(v)
@@ -29,6 +30,7 @@ def write_ply(path, vertices: np.ndarray, faces: np.ndarray, vertex_properties: 
               face_properties: Optional[Dict[str, np.ndarray]] = None, colormap: str = "viridis") -> None:
     """Write ``vertices`` (N, 3, as float64 ``x y z``), ``faces`` (M, 3) and float properties (names of
     letters, digits and underscores; NaN allowed) to ``path``."""
+    require("pictures", "PLY output (its colour maps)")
     V = np.asarray(vertices, dtype=np.float64)
     F = np.asarray(faces, dtype=np.int32)
     if V.ndim != 2 or V.shape[1] != 3 or F.ndim != 2 or F.shape[1] != 3:

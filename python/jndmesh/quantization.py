@@ -34,13 +34,14 @@ from typing import Dict, List, Optional, Sequence, Union
 import numpy as np
 
 from . import _core
+from .meshlike import MeshLike, as_mesh, is_mesh_like
 from .jnd import jnd_many
 from .scene import SceneLike
 from .settings import JndSettings, resolve
 from ._checks import integer, real
 from .visibility import check_minkowski_exponent, minkowski_score
 
-MeshOrMeshes = Union[_core.Mesh, Sequence[_core.Mesh]]
+MeshOrMeshes = Union[MeshLike, Sequence[MeshLike]]
 #: gltfpack's ``-vp`` accepts 1..16 bits.
 GLTFPACK_MAX_BITS = 16
 
@@ -81,11 +82,15 @@ def _check_bits(bits) -> int:
 
 
 def _as_list(meshes: MeshOrMeshes) -> List[_core.Mesh]:
-    if isinstance(meshes, _core.Mesh):
-        return [meshes]
-    out = list(meshes)
-    if not out or not all(isinstance(m, _core.Mesh) for m in out):
-        raise _core.InputError("expected a jndmesh.Mesh or a non-empty sequence of them")
+    if is_mesh_like(meshes):
+        return [as_mesh(meshes)]
+    try:
+        out = [as_mesh(m) for m in meshes]
+    except TypeError:  # not iterable
+        out = []
+    if not out:
+        raise _core.InputError(f"expected a mesh (jndmesh.Mesh, (vertices, faces), trimesh, ...) or a non-empty "
+                               f"sequence of them, got {type(meshes).__name__}")
     return out
 
 
@@ -98,8 +103,9 @@ def quantization_grid(meshes: MeshOrMeshes) -> QuantizationGrid:
     return QuantizationGrid(origin=lo, side=side if side > 0 else 1.0)
 
 
-def quantize(mesh: _core.Mesh, bits: int, grid: Optional[QuantizationGrid] = None) -> np.ndarray:
+def quantize(mesh: MeshLike, bits: int, grid: Optional[QuantizationGrid] = None) -> np.ndarray:
     """The vertices of ``mesh`` quantized at ``bits`` per coordinate on ``grid`` (default: its own cube)."""
+    mesh = as_mesh(mesh)
     return (grid or quantization_grid(mesh)).quantize(mesh.vertices, bits)
 
 

@@ -14,23 +14,26 @@ from typing import Optional, Union
 import numpy as np
 
 from . import _core
+from .meshlike import MeshLike, as_mesh
+from .extras import require
 from ._checks import integer, real
 from ._files import atomic_write
 from .scene import SceneLike
 from .scene import Scene, as_scene_dict
 
 
-def rasterize(mesh: _core.Mesh, scene: SceneLike = None, width: Optional[int] = None, height: Optional[int] = None,
+def rasterize(mesh: MeshLike, scene: SceneLike = None, width: Optional[int] = None, height: Optional[int] = None,
               normals: Optional[np.ndarray] = None) -> dict:
     """The raw rendering: ``shading`` (H, W) Y in [0, 1] (NaN: background), ``face`` (H, W) (-1: background),
     ``barycentric`` (H, W, 3), ``seconds``."""
     # Checked here: a negative size rendered at the display's silently, 1e30 gave pybind11's TypeError.
+    mesh = as_mesh(mesh)
     w = 0 if width is None else integer("width", width, 1, 2**31 - 1)  # the core checks the image size
     h = 0 if height is None else integer("height", height, 1, 2**31 - 1)
     return _core.render(mesh, as_scene_dict(scene), w, h, None if normals is None else _normals(mesh, normals))
 
 
-def _normals(mesh: _core.Mesh, normals) -> np.ndarray:
+def _normals(mesh: MeshLike, normals) -> np.ndarray:
     """Per-vertex shading normals, (N, 3) finite, or InputError."""
     n = np.asarray(normals, dtype=np.float64)
     if n.shape != (mesh.n_vertices, 3) or not np.all(np.isfinite(n)):
@@ -40,10 +43,9 @@ def _normals(mesh: _core.Mesh, normals) -> np.ndarray:
 
 def _colormap(name: str):
     """matplotlib's colormap ``name``, or InputError naming the choices (checked before any work)."""
-    try:
-        from matplotlib import colormaps
-    except ImportError as exc:  # pragma: no cover - the test environment has it
-        raise ImportError("value maps need matplotlib: pip install 'jndmesh[pictures]'") from exc
+    require("pictures", "value maps (colormap)")
+    from matplotlib import colormaps
+
     if not isinstance(name, str) or name not in colormaps:
         some = ", ".join(sorted(c for c in colormaps if not c.endswith("_r"))[:12])
         raise _core.InputError(f"unknown colormap {name!r} (matplotlib's, e.g. {some}, ...)")
@@ -51,7 +53,7 @@ def _colormap(name: str):
 
 
 def render(
-    mesh: _core.Mesh,
+    mesh: MeshLike,
     scene: SceneLike = None,
     values: Optional[np.ndarray] = None,
     colormap: str = "viridis",
@@ -67,6 +69,8 @@ def render(
     """A PIL image of ``mesh`` under ``scene``: its shading, or ``values`` (one per vertex, interpolated,
     or one per face) through ``colormap`` over [vmin, vmax] (default: the 2nd and 98th percentiles),
     modulated by the shading, with a colour bar. Saved as PNG to ``path`` when given."""
+    mesh = as_mesh(mesh)
+    require("pictures", "render")
     from PIL import Image, ImageDraw
 
     vmin = None if vmin is None else real("vmin", vmin)

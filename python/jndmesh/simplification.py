@@ -19,6 +19,7 @@ from typing import List, Optional
 import numpy as np
 
 from . import _core
+from .meshlike import MeshLike, as_mesh
 from ._checks import integer, real
 from .jnd import jnd
 from .scene import SceneLike
@@ -42,9 +43,10 @@ class Simplification:
     seconds: float
 
 
-def normal_jnd(mesh: _core.Mesh, scene: SceneLike = None, settings: Optional[JndSettings] = None, progress=None,
+def normal_jnd(mesh: MeshLike, scene: SceneLike = None, settings: Optional[JndSettings] = None, progress=None,
                **conveniences) -> np.ndarray:
     """Per-vertex min(jnd along +n, jnd along -n)."""
+    mesh = as_mesh(mesh)
     settings = resolve(settings, JndSettings(), **conveniences)
     n = np.asarray(mesh.vertex_normals, dtype=np.float64).copy()
     n[~n.any(axis=1)] = (0.0, 0.0, 1.0)
@@ -54,7 +56,7 @@ def normal_jnd(mesh: _core.Mesh, scene: SceneLike = None, settings: Optional[Jnd
 
 
 def simplify(
-    mesh: _core.Mesh,
+    mesh: MeshLike,
     scene: SceneLike = None,
     target_faces: Optional[int] = None,
     settings: Optional[JndSettings] = None,
@@ -72,6 +74,7 @@ def simplify(
     widens (doubling, then bisecting) while S stays <= 1, keeping the smallest invisible result
     (``max_attempts`` decimations in all). ``settings``: the JND's (default ``JndSettings()``), or its
     fields as keywords."""
+    mesh = as_mesh(mesh)
     settings = resolve(settings, JndSettings(), **conveniences)
     # A bound on the decimations: max_attempts = 10**30 ran the retry loop past any time limit.
     max_attempts = integer("max_attempts", max_attempts, 1, 64)
@@ -115,9 +118,10 @@ def simplify(
                           seconds=best[2])
 
 
-def quadric_decimate(mesh: _core.Mesh, target_faces: int,
+def quadric_decimate(mesh: MeshLike, target_faces: int,
                      max_normal_deviation_deg: float = _D["max_normal_deviation_deg"]) -> _core.Mesh:
     """Plain quadric-error decimation (OpenMesh's ModQuadricT) to ``target_faces``: the baseline."""
+    mesh = as_mesh(mesh)
     target_faces = integer("target_faces", target_faces, 1, 2**62)
     max_normal_deviation_deg = real("max_normal_deviation_deg", max_normal_deviation_deg, 0.0, 180.0)
     d = _core.quadric_decimate(mesh, target_faces, max_normal_deviation_deg)

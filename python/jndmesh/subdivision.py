@@ -18,6 +18,7 @@ from typing import Callable, List, Optional
 import numpy as np
 
 from . import _core
+from .meshlike import MeshLike, as_mesh
 from ._checks import real
 from .scene import SceneLike
 from .scene import as_scene_dict
@@ -43,7 +44,7 @@ class Subdivision:
 
 
 def adaptive_subdivide(
-    mesh: _core.Mesh,
+    mesh: MeshLike,
     scene: SceneLike = None,
     max_faces: Optional[int] = None,
     criterion: str = "visibility",
@@ -62,6 +63,7 @@ def adaptive_subdivide(
     returning False raises jndmesh.Cancelled."""
     # Integers are checked here against the C++ types too (10**20 faces gave pybind11's "incompatible
     # function arguments"); a budget beyond 2**62 faces is no budget at all.
+    mesh = as_mesh(mesh)
     if max_faces is not None and (isinstance(max_faces, bool) or not isinstance(max_faces, (int, np.integer))
                                   or not 1 <= max_faces <= 2**62):
         raise _core.InputError(f"max_faces must be an integer in [1, 2**62], got {max_faces!r}")
@@ -83,11 +85,12 @@ def adaptive_subdivide(
                        visible_faces=d["visible_faces"], seconds=d["seconds"])
 
 
-def normalized_contrast(mesh: _core.Mesh, scene: SceneLike = None, reference: Optional[_core.Mesh] = None,
+def normalized_contrast(mesh: MeshLike, scene: SceneLike = None, reference: Optional[_core.Mesh] = None,
                         normals: Optional[np.ndarray] = None) -> np.ndarray:
     """Per-face ``c · csf(f, l)`` (Eq. 20's criterion) with the camera and luminance fitted to ``reference``
     (default: the mesh itself), shaded with ``normals`` (default: the mesh's area-weighted normals). For a
     refined mesh, pass the original as reference and ``Subdivision.normals``."""
+    mesh = as_mesh(mesh)
     if reference is not None and not isinstance(reference, _core.Mesh):
         raise _core.InputError(f"reference must be a jndmesh.Mesh, got {type(reference).__name__}")
     if normals is not None:

@@ -9,6 +9,8 @@ from typing import Optional, Union
 import numpy as np
 
 from . import _core
+from .meshlike import MeshLike, as_mesh, is_mesh_like
+from .extras import require
 from .scene import SceneLike, as_scene_dict
 from .settings import JndSettings, resolve
 
@@ -60,7 +62,7 @@ def minkowski_score(theta: np.ndarray, p: float = 2.0) -> float:
 
 
 def visibility(
-    mesh: _core.Mesh,
+    mesh: MeshLike,
     distorted: Union[np.ndarray, _core.Mesh],
     scene: SceneLike = None,
     p: float = 2.0,
@@ -80,13 +82,13 @@ def visibility(
     ``probabilities=False`` skips the per-vertex detection probabilities (a second pass over the mesh)
     when only ϑ and S are needed.
     """
+    mesh = as_mesh(mesh)
     settings = resolve(settings, JndSettings(), **conveniences)
     V = np.asarray(mesh.vertices)
-    if isinstance(distorted, _core.Mesh):
-        try:
-            import igl
-        except ImportError as exc:  # pragma: no cover - the test environment has it
-            raise ImportError("visibility() against another mesh needs libigl: pip install 'jndmesh[geometry]'") from exc
+    if is_mesh_like(distorted):
+        distorted = as_mesh(distorted, "distorted")
+        require("geometry", "visibility() against another mesh")
+        import igl
 
         _, _, closest = igl.point_mesh_squared_distance(V, np.asarray(distorted.vertices), np.asarray(distorted.faces))
         displaced = np.asarray(closest, dtype=np.float64)

@@ -75,3 +75,41 @@ def test_wheel_installs_and_runs_in_a_new_venv(repaired_wheel, tmp_path):
     line = next(ln for ln in ldd.splitlines() if "libOpenMeshCore" in ln)
     assert "jndmesh.libs" in line, ldd
     assert run(venv / "bin" / "jndmesh", "info", "--json", cwd=tmp_path).count('"vertices": 2930') == 1
+
+
+def test_wheel_carries_its_licence_and_every_bundled_notice(repaired_wheel):
+    """jndmesh's licence in the metadata and .dist-info/licenses; a notice for each library auditwheel
+    vendored (OpenMesh, libgomp) and each one compiled in (Eigen, pybind11), in jndmesh/LICENSES."""
+    wheel, _ = repaired_wheel
+    z = zipfile.ZipFile(wheel)
+    names = z.namelist()
+    dist = next(n.split("/")[0] for n in names if n.split("/")[0].endswith(".dist-info"))
+    assert f"{dist}/licenses/LICENSE" in names
+    assert "BSD 3-Clause" in z.read(f"{dist}/licenses/LICENSE").decode()
+    meta = z.read(f"{dist}/METADATA").decode()
+    assert "License-Expression: BSD-3-Clause" in meta
+    notices = {"libOpenMesh": ("OpenMesh.txt", "BSD-3clause"), "libgomp": ("libgomp.txt", "GCC RUNTIME LIBRARY EXCEPTION")}
+    vendored = [n for n in names if n.startswith("jndmesh.libs/") and not n.endswith("/")]
+    assert vendored
+    for lib in vendored:
+        (key,) = [k for k in notices if k in lib]  # a vendored library without a notice fails here
+        notice, says = notices[key]
+        assert says in z.read(f"jndmesh/LICENSES/{notice}").decode(), (lib, notice)
+    assert "MPL-2" in z.read("jndmesh/LICENSES/Eigen.txt").decode()
+    assert "Redistribution and use in source and binary forms" in z.read("jndmesh/LICENSES/pybind11.txt").decode()
+    readme = z.read("jndmesh/LICENSES/README.md").decode()
+    for component in ("OpenMesh", "libgomp", "Eigen", "pybind11"):
+        assert component in readme
+
+
+def test_sdist_carries_the_licence_and_the_notices(tmp_path):
+    code = "import sys; from scikit_build_core.build import build_sdist; print(build_sdist(sys.argv[1]))"
+    name = run(sys.executable, "-c", code, tmp_path, cwd=ROOT).split()[-1]
+    import tarfile
+
+    with tarfile.open(tmp_path / name) as tar:
+        names = tar.getnames()
+    top = names[0].split("/")[0]
+    assert f"{top}/LICENSE" in names
+    assert f"{top}/python/jndmesh/LICENSES/OpenMesh.txt" in names
+    assert not any("/build/" in n or "/.venv/" in n for n in names)

@@ -17,6 +17,7 @@ import argparse
 import sys
 
 from .. import Error, __version__
+from ..extras import MissingExtra, require
 from . import apply, inspect, library, picture, profile
 from .context import CommandContext
 
@@ -37,11 +38,13 @@ def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
+        for extra, what in args.extras(args) if hasattr(args, "extras") else ():
+            require(extra, what)  # before any work (a base install lacks them)
         return args.func(CommandContext(args))
     except KeyboardInterrupt:
         print(f"jndmesh {args.command}: interrupted", file=sys.stderr)
         return 130
-    except (Error, OSError, ValueError, TypeError, OverflowError) as exc:
+    except (Error, MissingExtra, OSError, ValueError, TypeError, OverflowError) as exc:
         # One line whatever failed (an option beyond what the core takes gave pybind11's many-line
         # "incompatible function arguments", with the whole scene); --debug shows the traceback.
         if args.debug:

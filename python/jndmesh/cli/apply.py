@@ -121,7 +121,9 @@ def register(sub) -> None:
     p.add_argument("--out", help="write the quantized mesh here")
     p.add_argument("--draco", help="also write a Draco file at that level (checked after decoding)")
     p.add_argument("--plot", help="plot S against the levels tried, the optimum marked (Fig. 10), to this PNG")
-    p.set_defaults(func=run_quantize)
+    # The optional parts its options need, checked before the work (extras.require).
+    p.set_defaults(func=run_quantize, extras=lambda a: ([("draco", "quantize --draco")] if a.draco else [])
+                   + ([("pictures", "quantize --plot")] if a.plot else []))
     p = sub.add_parser("subdivide", help="perceptually adaptive subdivision (paper §5.3)")
     add_common(p)
     p.add_argument("--max-faces", type=int, help="face budget")

@@ -82,4 +82,5 @@ def register(sub) -> None:
     x.add_argument("--scheduler", help="run on the Dask scheduler at this address (tcp://host:port)")
     add_scene_options(p, model=True)
     add_bit_options(p)
-    p.set_defaults(func=run_batch)
+    p.set_defaults(func=run_batch, extras=lambda a: [("dask", "batch --dask" if a.dask else "batch --scheduler")]
+                   if a.dask or a.scheduler else [])

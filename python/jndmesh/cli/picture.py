@@ -48,4 +48,4 @@ def register(sub) -> None:
     p.add_argument("--width", type=int)
     p.add_argument("--height", type=int)
     p.add_argument("--out", help="PNG path (default: MESH_VALUES.png)")
-    p.set_defaults(func=run_render)
+    p.set_defaults(func=run_render, extras=lambda a: [("pictures", "jndmesh render")])
