@@ -38,7 +38,7 @@ from .draco import DracoResult, draco_roundtrip, encode_draco
 from .subdivision import Subdivision, adaptive_subdivide, normalized_contrast
 from .simplification import Simplification, normal_jnd, quadric_decimate, simplify
 from .render import rasterize, render
-from . import batch, plots
+from . import batch, gltf, plots
 from .model import (
     analyze,
     csf,

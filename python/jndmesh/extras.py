@@ -13,6 +13,7 @@ EXTRAS: Dict[str, Tuple[Tuple[str, str], ...]] = {
     "pictures": (("PIL", "Pillow"), ("matplotlib", "matplotlib")),  # render, plots, csf, PLY colour maps
     "geometry": (("igl", "libigl"),),  # visibility against another connectivity, mrms / hausdorff
     "draco": (("DracoPy", "DracoPy"),),  # encode_draco, quantize --draco
+    "gltf": (("pygltflib", "pygltflib"),),  # glTF / GLB input, quantize_gltf
     "dask": (("distributed", "dask[distributed]"),),  # batch on Dask (client=, --dask, --scheduler)
 }
 

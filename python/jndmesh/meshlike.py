@@ -1,7 +1,8 @@
 """The meshes every entry point accepts (``MeshLike``), and the one conversion they all use: a
 jndmesh.Mesh as it is; a ``(vertices, faces)`` pair; a mesh object of another library (trimesh's
 ``vertices``/``faces``, Open3D's ``vertices``/``triangles``, meshio's ``points`` and triangle cells,
-pymeshlab's ``vertex_matrix()``/``face_matrix()``); or a path, loaded with :meth:`Mesh.load`.
+pymeshlab's ``vertex_matrix()``/``face_matrix()``); or a path, loaded with :meth:`Mesh.load` (glTF and
+GLB with :func:`jndmesh.gltf.read_gltf`: the scene's triangles in world space).
 
 The arrays are copied into the C++ mesh once, and the checks are :class:`Mesh`'s own (shapes, dtypes,
 indices, finite coordinates). Its ``vertices`` and ``faces`` are read-only views: give other libraries
@@ -48,7 +49,9 @@ def as_mesh(obj: MeshLike, what: str = "mesh") -> _core.Mesh:
     if isinstance(obj, _core.Mesh):
         return obj
     if isinstance(obj, (str, os.PathLike)):
-        return _core.Mesh.load(obj)
+        from .gltf import is_gltf, read_gltf
+
+        return read_gltf(obj) if is_gltf(obj) else _core.Mesh.load(obj)
     if _is_pair(obj):
         return _core.Mesh(np.asarray(obj[0]), np.asarray(obj[1]))
     arrays = _arrays(obj)

@@ -54,6 +54,8 @@ LIBRARY = {
     "visibility against a mesh": ("geometry", "jndmesh.visibility(M, jndmesh.Mesh(M.vertices, M.faces[:, ::-1].copy()))"),
     "mrms": ("geometry", "jndmesh.mrms(M, M)"),
     "encode_draco": ("draco", "jndmesh.encode_draco(M, 'out.drc')"),
+    "read_gltf": ("gltf", "jndmesh.gltf.read_gltf('model.glb')"),
+    "as_mesh of a .glb": ("gltf", "jndmesh.jnd('model.glb')"),
     "batch on Dask": ("dask", "jndmesh.batch.run([jndmesh.data.sample_mesh_path()], 'jnd', client=object(), out_dir='out')"),
 }
 
@@ -93,6 +95,8 @@ CLI = {
     "quantize --draco": ("draco", ["quantize", "--draco", "out.drc"]),
     "batch --dask": ("dask", ["batch", "SAMPLE", "--task", "jnd", "--out", "out", "--dask", "local"]),
     "visibility, other connectivity": ("geometry", ["visibility", "SAMPLE", "OTHER"]),
+    "analyze model.glb": ("gltf", ["analyze", "model.glb"]),
+    "quantize model.glb": ("gltf", ["quantize", "model.glb", "--out", "out.glb"]),
 }
 
 

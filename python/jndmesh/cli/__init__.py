@@ -18,6 +18,7 @@ import sys
 
 from .. import Error, __version__
 from ..extras import MissingExtra, require
+from ..gltf import is_gltf
 from . import apply, inspect, library, picture, profile
 from .context import CommandContext
 
@@ -40,6 +41,8 @@ def main(argv: list[str] | None = None) -> int:
     try:
         for extra, what in args.extras(args) if hasattr(args, "extras") else ():
             require(extra, what)  # before any work (a base install lacks them)
+        if is_gltf(getattr(args, "mesh", None)):
+            require("gltf", "glTF input")
         return args.func(CommandContext(args))
     except KeyboardInterrupt:
         print(f"jndmesh {args.command}: interrupted", file=sys.stderr)

@@ -36,9 +36,36 @@ def run_noise(ctx: CommandContext) -> int:
                               + (f" -> {info['out']}" if args.out else "")])
 
 
+def run_quantize_gltf(ctx: CommandContext) -> int:
+    """quantize MESH.glb --out OUT.glb [--draco]: the scene written back at the lowest invisible level."""
+    args = ctx.args
+    from ..gltf import quantize_gltf
+    from ..quantization import DEFAULT_SETTINGS, GLTFPACK_MAX_BITS
+
+    draco = args.draco is True
+    levels = [b for b in bits(args) if draco or b <= GLTFPACK_MAX_BITS]
+    q = quantize_gltf(ctx.path, args.out, ctx.scene, draco=draco, bits=args.bits, levels=levels,
+                      settings=ctx.settings(DEFAULT_SETTINGS), progress=ctx.progress("quantize (JND per level)"))
+    info = {"mesh": str(ctx.path), "out": str(q.out), "bits": q.bits, "score": q.score, "extension": q.extension,
+            "scores": {str(b): s for b, s in q.scores.items()}, "bytes": q.size, "input_bytes": q.original_size}
+    below = q.scores.get(q.bits - 1)
+    return ctx.emit(info, [f"{q.out}: {q.bits} bits per coordinate ({q.extension}), S = {q.score:.3g}"
+                           + (f" (S = {below:.3g} at {q.bits - 1} bits)" if below is not None else ""),
+                           f"{q.size:,} bytes against {q.original_size:,} for the input"])
+
+
 def run_quantize(ctx: CommandContext) -> int:
     args = ctx.args
+    from ..gltf import is_gltf
     from ..quantization import DEFAULT_SETTINGS, select_quantization
+
+    if is_gltf(ctx.path) and args.out and is_gltf(args.out):
+        if isinstance(args.draco, str) or args.plot:
+            raise InputError("quantize MESH.glb --out OUT.glb takes --draco without a file name, and no --plot")
+        return run_quantize_gltf(ctx)
+    if args.draco is True:
+        raise InputError("--draco without a file name Draco-compresses a glTF output (MESH.glb --out OUT.glb); "
+                         "give --draco F.drc otherwise")
 
     path, mesh = ctx.path, ctx.mesh
     settings = ctx.settings(DEFAULT_SETTINGS)
@@ -118,8 +145,12 @@ def register(sub) -> None:
     add_common(p, model=True)
     add_bit_options(p)
     p.add_argument("--bits", type=int, help="evaluate only this level (score, and --out the quantized mesh)")
-    p.add_argument("--out", help="write the quantized mesh here")
-    p.add_argument("--draco", help="also write a Draco file at that level (checked after decoding)")
+    p.add_argument("--out", help="write the quantized mesh here (a glTF MESH to .glb/.gltf: the whole scene, its "
+                                 "positions as KHR_mesh_quantization, everything else kept)")
+    p.add_argument("--draco", nargs="?", const=True, metavar="F.drc",
+                   help="also write a Draco file at that level (checked after decoding); without a file name, for a "
+                        "glTF MESH and --out OUT.glb/.gltf: Draco-compress the positions (KHR_draco_mesh_compression) "
+                        "instead of KHR_mesh_quantization")
     p.add_argument("--plot", help="plot S against the levels tried, the optimum marked (Fig. 10), to this PNG")
     # The optional parts its options need, checked before the work (extras.require).
     p.set_defaults(func=run_quantize, extras=lambda a: ([("draco", "quantize --draco")] if a.draco else [])

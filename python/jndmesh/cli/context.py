@@ -38,7 +38,9 @@ class CommandContext:
 
     @functools.cached_property
     def mesh(self) -> Mesh:
-        return Mesh.load(self.path)
+        from ..meshlike import as_mesh  # OBJ, OFF, PLY, STL, OM, and glTF / GLB
+
+        return as_mesh(self.path)
 
     @functools.cached_property
     def scene(self) -> Scene:
