@@ -150,11 +150,13 @@ void bind_applications(py::module_& m) {
       "Plain quadric-error decimation (OpenMesh ModQuadricT) to target_faces.");
   m.def(
       "render",
-      [](const Mesh& mesh, const py::object& scene, int width, int height, const std::optional<RowMatrixX3d>& normals) {
+      [](const Mesh& mesh, const py::object& scene, int width, int height, const std::optional<RowMatrixX3d>& normals,
+         bool frame) {
         const Scene s = scene_or_default(scene);
         RenderOptions o;
         o.width = width;
         o.height = height;
+        o.frame = frame;
         RenderImage img;
         {
           py::gil_scoped_release release;
@@ -169,7 +171,9 @@ void bind_applications(py::module_& m) {
         return d;
       },
       py::arg("mesh"), py::arg("scene"), py::arg("width"), py::arg("height"), py::arg("normals") = py::none(),
-      "Z-buffer rendering as the model sees the mesh: per-pixel shading, face and barycentrics.");
+      py::arg("frame") = false,
+      "Z-buffer rendering as the model sees the mesh: per-pixel shading, face and barycentrics (frame: the field "
+      "of view narrowed to the mesh, for pictures).");
   m.def(
       "normalized_contrast",
       [](const RowMatrixX3d& V, const RowMatrixX3i& F, const py::object& scene, const Mesh& reference,

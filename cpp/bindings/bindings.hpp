@@ -136,6 +136,20 @@ void vector_property(py::class_<T>& c, const char* name, Vector T::*member, cons
       doc);
 }
 
+/// A read-only property `old_name` that returns `new_name` with a DeprecationWarning (a renamed field).
+template <class T>
+void deprecated_alias(py::class_<T>& c, const char* old_name, const char* new_name) {
+  const std::string message = std::string(old_name) + " is deprecated: use " + new_name;
+  const std::string target = new_name;
+  c.def_property_readonly(
+      old_name,
+      [message, target](py::object self) -> py::object {
+        if (PyErr_WarnEx(PyExc_DeprecationWarning, message.c_str(), 1) < 0) throw py::error_already_set();
+        return self.attr(target.c_str());
+      },
+      ("Deprecated alias of " + target + ".").c_str());
+}
+
 /// Binds the row-major Eigen matrix member `member` of T as a read-only (rows, cols) view property.
 template <class T, class Matrix>
 void matrix_property(py::class_<T>& c, const char* name, Matrix T::*member, const char* doc) {

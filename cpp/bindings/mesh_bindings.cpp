@@ -223,12 +223,13 @@ as text. The file is written to a temporary name and renamed: an error never lea
           },
           "(M,) face areas; read-only view.")
       .def_property_readonly(
-          "face_adjacency",
+          "triangle_triangle_adjacency",
           [](py::object self) {
             const auto& mesh = self.cast<const Mesh&>();
             return readonly_view(mesh.face_adjacency().data(), mesh.n_faces(), 3, self);
           },
-          "(M, 3) int32: entry (f, i) is the face across edge (F[f, i], F[f, (i + 1) % 3]), -1 on a boundary.")
+          "(M, 3) int32, libigl's triangle_triangle_adjacency layout: entry (f, i) is the face across edge "
+          "(F[f, i], F[f, (i + 1) % 3]), -1 on a boundary.")
       .def_property_readonly("vertex_faces", &Mesh::vertex_faces, py::return_value_policy::reference_internal,
                              "One-ring faces of each vertex (Adjacency).")
       .def_property_readonly("vertex_neighbors", &Mesh::vertex_neighbors, py::return_value_policy::reference_internal,
@@ -265,6 +266,9 @@ as text. The file is written to a temporary name and renamed: an error never lea
                " faces>";
       });
 
+  // trimesh's face_adjacency is a list of face pairs, not this layout: the old name stays, deprecated.
+  auto mesh_class = py::reinterpret_borrow<py::class_<Mesh>>(m.attr("Mesh"));
+  deprecated_alias(mesh_class, "face_adjacency", "triangle_triangle_adjacency");
   m.def("supported_extensions", &jndmesh::supported_extensions, "File extensions Mesh.load and Mesh.save accept.");
 }
 

@@ -326,7 +326,9 @@ void bind_model(py::module_& m) {
   vector_property(fa, "frequency", &FaceAnalysis::frequency, "Spatial frequency (cpd); NaN where c = 0.");
   vector_property(fa, "regularity", &FaceAnalysis::regularity, "Visual regularity r (Eq. 12).");
   vector_property(fa, "normalized_contrast", &FaceAnalysis::normalized_contrast, "c · csf(f, l).");
-  vector_property(fa, "threshold", &FaceAnalysis::threshold, "Contrast threshold T (Eq. 14); NaN where c = 0.");
+  vector_property(fa, "contrast_threshold", &FaceAnalysis::threshold,
+                  "Contrast threshold T (Eq. 14), a contrast (JndResult.threshold is a distance); NaN where c = 0.");
+  deprecated_alias(fa, "threshold", "contrast_threshold");
   vector_property(fa, "degenerate", &FaceAnalysis::degenerate,
                   "(M,) zero-area faces and faces whose extremes came from the sampling fallback.", true);
   matrix_property(fa, "brightest", &FaceAnalysis::brightest, "(M, 3) brightest point of each face.");
@@ -374,7 +376,9 @@ void bind_model(py::module_& m) {
   vector_property(ea, "contrast", &EdgeAnalysis::contrast, "Contrast between the edge's two faces.");
   vector_property(ea, "frequency", &EdgeAnalysis::frequency, "Spatial frequency (cpd); NaN where c = 0.");
   vector_property(ea, "normalized_contrast", &EdgeAnalysis::normalized_contrast, "c · csf(f).");
-  vector_property(ea, "threshold", &EdgeAnalysis::threshold, "Threshold; NaN where c = 0.");
+  vector_property(ea, "contrast_threshold", &EdgeAnalysis::threshold,
+                  "Contrast threshold (the flat model's, a contrast); NaN where c = 0.");
+  deprecated_alias(ea, "threshold", "contrast_threshold");
   matrix_property(ea, "edges", &EdgeAnalysis::edges, "(E, 2) vertex indices of each interior edge.");
   matrix_property(ea, "faces", &EdgeAnalysis::faces, "(E, 2) the two faces of each edge.");
   ea.def_readonly("global_luminance", &EdgeAnalysis::global_luminance)

@@ -55,8 +55,19 @@ RenderImage render(const Mesh& mesh, const Scene& scene, const RenderOptions& op
   const auto& F = mesh.faces();
   const Frame cam = camera_frame(scene, mesh);
   const double W = img.width, H = img.height;
-  const double scale = 0.5 * H / view.tan_half_fov;  // pixels per unit of x / depth (square pixels)
   const double near = 1e-9 * std::max(1.0, mesh.bounding_box().diagonal());
+  double tan_half = view.tan_half_fov;
+  if (options.frame) {
+    // The smallest half-field that holds every vertex in front of the camera, 5 % to spare on each side.
+    double t = 0.0;
+    for (Eigen::Index i = 0; i < static_cast<Eigen::Index>(mesh.n_vertices()); ++i) {
+      const Eigen::Vector3d d = V.row(i).transpose() - cam.eye;
+      const double z = d.dot(cam.forward);
+      if (z > near) t = std::max({t, std::fabs(d.dot(cam.up)) / z, std::fabs(d.dot(cam.right)) / z * H / W});
+    }
+    if (t > 0.0 && std::isfinite(t)) tan_half = t / 0.9;
+  }
+  const double scale = 0.5 * H / tan_half;  // pixels per unit of x / depth (square pixels)
 
   // Project every vertex: screen x, y (pixel units, y down) and depth along the view direction.
   const auto nv = static_cast<Eigen::Index>(mesh.n_vertices());

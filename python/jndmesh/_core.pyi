@@ -86,9 +86,9 @@ class Mesh:
         Length of the bounding-box diagonal (the scene scale D of MODEL_NOTES).
         """
     @property
-    def face_adjacency(self) -> numpy.ndarray:
+    def face_adjacency(self) -> typing.Any:
         """
-        (M, 3) int32: entry (f, i) is the face across edge (F[f, i], F[f, (i + 1) % 3]), -1 on a boundary.
+        Deprecated alias of triangle_triangle_adjacency.
         """
     @property
     def face_areas(self) -> numpy.ndarray:
@@ -111,6 +111,11 @@ class Mesh:
     @property
     def n_vertices(self) -> int:
         ...
+    @property
+    def triangle_triangle_adjacency(self) -> numpy.ndarray:
+        """
+        (M, 3) int32, libigl's triangle_triangle_adjacency layout: entry (f, i) is the face across edge (F[f, i], F[f, (i + 1) % 3]), -1 on a boundary.
+        """
     @property
     def two_ring_faces(self) -> Adjacency:
         """
@@ -157,6 +162,11 @@ class FaceAnalysis:
     def contrast(self) -> typing.Any:
         """
         Michelson contrast c.
+        """
+    @property
+    def contrast_threshold(self) -> typing.Any:
+        """
+        Contrast threshold T (Eq. 14), a contrast (JndResult.threshold is a distance); NaN where c = 0.
         """
     @property
     def darkest(self) -> numpy.ndarray:
@@ -213,7 +223,7 @@ class FaceAnalysis:
     @property
     def threshold(self) -> typing.Any:
         """
-        Contrast threshold T (Eq. 14); NaN where c = 0.
+        Deprecated alias of contrast_threshold.
         """
 class EdgeAnalysis:
     """
@@ -231,6 +241,11 @@ class EdgeAnalysis:
     def contrast(self) -> typing.Any:
         """
         Contrast between the edge's two faces.
+        """
+    @property
+    def contrast_threshold(self) -> typing.Any:
+        """
+        Contrast threshold (the flat model's, a contrast); NaN where c = 0.
         """
     @property
     def edges(self) -> numpy.ndarray:
@@ -269,7 +284,7 @@ class EdgeAnalysis:
     @property
     def threshold(self) -> typing.Any:
         """
-        Threshold; NaN where c = 0.
+        Deprecated alias of contrast_threshold.
         """
 class JndResult:
     """
@@ -423,9 +438,9 @@ def refinement_directions(normal: typing.Annotated[numpy.typing.ArrayLike, numpy
     """
     A grazing band's refinement lights (rows) around its best light: light_index n_set + k is row k.
     """
-def render(mesh: Mesh, scene: typing.Any, width: typing.SupportsInt | typing.SupportsIndex, height: typing.SupportsInt | typing.SupportsIndex, normals: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 3]"] | None = None) -> dict:
+def render(mesh: Mesh, scene: typing.Any, width: typing.SupportsInt | typing.SupportsIndex, height: typing.SupportsInt | typing.SupportsIndex, normals: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 3]"] | None = None, frame: bool = False) -> dict:
     """
-    Z-buffer rendering as the model sees the mesh: per-pixel shading, face and barycentrics.
+    Z-buffer rendering as the model sees the mesh: per-pixel shading, face and barycentrics (frame: the field of view narrowed to the mesh, for pictures).
     """
 def require_memory(nbytes: typing.SupportsInt | typing.SupportsIndex, what: str) -> None:
     """

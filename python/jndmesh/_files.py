@@ -32,9 +32,12 @@ def atomic_write(path: Union[str, os.PathLike], write: Callable[[Path], None], p
         from . import _core
 
         raise _core.MeshIOError(f"'{path}': not a regular file (a device, FIFO or socket): refusing to replace it")
-    if parents:
-        path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".jndmesh-tmp-", suffix=path.suffix)
+    try:
+        if parents:
+            path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".jndmesh-tmp-", suffix=path.suffix)
+    except OSError as exc:  # named by the path asked for, not by the temporary file
+        _cannot_write(path, exc)
     os.close(fd)
     try:
         write(Path(tmp))
@@ -45,7 +48,19 @@ def atomic_write(path: Union[str, os.PathLike], write: Callable[[Path], None], p
         finally:
             os.close(fd)
         os.replace(tmp, path)
+    except OSError as exc:
+        Path(tmp).unlink(missing_ok=True)
+        _cannot_write(path, exc)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
     return path
+
+
+def _cannot_write(path: Path, exc: OSError):
+    """MeshIOError naming ``path`` (an OSError from writing its temporary file names that file)."""
+    from . import _core
+
+    if isinstance(exc, _core.MeshIOError):
+        raise exc
+    raise _core.MeshIOError(f"'{path}': cannot write it ({exc.strerror or exc})") from None

@@ -193,18 +193,18 @@ def _run_task(job: Job, mesh) -> tuple:
     if job.task == "analyze":
         a = analyze(mesh, job.scene)
         if isinstance(a, _core.EdgeAnalysis):
-            thr = np.asarray(a.threshold)
+            thr = np.asarray(a.contrast_threshold)
             figures = {"mean_contrast": float(np.mean(a.contrast)) if len(a) else None,
                        "median_threshold": float(np.nanmedian(thr)) if np.isfinite(thr).any() else None,
                        "visible_faces": int(np.sum(np.asarray(a.normalized_contrast) > 1)), "degenerate_faces": 0}
-            return figures, {"contrast": a.contrast, "threshold": a.threshold, "edges": a.edges}
-        thr = np.asarray(a.threshold)
+            return figures, {"contrast": a.contrast, "threshold": a.contrast_threshold, "edges": a.edges}
+        thr = np.asarray(a.contrast_threshold)
         figures = {"mean_contrast": float(np.mean(a.contrast)),
                    "median_threshold": float(np.nanmedian(thr)) if np.isfinite(thr).any() else None,
                    "visible_faces": int(np.sum(np.asarray(a.normalized_contrast) > 1)),
                    "degenerate_faces": int(a.n_degenerate)}
         return figures, {"contrast": a.contrast, "frequency": a.frequency, "regularity": a.regularity,
-                         "threshold": a.threshold}
+                         "threshold": a.contrast_threshold}
     lights = job.settings.lights
     if job.task == "jnd":
         r = jnd(mesh, job.scene, settings=job.settings)

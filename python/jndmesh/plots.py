@@ -73,8 +73,9 @@ def plot_quantization(result, path=None, title: str = ""):
     fig = _figure()
     ax = fig.add_subplot()
     bits = sorted(result.scores)
-    ax.semilogy(bits, [result.scores[b] for b in bits], "o-", label="S")
-    ax.axhline(1.0, color="grey", ls="--", lw=1)
+    ax.semilogy(bits, [result.scores[b] for b in bits], "o-", label="S at each level tried")
+    ax.axhline(1.0, color="grey", ls="--", lw=1, label="S = 1 (visible above)")
+    ax.set_xticks(range(min(bits), max(bits) + 1) if bits else [])  # every level, integer ticks
     if result.bits is not None:
         ax.semilogy([result.bits], [result.scores[result.bits]], "o", ms=12, mfc="none", color="C3",
                     label=f"optimal: {result.bits} bits")

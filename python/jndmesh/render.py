@@ -23,14 +23,17 @@ from .scene import Scene, as_scene_dict
 
 
 def rasterize(mesh: MeshLike, scene: SceneLike = None, width: Optional[int] = None, height: Optional[int] = None,
-              normals: Optional[np.ndarray] = None) -> dict:
-    """The raw rendering: ``shading`` (H, W) Y in [0, 1] (NaN: background), ``face`` (H, W) (-1: background),
-    ``barycentric`` (H, W, 3), ``seconds``."""
+              normals: Optional[np.ndarray] = None, frame: bool = False) -> dict:
+    """The raw rendering from the scene's camera: ``shading`` (H, W) Y in [0, 1] (NaN: background), ``face``
+    (H, W) (-1: background), ``barycentric`` (H, W, 3), ``seconds``. ``frame``: the field of view narrowed so
+    that the mesh fills the image (the camera's position and direction kept; the model's own view, its
+    pixel sizes, is the unframed one)."""
     # Checked here: a negative size rendered at the display's silently, 1e30 gave pybind11's TypeError.
     mesh = as_mesh(mesh)
     w = 0 if width is None else integer("width", width, 1, 2**31 - 1)  # the core checks the image size
     h = 0 if height is None else integer("height", height, 1, 2**31 - 1)
-    return _core.render(mesh, as_scene_dict(scene), w, h, None if normals is None else _normals(mesh, normals))
+    return _core.render(mesh, as_scene_dict(scene), w, h, None if normals is None else _normals(mesh, normals),
+                        bool(frame))
 
 
 def _normals(mesh: MeshLike, normals) -> np.ndarray:
@@ -52,6 +55,38 @@ def _colormap(name: str):
     return colormaps[name]
 
 
+#: The pictures' background: a neutral mid grey (lit white and unlit black surfaces both stand out).
+BACKGROUND = (128, 128, 128)
+
+
+def _with_colorbar(img, cmap, lo: float, hi: float, label: str, bg):
+    """``img`` with a vertical colour bar on its right: the ramp from ``lo`` (bottom) to ``hi`` (top), five
+    ticks with their values, and ``label`` as its title."""
+    from PIL import Image, ImageDraw, ImageFont
+
+    size = max(11, img.height // 40)
+    font = ImageFont.load_default(size=size)
+    bar_w, pad = max(14, img.width // 50), max(8, img.height // 60)
+    labels = [f"{lo + (hi - lo) * k / 4:.3g}" for k in range(5)]
+    text_w = max(int(font.getlength(t)) for t in labels + [label or ""])
+    canvas = Image.new("RGB", (img.width + 3 * pad + bar_w + text_w + pad, img.height), tuple(int(c) for c in bg))
+    canvas.paste(img, (0, 0))
+    top, h = 3 * pad + size, img.height - 6 * pad - size
+    ramp = cmap(np.linspace(1, 0, h))[:, :3]
+    strip = Image.fromarray((255 * np.repeat(ramp[:, None, :], bar_w, axis=1)).astype(np.uint8), "RGB")
+    x0 = img.width + pad
+    canvas.paste(strip, (x0, top))
+    draw = ImageDraw.Draw(canvas)
+    draw.rectangle([x0 - 1, top - 1, x0 + bar_w, top + h], outline="black")
+    for k, text in enumerate(labels):
+        y = top + h - 1 - round(k * (h - 1) / 4)
+        draw.line([x0 + bar_w, y, x0 + bar_w + pad // 2, y], fill="black")
+        draw.text((x0 + bar_w + pad, y - size // 2), text, fill="black", font=font)
+    if label:
+        draw.text((x0, pad), label, fill="black", font=font)
+    return canvas
+
+
 def render(
     mesh: MeshLike,
     scene: SceneLike = None,
@@ -65,13 +100,16 @@ def render(
     vmax: Optional[float] = None,
     colorbar: bool = True,
     label: str = "",
+    frame: bool = True,
+    background=BACKGROUND,
 ):
-    """A PIL image of ``mesh`` under ``scene``: its shading, or ``values`` (one per vertex, interpolated,
-    or one per face) through ``colormap`` over [vmin, vmax] (default: the 2nd and 98th percentiles),
-    modulated by the shading, with a colour bar. Saved as PNG to ``path`` when given."""
+    """A PIL image of ``mesh`` from the scene's camera, framed (``frame``: the mesh fills the picture) on a
+    neutral ``background``: its shading, or ``values`` (one per vertex, interpolated, or one per face)
+    through ``colormap`` over [vmin, vmax] (default: the 2nd and 98th percentiles), modulated by the shading,
+    with a colour bar titled ``label``, with ticks. Saved as PNG to ``path`` when given."""
     mesh = as_mesh(mesh)
     require("pictures", "render")
-    from PIL import Image, ImageDraw
+    from PIL import Image
 
     vmin = None if vmin is None else real("vmin", vmin)
     vmax = None if vmax is None else real("vmax", vmax)
@@ -79,14 +117,15 @@ def render(
         raise _core.InputError(f"vmin must be below vmax, got {vmin!r} and {vmax!r}")
     cmap = _colormap(colormap) if values is not None else None
     sc = scene if isinstance(scene, Scene) else (Scene.from_dict(scene) if isinstance(scene, dict) else Scene())
-    r = rasterize(mesh, sc, width, height, normals)
+    r = rasterize(mesh, sc, width, height, normals, frame=frame)
+    bg = np.asarray(background, dtype=np.float64).reshape(-1)[:3] * np.ones(3)
     Y, face, bc = r["shading"], r["face"], r["barycentric"]
     seen = face >= 0
     lum = sc.display.peak_luminance * sc.light.energy
     L = np.where(seen, sc.display.black_luminance + lum * np.nan_to_num(Y), sc.display.black_luminance)
     grey = np.clip(L / sc.display.peak_luminance, 0, 1) ** (1 / 2.2)
     if values is None:
-        rgb = np.repeat((255 * np.where(seen, grey, 1.0))[..., None], 3, axis=2)
+        rgb = np.where(seen[..., None], np.repeat((255 * grey)[..., None], 3, axis=2), bg)
     else:
         v = np.asarray(values, dtype=np.float64).ravel()
         if v.shape[0] == mesh.n_vertices:
@@ -103,23 +142,11 @@ def render(
         t = np.clip((pv - lo) / (hi - lo if hi > lo else 1.0), 0, 1)
         colour = cmap(np.where(finite, t, 0.0))[..., :3]
         shade = 0.35 + 0.65 * np.nan_to_num(Y)[..., None]  # keep the shape readable under the colours
-        rgb = np.where(seen[..., None], 255 * colour * shade, 255.0)
+        rgb = np.where(seen[..., None], 255 * colour * shade, bg)
         rgb = np.where((seen & ~np.isfinite(pv))[..., None], 160.0, rgb)  # undefined values: grey
     img = Image.fromarray(np.clip(rgb, 0, 255).astype(np.uint8), "RGB")
     if values is not None and colorbar:
-        bar_w, pad = max(12, img.width // 60), max(8, img.width // 100)
-        canvas = Image.new("RGB", (img.width + bar_w + 8 * pad, img.height), "white")
-        canvas.paste(img, (0, 0))
-        h = img.height - 4 * pad
-        ramp = cmap(np.linspace(1, 0, h))[:, :3]
-        strip = Image.fromarray((255 * np.repeat(ramp[:, None, :], bar_w, axis=1)).astype(np.uint8), "RGB")
-        canvas.paste(strip, (img.width + pad, 2 * pad))
-        draw = ImageDraw.Draw(canvas)
-        draw.text((img.width + 2 * pad + bar_w, 2 * pad), f"{hi:.3g}", fill="black")
-        draw.text((img.width + 2 * pad + bar_w, 2 * pad + h - 10), f"{lo:.3g}", fill="black")
-        if label:
-            draw.text((img.width + pad, pad // 2), label, fill="black")
-        img = canvas
+        img = _with_colorbar(img, cmap, lo, hi, label, bg)
     if path is not None:
         atomic_write(path, lambda tmp: img.save(tmp, format="PNG"))
     return img

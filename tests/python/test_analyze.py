@@ -289,8 +289,8 @@ def test_normalized_contrast_and_threshold(real_mesh, name):
         lit = c > 0
         np.testing.assert_allclose(a.normalized_contrast[lit], c[lit] * my_csf(f[lit], l), rtol=1e-12)
         assert np.all(a.normalized_contrast[~lit] == 0.0)
-        np.testing.assert_allclose(a.threshold[lit], my_threshold(c[lit], f[lit], l, r[lit]), rtol=1e-10)
-        assert np.all(np.isnan(a.threshold[~lit]))
+        np.testing.assert_allclose(a.contrast_threshold[lit], my_threshold(c[lit], f[lit], l, r[lit]), rtol=1e-10)
+        assert np.all(np.isnan(a.contrast_threshold[~lit]))
 
 
 # --------------------------------------------------------------------------------------------------
@@ -413,8 +413,8 @@ THREAD_SCENES = {
 }
 
 FACE_FIELDS = ("contrast", "brightest", "darkest", "luminance_max", "luminance_min", "frequency", "regularity",
-               "normalized_contrast", "threshold", "degenerate")
-EDGE_FIELDS = ("edges", "faces", "contrast", "frequency", "normalized_contrast", "threshold")
+               "normalized_contrast", "contrast_threshold", "degenerate")
+EDGE_FIELDS = ("edges", "faces", "contrast", "frequency", "normalized_contrast", "contrast_threshold")
 
 
 @pytest.mark.parametrize("which", list(THREAD_SCENES))
@@ -494,10 +494,10 @@ def check_flat(e, ref):
     S = ref["csf"][lit]
     np.testing.assert_allclose(np.asarray(e.normalized_contrast)[order][lit] / S, ref["contrast"][lit], rtol=1e-12, atol=1e-13)
     np.testing.assert_allclose(np.asarray(e.normalized_contrast)[order][lit], ref["normalized"][lit], rtol=1e-9)
-    np.testing.assert_allclose(np.asarray(e.threshold)[order][lit], ref["threshold"][lit], rtol=1e-12)
+    np.testing.assert_allclose(np.asarray(e.contrast_threshold)[order][lit], ref["threshold"][lit], rtol=1e-12)
     zero = c == 0
     assert np.all(np.isnan(np.asarray(e.frequency)[order][zero]))
-    assert np.all(np.isnan(np.asarray(e.threshold)[order][zero]))
+    assert np.all(np.isnan(np.asarray(e.contrast_threshold)[order][zero]))
     assert np.all(np.asarray(e.normalized_contrast)[order][zero] == 0)
 
 
@@ -592,7 +592,7 @@ def test_degenerate_faces_never_nan(make):
                 c = np.asarray(a.contrast)
                 assert np.all((c >= 0) & (c <= 1))
                 assert np.all(np.isnan(a.frequency) == (c == 0))
-                assert np.all(np.isnan(a.threshold) == (c == 0))
+                assert np.all(np.isnan(a.contrast_threshold) == (c == 0))
                 assert a.n_degenerate == int(np.asarray(a.degenerate).sum())
                 assert set(must) <= set(np.flatnonzero(a.degenerate).tolist())
             e = jndmesh.analyze(mesh, jndmesh.Scene(light=light, shading="flat"))

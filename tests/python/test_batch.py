@@ -252,7 +252,7 @@ def test_every_config_and_result_object_pickles(real_mesh):
     assert (back.tau, back.search, back.evaluations) == (j.tau, j.search, j.evaluations)
     fa = objects["FaceAnalysis"]
     fb = pickle.loads(pickle.dumps(fa))
-    for attr in ("contrast", "brightest", "darkest", "frequency", "regularity", "threshold", "degenerate"):
+    for attr in ("contrast", "brightest", "darkest", "frequency", "regularity", "contrast_threshold", "degenerate"):
         np.testing.assert_array_equal(getattr(fb, attr), getattr(fa, attr))
     assert fb.global_luminance == fa.global_luminance and fb.n_degenerate == fa.n_degenerate
     ea = objects["EdgeAnalysis"]

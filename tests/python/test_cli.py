@@ -180,7 +180,7 @@ def test_analyze_json_matches_the_python_api(tmp_path, sample_mesh):
     assert info["global_luminance"] == 300.0
     assert info["visible"] == int(np.count_nonzero(result.normalized_contrast > 1))
     assert info["contrast"]["mean"] == pytest.approx(float(np.mean(result.contrast)), rel=1e-12)
-    finite = result.threshold[np.isfinite(result.threshold)]
+    finite = result.contrast_threshold[np.isfinite(result.contrast_threshold)]
     assert info["threshold"]["count"] == finite.size
     assert info["threshold"]["median"] == pytest.approx(float(np.median(finite)), rel=1e-12)
 

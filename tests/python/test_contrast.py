@@ -518,7 +518,7 @@ def test_flat_plane_has_zero_contrast(tilt):
             assert np.abs(a.contrast).max() <= 1e-14
         else:
             assert np.all(a.contrast == 0.0)
-            assert np.all(np.isnan(a.frequency)) and np.all(np.isnan(a.threshold))
+            assert np.all(np.isnan(a.frequency)) and np.all(np.isnan(a.contrast_threshold))
             assert np.all(a.normalized_contrast == 0.0)
         assert np.ptp(a.luminance_max) <= 1e-12 and np.ptp(a.luminance_min) <= 1e-12
 

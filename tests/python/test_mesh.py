@@ -333,7 +333,7 @@ def test_neighbourhoods_of_two_triangles_by_hand():
     assert [mesh.vertex_faces[v].tolist() for v in range(4)] == [[0, 1], [0], [0, 1], [1]]
     assert [mesh.vertex_neighbors[v].tolist() for v in range(4)] == [[1, 2, 3], [0, 2], [0, 1, 3], [0, 2]]
     assert [mesh.two_ring_faces[v].tolist() for v in range(4)] == [[0, 1]] * 4
-    np.testing.assert_array_equal(mesh.face_adjacency, [[-1, -1, 1], [0, -1, -1]])
+    np.testing.assert_array_equal(mesh.triangle_triangle_adjacency, [[-1, -1, 1], [0, -1, -1]])
 
 
 def test_two_ring_reaches_beyond_one_ring():
@@ -363,7 +363,7 @@ def test_neighbourhoods_match_brute_force(real_mesh, name):
 @pytest.mark.parametrize("name", ["sample", OPEN_REAL])
 def test_face_adjacency_matches_edge_dictionary(real_mesh, name):
     mesh = real_mesh(name)
-    adj = mesh.face_adjacency
+    adj = mesh.triangle_triangle_adjacency
     assert adj.shape == (mesh.n_faces, 3) and adj.dtype == np.int32
     np.testing.assert_array_equal(adj, brute_force_face_adjacency(mesh.faces))
     # Symmetry: the face across is adjacent back.
@@ -373,7 +373,7 @@ def test_face_adjacency_matches_edge_dictionary(real_mesh, name):
 
 def test_open_mesh_boundary_edges_are_minus_one(real_mesh):
     mesh = real_mesh(OPEN_REAL)
-    adj = mesh.face_adjacency
+    adj = mesh.triangle_triangle_adjacency
     assert np.count_nonzero(adj == -1) == 223
     assert np.count_nonzero(adj == -1) == mesh.statistics()["boundary_edges"]
     directed = {(a, b) for a, b, c in mesh.faces.tolist() for a, b in ((a, b), (b, c), (c, a))}
@@ -383,7 +383,7 @@ def test_open_mesh_boundary_edges_are_minus_one(real_mesh):
 
 
 def test_closed_mesh_has_no_boundary(sample_mesh):
-    assert (sample_mesh.face_adjacency >= 0).all()
+    assert (sample_mesh.triangle_triangle_adjacency >= 0).all()
 
 
 # --------------------------------------------------------------------------------------------------
@@ -425,7 +425,7 @@ def reference_small_mesh():
 
 
 def assert_same_mesh(a: Mesh, b: Mesh) -> None:
-    for prop in ("vertices", "faces", "vertex_normals", "face_normals", "face_areas", "face_adjacency"):
+    for prop in ("vertices", "faces", "vertex_normals", "face_normals", "face_areas", "triangle_triangle_adjacency"):
         np.testing.assert_array_equal(getattr(a, prop), getattr(b, prop), err_msg=prop)
     for prop in ("vertex_faces", "vertex_neighbors", "two_ring_faces"):
         np.testing.assert_array_equal(getattr(a, prop).offsets, getattr(b, prop).offsets, err_msg=prop)
@@ -522,7 +522,7 @@ ARRAY_PROPERTIES = {
     "vertex_normals": (np.float64, lambda nv, nf: (nv, 3)),
     "face_normals": (np.float64, lambda nv, nf: (nf, 3)),
     "face_areas": (np.float64, lambda nv, nf: (nf,)),
-    "face_adjacency": (np.int32, lambda nv, nf: (nf, 3)),
+    "triangle_triangle_adjacency": (np.int32, lambda nv, nf: (nf, 3)),
 }
 ADJACENCIES = ["vertex_faces", "vertex_neighbors", "two_ring_faces"]
 
@@ -673,7 +673,7 @@ def test_results_are_bit_identical_for_1_and_2_threads(real_path, restore_thread
         assert jndmesh.num_threads() == (n if jndmesh.has_openmp() else 1)
         built[n] = Mesh.load(path)
     one, two = built[1], built[2]
-    for prop in ("vertex_normals", "face_normals", "face_areas", "face_adjacency"):
+    for prop in ("vertex_normals", "face_normals", "face_areas", "triangle_triangle_adjacency"):
         assert getattr(one, prop).tobytes() == getattr(two, prop).tobytes(), prop
     for prop in ADJACENCIES:
         assert getattr(one, prop).offsets.tobytes() == getattr(two, prop).offsets.tobytes(), prop
@@ -730,3 +730,19 @@ def test_missing_real_meshes_skip_locally_and_fail_under_ci(tmp_path, ci, outcom
         capture_output=True, text=True, env=env, cwd=tmp_path, timeout=120)
     assert outcome in proc.stdout, proc.stdout + proc.stderr
     assert "no-such-folder" in proc.stdout
+
+
+def test_renamed_fields_keep_their_old_names_deprecated(sample_mesh):
+    """face_adjacency (trimesh's name for another layout) is triangle_triangle_adjacency (libigl's), and an
+    analysis' threshold (a contrast, beside JndResult.threshold, a distance) is contrast_threshold: the old
+    names still work, with a DeprecationWarning naming the new one."""
+    with pytest.warns(DeprecationWarning, match="triangle_triangle_adjacency"):
+        old = sample_mesh.face_adjacency
+    np.testing.assert_array_equal(old, sample_mesh.triangle_triangle_adjacency)
+    a = jndmesh.analyze(sample_mesh)
+    with pytest.warns(DeprecationWarning, match="contrast_threshold"):
+        t = a.threshold
+    np.testing.assert_array_equal(t, a.contrast_threshold)
+    e = jndmesh.analyze(sample_mesh, jndmesh.Scene(shading="flat"))
+    with pytest.warns(DeprecationWarning, match="contrast_threshold"):
+        np.testing.assert_array_equal(e.threshold, e.contrast_threshold)

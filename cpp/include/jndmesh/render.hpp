@@ -18,6 +18,10 @@ struct RenderOptions {
   int width = 0;   ///< pixels (0: the scene's display width)
   int height = 0;  ///< pixels (0: the scene's viewport height, as the model's frequencies assume)
   int tile = 32;   ///< tile side: the unit of parallel work
+  /// Narrow the field of view so that the mesh fills the frame (with a margin), from the scene's camera
+  /// position and direction: for pictures. The model's own view (its pixel sizes and frequencies) is the
+  /// unframed one.
+  bool frame = false;
 };
 
 /// Per pixel (row-major, row 0 at the top): the shading Y = max(0, n · l) in [0, 1] (NaN where no face

@@ -32,6 +32,11 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True)
     for module in COMMAND_MODULES:
         module.register(sub)
+    for command in sub.choices.values():
+        # --debug after the command too (SUPPRESS: not given there, the one before it stands); every
+        # option's default shown in --help.
+        command.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help="show tracebacks on errors")
+        command.formatter_class = argparse.ArgumentDefaultsHelpFormatter
     return parser
 
 

@@ -110,10 +110,13 @@ def run_subdivide(ctx: CommandContext) -> int:
                            progress=(lambda r, n: bar(r, args.max_rounds)) if bar else None, max_rounds=args.max_rounds)
     info = {"mesh": str(path), "faces_per_round": s.faces_per_round, "vertices": s.mesh.n_vertices,
             "budget_reached": s.budget_reached, "selected_faces": s.selected_faces, "seconds": s.seconds}
-    if args.out:
-        info["out"] = ctx.save_mesh(args.out, s.mesh.vertices, s.mesh.faces)
+    # The refined mesh is the work's result: kept (MESH_subdivided.ply by default), never thrown away.
+    out = args.out or f"{path.stem}_subdivided{path.suffix if path.suffix.lower() not in ('.glb', '.gltf') else '.ply'}"
+    info["out"] = ctx.save_mesh(out, s.mesh.vertices, s.mesh.faces)
+    rounds = ", ".join(f"{n:,}" for n in s.faces_per_round)
     return ctx.emit(info, [f"{mesh.n_faces:,} -> {s.mesh.n_faces:,} faces in {s.rounds} rounds, {s.seconds * 1e3:.1f} ms"
-                              + (" (budget reached)" if s.budget_reached else "")])
+                              + (" (budget reached)" if s.budget_reached else ""),
+                           f"faces after each round: {rounds}; wrote {info['out']}"])
 
 
 def run_simplify(ctx: CommandContext) -> int:
@@ -135,9 +138,10 @@ def register(sub) -> None:
     add_common(p, model=True)
     p.add_argument("--mode", choices=["uniform", "roughness", "jnd", "all"],
                    help="default: jnd (injection), all (--calibrate)")
-    p.add_argument("--beta", type=float, default=1.0)
-    p.add_argument("--direction", choices=["normal", "random"], default="normal")
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--beta", type=float, default=1.0, help="noise magnitude: beta times the mode's unit (Eq. 16-17)")
+    p.add_argument("--direction", choices=["normal", "random"], default="normal",
+                   help="displacement direction: each vertex's normal, or a random unit vector")
+    p.add_argument("--seed", type=int, default=0, help="seed of the random signs (and random directions)")
     p.add_argument("--calibrate", action="store_true", help="find each mode's beta at S = 1 and its MRMS")
     p.add_argument("--out", help="write the noisy mesh here")
     p.set_defaults(func=run_noise)
@@ -158,12 +162,14 @@ def register(sub) -> None:
     p = sub.add_parser("subdivide", help="perceptually adaptive subdivision (paper §5.3)")
     add_common(p)
     p.add_argument("--max-faces", type=int, help="face budget")
-    p.add_argument("--criterion", choices=["visibility", "contour"], default="visibility")
-    p.add_argument("--max-rounds", type=int, default=10)
-    p.add_argument("--out", help="write the refined mesh here")
+    p.add_argument("--criterion", choices=["visibility", "contour"], default="visibility",
+                   help="which faces split: those whose refinement would be visible (§5.3), or contour faces")
+    p.add_argument("--max-rounds", type=int, default=10, help="at most this many rounds of 1-to-4 splits")
+    p.add_argument("--out", help="write the refined mesh here (default: MESH_subdivided.ply in the current folder)")
     p.set_defaults(func=run_subdivide)
     p = sub.add_parser("simplify", help="perceptual simplification (the paper's supplementary)")
     add_common(p, model=True)
-    p.add_argument("--target-faces", type=int)
+    p.add_argument("--target-faces", type=int,
+                   help="face count to reach (default: the fewest faces whose visibility stays S <= 1)")
     p.add_argument("--out", help="write the simplified mesh here")
     p.set_defaults(func=run_simplify)

@@ -49,6 +49,11 @@ def run_info(ctx: CommandContext) -> int:
     return 0
 
 
+def _field(result, name: str):
+    """An analysis' array by its output name ("threshold": the contrast threshold)."""
+    return getattr(result, "contrast_threshold" if name == "threshold" else name)
+
+
 def run_analyze(ctx: CommandContext) -> int:
     args = ctx.args
     path, mesh = ctx.path, ctx.mesh
@@ -63,11 +68,11 @@ def run_analyze(ctx: CommandContext) -> int:
         "global_luminance": result.global_luminance,
         "seconds": result.seconds,
         "visible": int(np.count_nonzero(np.asarray(result.normalized_contrast) > 1.0)),
-        **{name: summary(getattr(result, name)) for name in fields},
+        **{name: summary(_field(result, name)) for name in fields},
     }
     if per_face:
         info["degenerate"] = result.n_degenerate
-    arrays = {name: np.asarray(getattr(result, name)) for name in fields}
+    arrays = {name: np.asarray(_field(result, name)) for name in fields}
     if args.npz:
         save_npz(args.npz, **arrays)
         info["npz"] = args.npz
@@ -127,9 +132,9 @@ def register(sub) -> None:
     p = sub.add_parser("csf", help="plot the contrast sensitivity (Eq. 9) and, with --masking, the masking (Eq. 13)")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout and nothing else")
     g = p.add_argument_group("scene")
-    g.add_argument("--config")
-    g.add_argument("--luminance", type=float)
-    g.add_argument("--energy", type=float)
+    g.add_argument("--config", help="scene file (.toml or .json, see jndmesh.Scene.save)")
+    g.add_argument("--luminance", type=float, help="display peak luminance, cd/m² (default: the scene's)")
+    g.add_argument("--energy", type=float, help="light energy (default: the scene's)")
     p.add_argument("--out", help="CSF plot (default: csf.png)")
     p.add_argument("--masking", help="also plot the masking curves to this PNG")
     p.set_defaults(func=run_csf, extras=lambda a: [("pictures", "jndmesh csf")])

@@ -71,7 +71,7 @@ def register(sub) -> None:
                                    "MANIFEST (one path per line); write NAME.TASK.json/.npz per mesh and "
                                    "summary.csv/.json to --out. A re-run skips complete results (resumes).")
     p.add_argument("input", help="directory of meshes, or a manifest file")
-    p.add_argument("--task", choices=["analyze", "jnd", "quantize"], required=True)
+    p.add_argument("--task", choices=["analyze", "jnd", "quantize"], required=True, help="what to run on each mesh")
     p.add_argument("--out", required=True, help="results directory")
     p.add_argument("--json", action="store_true", help="print the summary rows as one JSON object on stdout")
     e = p.add_argument_group("engine (default: a local process pool)")

@@ -28,7 +28,7 @@ def run_render(ctx: CommandContext) -> int:
                                 progress=ctx.progress("jnd")).threshold) / mesh.diagonal
         label = "JND / D"
     elif args.values != "shading":
-        values = np.asarray(getattr(analyze(mesh, scene), args.values))
+        values = np.asarray(getattr(analyze(mesh, scene), "contrast_threshold" if args.values == "threshold" else args.values))
         if args.values in ("normalized_contrast", "threshold", "contrast"):
             values = np.log10(np.where(values > 0, values, np.nan))
             label = f"log10 {args.values}"
@@ -43,9 +43,10 @@ def register(sub) -> None:
     """Add this module's commands and their options to the parser's subcommands."""
     p = sub.add_parser("render", help="PNG of the mesh as the model sees it, or a map of a per-face/vertex result")
     add_common(p, model=True)
-    p.add_argument("--values", choices=RENDER_VALUES, default="shading")
-    p.add_argument("--colormap", default="viridis")
-    p.add_argument("--width", type=int)
-    p.add_argument("--height", type=int)
+    p.add_argument("--values", choices=RENDER_VALUES, default="shading",
+                   help="what to show: the shading the model sees, or a per-vertex/face result as a colour map")
+    p.add_argument("--colormap", default="viridis", help="matplotlib colour map of --values")
+    p.add_argument("--width", type=int, help="image width in pixels (default: the scene's viewport)")
+    p.add_argument("--height", type=int, help="image height in pixels (default: the scene's viewport)")
     p.add_argument("--out", help="PNG path (default: MESH_VALUES.png)")
     p.set_defaults(func=run_render, extras=lambda a: [("pictures", "jndmesh render")])
