@@ -56,16 +56,21 @@ RenderImage render(const Mesh& mesh, const Scene& scene, const RenderOptions& op
   const Frame cam = camera_frame(scene, mesh);
   const double W = img.width, H = img.height;
   const double near = 1e-9 * std::max(1.0, mesh.bounding_box().diagonal());
-  double tan_half = view.tan_half_fov;
+  double tan_half = view.tan_half_fov, cu = 0.0, cv = 0.0;  // cu, cv: the image centre, in x / depth
   if (options.frame) {
-    // The smallest half-field that holds every vertex in front of the camera, 5 % to spare on each side.
-    double t = 0.0;
+    // The image plane cropped to the box of every vertex in front of the camera, 5 % to spare on each
+    // side (a zoom and shift of the picture: the camera's position and direction are the scene's).
+    const double inf = std::numeric_limits<double>::infinity();
+    double u0 = inf, u1 = -inf, v0 = inf, v1 = -inf;
     for (Eigen::Index i = 0; i < static_cast<Eigen::Index>(mesh.n_vertices()); ++i) {
       const Eigen::Vector3d d = V.row(i).transpose() - cam.eye;
       const double z = d.dot(cam.forward);
-      if (z > near) t = std::max({t, std::fabs(d.dot(cam.up)) / z, std::fabs(d.dot(cam.right)) / z * H / W});
+      if (!(z > near)) continue;
+      const double u = d.dot(cam.right) / z, v = d.dot(cam.up) / z;
+      u0 = std::min(u0, u), u1 = std::max(u1, u), v0 = std::min(v0, v), v1 = std::max(v1, v);
     }
-    if (t > 0.0 && std::isfinite(t)) tan_half = t / 0.9;
+    const double half = std::max(0.5 * (v1 - v0), 0.5 * (u1 - u0) * H / W);
+    if (half > 0.0 && std::isfinite(half)) tan_half = half / 0.9, cu = 0.5 * (u0 + u1), cv = 0.5 * (v0 + v1);
   }
   const double scale = 0.5 * H / tan_half;  // pixels per unit of x / depth (square pixels)
 
@@ -76,7 +81,8 @@ RenderImage render(const Mesh& mesh, const Scene& scene, const RenderOptions& op
   for (Eigen::Index i = 0; i < nv; ++i) {
     const Eigen::Vector3d d = V.row(i).transpose() - cam.eye;
     const double z = d.dot(cam.forward);
-    sv[static_cast<std::size_t>(i)] = {0.5 * W + scale * d.dot(cam.right) / z, 0.5 * H - scale * d.dot(cam.up) / z, z};
+    sv[static_cast<std::size_t>(i)] = {0.5 * W + scale * (d.dot(cam.right) / z - cu),
+                                       0.5 * H - scale * (d.dot(cam.up) / z - cv), z};
   }
 
   // Bin faces into tiles by their screen bounding box (faces behind the camera are skipped).

@@ -22,6 +22,10 @@ from . import _core
 MeshLike = Union[_core.Mesh, tuple, Any, str, os.PathLike]
 
 
+class NotAMesh(_core.InputError, TypeError):
+    """What was given where a mesh is expected is none of MeshLike's kinds (an InputError and a TypeError)."""
+
+
 def _is_pair(obj) -> bool:
     """A (vertices, faces) pair: two array-likes, neither a mesh nor a path."""
     return (isinstance(obj, (tuple, list)) and len(obj) == 2 and
@@ -58,7 +62,7 @@ def as_mesh(obj: MeshLike, what: str = "mesh") -> _core.Mesh:
     if arrays is not None:
         V, F = arrays
         return _core.Mesh(np.asarray(V), np.asarray(F))
-    raise _core.InputError(f"{what} must be a jndmesh.Mesh, a (vertices, faces) pair, a trimesh, Open3D, meshio "
+    raise NotAMesh(f"{what} must be a jndmesh.Mesh, a (vertices, faces) pair, a trimesh, Open3D, meshio "
                            f"or pymeshlab mesh, or a path, got {type(obj).__name__}")
 
 
@@ -68,4 +72,4 @@ def is_mesh_like(obj) -> bool:
         isinstance(obj, tuple) and _is_pair(obj))
 
 
-__all__ = ["MeshLike", "as_mesh", "is_mesh_like"]
+__all__ = ["MeshLike", "NotAMesh", "as_mesh", "is_mesh_like"]

@@ -294,3 +294,37 @@ def test_render_and_csf_commands_write_pictures(tmp_path):
     c = run_json("csf", "--out", tmp_path / "c.png", "--masking", tmp_path / "m.png", cwd=tmp_path)
     assert c["peak_sensitivity"] == pytest.approx(jndmesh.csf_peak(300.0)[1])
     assert Image.open(tmp_path / "c.png").size[0] > 100 and (tmp_path / "m.png").is_file()
+
+
+def test_debug_after_the_command_and_every_option_documented(tmp_path):
+    r = run_module("analyze", "--luminance", "-5", "--debug", cwd=tmp_path)
+    assert r.returncode != 0 and "Traceback" in r.stderr  # --debug after the command shows the traceback
+    r = run_module("analyze", "--luminance", "-5", cwd=tmp_path)
+    assert r.returncode == 1 and "Traceback" not in r.stderr and len(r.stderr.strip().splitlines()) == 1
+    from jndmesh.cli import build_parser
+    import argparse
+
+    parser = build_parser()
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    for name, command in sub.choices.items():
+        for action in command._actions:
+            if action.option_strings and action.dest != "help":
+                assert action.help, (name, action.option_strings)
+        text = command.format_help()
+        assert "(default:" in text or name == "csf", name
+
+
+def test_an_unwritable_output_is_named_by_the_path_asked_for(tmp_path):
+    blocked = tmp_path / "file"
+    blocked.write_text("not a folder")
+    target = blocked / "out.png"
+    r = run_module("render", "--out", target, cwd=tmp_path)
+    assert r.returncode == 1
+    assert str(target) in r.stderr and ".jndmesh-tmp" not in r.stderr, r.stderr
+
+
+def test_subdivide_keeps_its_result(tmp_path):
+    info = run_json("subdivide", "--max-faces", "12000", cwd=tmp_path)
+    assert info["out"] == "spot_2930_subdivided.ply"
+    out = jndmesh.Mesh.load(tmp_path / info["out"])
+    assert out.n_faces == info["faces_per_round"][-1] > 5856

@@ -21,7 +21,7 @@ NAMES = ["bimba_2502.ply", "lion_vase_2502.ply", "bunny_3301.ply", "sample"]
 
 
 def work(mesh):
-    return (np.array(jndmesh.analyze(mesh).threshold), np.array(jndmesh.jnd(mesh).threshold),
+    return (np.array(jndmesh.analyze(mesh).contrast_threshold), np.array(jndmesh.jnd(mesh).threshold),
             np.array(jndmesh.adaptive_subdivide(mesh, max_faces=12000).mesh.faces),
             np.array(jndmesh.rasterize(mesh, width=320, height=240)["face"]), np.array(jndmesh.roughness(mesh)))
 

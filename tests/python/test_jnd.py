@@ -378,7 +378,7 @@ def test_viewing_distance_changes_thresholds_as_the_csf_predicts(real_mesh, name
     r1, r2 = jndmesh.jnd(mesh, near), jndmesh.jnd(mesh, far)
     same = ~r1.saturated & ~r2.saturated & (r1.deciding_face == r2.deciding_face) & (r1.deciding_face >= 0)
     g = r1.deciding_face[same]
-    predicted = a2.threshold[g] / a1.threshold[g]
+    predicted = a2.contrast_threshold[g] / a1.contrast_threshold[g]
     measured = r2.threshold[same] / r1.threshold[same]
     fin = np.isfinite(predicted)
     assert fin.sum() > 0.3 * mesh.n_vertices

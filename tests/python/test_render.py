@@ -87,3 +87,37 @@ def test_png_pictures_with_values_and_colour_bar(sample_mesh, tmp_path):
     with pytest.raises(jndmesh.InputError, match="image size"):
         jndmesh.rasterize(sample_mesh, width=100000, height=10)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["jnd.png", "shade.png"]
+
+
+def test_pictures_are_framed_from_the_scenes_camera_on_a_neutral_background(sample_mesh):
+    """The picture keeps the scene's camera position and direction but narrows the field so the mesh
+    fills it (90 % of its larger relative extent; the unframed view is the model's own), on mid grey."""
+    raw = jndmesh.rasterize(sample_mesh, width=400, height=300)
+    framed = jndmesh.rasterize(sample_mesh, width=400, height=300, frame=True)
+    covered = lambda r: float(np.mean(r["face"] >= 0))  # noqa: E731
+    assert covered(framed) > 1.3 * covered(raw)
+    rows, cols = np.nonzero(framed["face"] >= 0)
+    # The mesh spans the frame's height or width, with the margin (5 % a side), and stays centred.
+    assert max((rows.max() - rows.min()) / 300, (cols.max() - cols.min()) / 400) > 0.85
+    assert rows.min() > 0 and cols.min() > 0 and rows.max() < 299 and cols.max() < 399
+    # The same faces are seen first from the same camera: framing only zooms.
+    seen_raw = set(np.unique(raw["face"][raw["face"] >= 0]))
+    seen_framed = set(np.unique(framed["face"][framed["face"] >= 0]))
+    assert len(seen_raw & seen_framed) > 0.9 * len(seen_raw)
+    img = np.asarray(jndmesh.render(sample_mesh, width=400, height=300))
+    background = framed["face"] < 0
+    from jndmesh.render import BACKGROUND
+
+    assert np.all(img[background] == BACKGROUND)
+    assert np.mean(img[~background]) > np.mean(BACKGROUND)  # the lit mesh is brighter than the grey
+
+
+def test_value_maps_have_a_titled_colour_bar_with_ticks(sample_mesh):
+    img = np.asarray(jndmesh.render(sample_mesh, values=np.arange(sample_mesh.n_vertices, dtype=float),
+                                    width=400, height=300, label="JND / D"))
+    labels = img[:, 428:]  # right of the ramp and its ticks: the title and the tick labels
+    dark = np.all(labels < 40, axis=2)  # black text on the grey
+    rows = np.flatnonzero(dark.any(axis=1))
+    # The title above the ramp, and five tick labels down it: dark rows in at least six separate bands.
+    bands = 1 + int(np.sum(np.diff(rows) > 3))
+    assert bands >= 6, bands

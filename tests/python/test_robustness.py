@@ -49,7 +49,7 @@ def test_csf_underflows_to_zero_instead_of_nan(sample_mesh):
                   jndmesh.Scene(light=jndmesh.DirectionalLight(energy=1e-8))):
         r = jndmesh.analyze(sample_mesh, scene)
         lit = np.asarray(r.contrast) > 0
-        assert not np.isnan(r.threshold[lit]).any()
+        assert not np.isnan(r.contrast_threshold[lit]).any()
         assert not np.isnan(r.normalized_contrast).any()
     # Darker than 1e-6 cd/m² the CSF vanishes: such a scene is refused (issue #20), not answered
     # "invisible everywhere".

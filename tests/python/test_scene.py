@@ -53,7 +53,7 @@ def test_defaults_are_the_model_notes_values():
 
 def test_default_scene_and_none_give_identical_results(sample_mesh):
     a, b = jndmesh.analyze(sample_mesh), jndmesh.analyze(sample_mesh, Scene())
-    for name in ("contrast", "frequency", "regularity", "threshold"):
+    for name in ("contrast", "frequency", "regularity", "contrast_threshold"):
         np.testing.assert_array_equal(getattr(a, name), getattr(b, name))
 
 
