@@ -370,15 +370,22 @@ double FaceUnits::evaluate(int j, bool margin, std::int32_t* face, bool* dark) {
                                : extremes(lights_.lights[static_cast<std::size_t>(j)], ctx_.scene.method, fc.N, fc.P);
     if (sh_.bounded && !fc.prepared.hemisphere)
       anchor_face(x, xa, fc.N, e.y_max, true, e.degenerate, l, t);  // the new anchor
-    const double c = contrast_of(ctx_, e);
-    o.dc = std::fabs(c - x.c0);
-    if (o.dc == 0.0 || o.dc < floor * kappa * x.T_lb) return o;
-    o.T = threshold_after(i, j, frequency_after(fc, e, c), c, o.dc, margin);
-    o.evaluated = true;
-    o.ratio = o.dc / (kappa * o.T);
-    o.face = fc.id;
-    return o;
+    return exact_outcome(i, j, fc, e, x, floor, margin);
   });
+}
+
+Outcome FaceUnits::exact_outcome(int i, int j, const Face& fc, const FaceExtremes& e, const UnitLight& x, double floor,
+                                 bool margin) {
+  Outcome o;
+  const double kappa = sh_.kappa;
+  const double c = contrast_of(ctx_, e);
+  o.dc = std::fabs(c - x.c0);
+  if (o.dc == 0.0 || o.dc < floor * kappa * x.T_lb) return o;
+  o.T = threshold_after(i, j, frequency_after(fc, e, c), c, o.dc, margin);
+  o.evaluated = true;
+  o.ratio = o.dc / (kappa * o.T);
+  o.face = fc.id;
+  return o;
 }
 
 std::unique_ptr<Units> make_face_units(const FastShared& shared, const Step& step, const VertexLights& lights) {

@@ -137,6 +137,10 @@ class FaceUnits final : public Units {
   double initial_threshold(int i, int j);
   double initial_frequency(int i, int j);
   double regularity_under(int i, int j);
+  // Unit i under light j from its exact extremes e at the current step (face fc): its contrast change,
+  // and past the bound (floor kappa T_lb) its threshold and ratio.
+  Outcome exact_outcome(int i, int j, const Face& fc, const FaceExtremes& e, const UnitLight& x, double floor,
+                        bool margin);
   // T = min(T(c0, f0), T(c0, f(t))) of a face past its bound (Eq. 14): the initial one lazily, the one
   // after the move when it matters (dc below kappa T0, or `always`).
   double threshold_after(int i, int j, double f_t, double c, double dc, bool always);

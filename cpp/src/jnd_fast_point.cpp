@@ -60,15 +60,7 @@ double FaceUnits::evaluate_point(int j, bool margin, std::int32_t* face, bool* d
         return o;
       }
     }
-    const FaceExtremes e = extremes(light, ctx_.scene.method, fc.N, fc.P);
-    const double c = contrast_of(ctx_, e);
-    o.dc = std::fabs(c - x.c0);
-    if (o.dc == 0.0 || o.dc < floor * kappa * x.T_lb) return o;
-    o.T = threshold_after(i, j, frequency_after(fc, e, c), c, o.dc, margin);
-    o.evaluated = true;
-    o.ratio = o.dc / (kappa * o.T);
-    o.face = fc.id;
-    return o;
+    return exact_outcome(i, j, fc, extremes(light, ctx_.scene.method, fc.N, fc.P), x, floor, margin);
   });
 }
 
