@@ -259,6 +259,7 @@ def quantize_gltf(
     if not levels or levels[0] < 1 or levels[-1] > top:
         raise _core.InputError(f"levels must lie in [1, {top}] bits{'' if draco else ' (16-bit positions)'}, got {levels}")
     gs = load_gltf(path)
+    _check_rewritable(gs)
     grid = position_grid(gs)
     decoded_at: Dict[int, tuple] = {}
 
@@ -297,6 +298,18 @@ def quantize_gltf(
     original = Path(path).stat().st_size
     return GltfQuantization(Path(path), out, chosen, scores[chosen], dict(sorted(scores.items())),
                             DRACO if draco else QUANTIZATION, len(blob), original, gs.world(local))
+
+
+def _check_rewritable(gs: GltfScene) -> None:
+    """Every primitive of every instanced mesh is one of the triangle primitives read: the output rewrites
+    their positions (and moves the meshes under a dequantizing node), which would corrupt or rescale the
+    others (points, lines, strips sharing a mesh)."""
+    g = gs.gltf
+    read = {(p.mesh, p.primitive) for p in gs.primitives}
+    for node in g.nodes:
+        if node.mesh is not None and any((node.mesh, k) not in read for k in range(len(g.meshes[node.mesh].primitives))):
+            raise _core.InputError(f"glTF mesh {node.mesh} also has primitives that are not triangles (points, lines, "
+                                   "strips): rewriting its positions would change them; not supported")
 
 
 def _write(gs: GltfScene, grid: QuantizationGrid, bits: int, out: Path, draco: bool, draco_data, draco_local) -> bytes:

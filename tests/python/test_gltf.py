@@ -177,3 +177,21 @@ def test_command_line_and_errors(spot_glb, tmp_path):
     with pytest.raises(jndmesh.InputError, match="16-bit"):
         gltf.quantize_gltf(path, tmp_path / "x.glb", bits=20)
     assert not (tmp_path / "x.glb").exists()
+
+
+def test_a_mesh_with_other_primitives_is_refused_not_rescaled(spot_glb, tmp_path):
+    """A line primitive beside the triangles is not quantized: moving its mesh under the dequantizing node
+    would scale it, so the output is refused (and nothing written)."""
+    import pygltflib
+
+    path, _ = spot_glb
+    g = pygltflib.GLTF2().load(str(path))
+    prim = g.meshes[0].primitives[0]
+    g.meshes[0].primitives.append(pygltflib.Primitive(attributes=pygltflib.Attributes(POSITION=prim.attributes.POSITION),
+                                                      mode=1))  # LINES over the same positions
+    mixed = tmp_path / "mixed.glb"
+    g.save(str(mixed))
+    assert gltf.read_gltf(mixed).n_faces == jndmesh.data.sample_mesh().n_faces  # the lines are not faces
+    with pytest.raises(jndmesh.InputError, match="not triangles"):
+        gltf.quantize_gltf(mixed, tmp_path / "out.glb", bits=10)
+    assert not (tmp_path / "out.glb").exists()
