@@ -118,7 +118,8 @@ def _accessor(g, blob: bytes, index: int) -> np.ndarray:
 
 def load_gltf(path: Union[str, os.PathLike]) -> GltfScene:
     """Every triangle primitive of ``path``'s scene (its default scene, else every root node), with the
-    nodes' transforms, welded into one world-space mesh. MeshIOError for unreadable files, InputError for
+    nodes' transforms, welded into one world-space mesh (unwelded where welding would make a face
+    degenerate or an edge non-manifold, as in a coarsely quantized file). MeshIOError for unreadable files, InputError for
     what is not supported (sparse accessors, Draco or meshopt input, morph targets)."""
     require("gltf", "glTF input")
     import pygltflib
@@ -176,7 +177,13 @@ def load_gltf(path: Union[str, os.PathLike]) -> GltfScene:
     offsets = np.cumsum([0] + [len(p.positions) for p in primitives])
     faces = np.concatenate([p.faces + o for p, o in zip(primitives, offsets)])
     welded, first, inverse = np.unique(stacked, axis=0, return_index=True, return_inverse=True)
-    mesh = _core.Mesh(welded, inverse.reshape(-1)[faces].astype(np.int32))
+    try:
+        mesh = _core.Mesh(welded, inverse.reshape(-1)[faces].astype(np.int32))
+    except _core.InputError:
+        # Welding made a face repeat a vertex or an edge non-manifold (a quantized file's grid merges
+        # nearby vertices): the primitives' own vertices then, unwelded (Mesh checks those as given).
+        first = np.arange(len(stacked))
+        mesh = _core.Mesh(stacked, faces.astype(np.int32))
     return GltfScene(path, g, blob, primitives, mesh, first)
 
 

@@ -195,3 +195,15 @@ def test_a_mesh_with_other_primitives_is_refused_not_rescaled(spot_glb, tmp_path
     with pytest.raises(jndmesh.InputError, match="not triangles"):
         gltf.quantize_gltf(mixed, tmp_path / "out.glb", bits=10)
     assert not (tmp_path / "out.glb").exists()
+
+
+def test_a_coarsely_quantized_file_reads_back(spot_glb, tmp_path):
+    """At 8 bits the grid merges nearby vertices: welding them would make faces repeat a vertex, so the
+    primitives' own vertices are kept; reading a .gltf (JSON, embedded buffer) output works the same."""
+    path, _ = spot_glb
+    for name in ("q8.glb", "q8.gltf"):
+        q = gltf.quantize_gltf(path, tmp_path / name, bits=8)
+        back = gltf.load_gltf(tmp_path / name)
+        assert back.mesh.n_faces == jndmesh.data.sample_mesh().n_faces
+        np.testing.assert_allclose(np.sort(np.asarray(back.mesh.vertices), axis=0), np.sort(q.decoded, axis=0),
+                                   atol=1e-6 * back.mesh.diagonal)
