@@ -27,6 +27,7 @@ from ._core import (
 from . import data
 from .extras import MissingExtra
 from .meshlike import MeshLike, as_mesh
+from .orientation import InwardFacesWarning, orient_outward, points_inward, signed_volume
 from .lights import GrazingBandLights, HemisphereLights, LightSet
 from .settings import JndSettings
 from .jnd import jnd, jnd_defaults, jnd_many
@@ -64,6 +65,10 @@ from .scene import (
 )
 
 __all__ = [
+    "InwardFacesWarning",
+    "orient_outward",
+    "points_inward",
+    "signed_volume",
     "Adjacency",
     "Cancelled",
     "JndResult",

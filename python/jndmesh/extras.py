@@ -11,7 +11,7 @@ from typing import Dict, Tuple
 #: extra -> ((module, distribution), ...): what each extra installs, and what it enables (README, "Extras").
 EXTRAS: Dict[str, Tuple[Tuple[str, str], ...]] = {
     "pictures": (("PIL", "Pillow"), ("matplotlib", "matplotlib")),  # render, plots, csf, PLY colour maps
-    "geometry": (("igl", "libigl"),),  # visibility against another connectivity, mrms / hausdorff
+    "geometry": (("igl", "libigl"),),  # visibility against another connectivity, mrms / hausdorff, orient_outward
     "draco": (("DracoPy", "DracoPy"),),  # encode_draco, quantize --draco
     "gltf": (("pygltflib", "pygltflib"),),  # glTF / GLB input, quantize_gltf
     "dask": (("distributed", "dask[distributed]"),),  # batch on Dask (client=, --dask, --scheduler)

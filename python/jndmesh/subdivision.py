@@ -19,6 +19,7 @@ import numpy as np
 
 from . import _core
 from .meshlike import MeshLike, as_mesh
+from .orientation import warn_if_inward
 from ._checks import real
 from .scene import SceneLike
 from .scene import as_scene_dict
@@ -77,6 +78,7 @@ def adaptive_subdivide(
     alpha = real("alpha", alpha, 0.0, 1.0)
     contour_pixels = real("contour_pixels", contour_pixels, 1e-3, 1e6)
     min_pixels = real("min_pixels", min_pixels, 0.0, 1e6)
+    warn_if_inward(mesh, "adaptive_subdivide")  # the scene's light, and the camera-facing test
     d = _core.adaptive_subdivide(mesh, as_scene_dict(scene), criterion, int(max_faces or 0), int(max_rounds),
                                  alpha, contour_pixels, min_pixels, progress, **extra)
     return Subdivision(mesh=_core.Mesh(d["vertices"], d["faces"]), normals=d["normals"],

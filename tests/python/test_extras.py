@@ -53,6 +53,7 @@ LIBRARY = {
                               "{'q': np.zeros(M.n_vertices)})"),
     "visibility against a mesh": ("geometry", "jndmesh.visibility(M, jndmesh.Mesh(M.vertices, M.faces[:, ::-1].copy()))"),
     "mrms": ("geometry", "jndmesh.mrms(M, M)"),
+    "orient_outward": ("geometry", "jndmesh.orient_outward(M)"),
     "encode_draco": ("draco", "jndmesh.encode_draco(M, 'out.drc')"),
     "read_gltf": ("gltf", "jndmesh.gltf.read_gltf('model.glb')"),
     "as_mesh of a .glb": ("gltf", "jndmesh.jnd('model.glb')"),

@@ -60,8 +60,9 @@ def run_quantize(ctx: CommandContext) -> int:
     from ..quantization import DEFAULT_SETTINGS, select_quantization
 
     if is_gltf(ctx.path) and args.out and is_gltf(args.out):
-        if isinstance(args.draco, str) or args.plot:
-            raise InputError("quantize MESH.glb --out OUT.glb takes --draco without a file name, and no --plot")
+        if isinstance(args.draco, str) or args.plot or args.orient_outward:
+            raise InputError("quantize MESH.glb --out OUT.glb takes --draco without a file name, and no --plot "
+                             "or --orient-outward (the scene is rewritten as it is)")
         return run_quantize_gltf(ctx)
     if args.draco is True:
         raise InputError("--draco without a file name Draco-compresses a glTF output (MESH.glb --out OUT.glb); "

@@ -40,7 +40,12 @@ class CommandContext:
     def mesh(self) -> Mesh:
         from ..meshlike import as_mesh  # OBJ, OFF, PLY, STL, OM, and glTF / GLB
 
-        return as_mesh(self.path)
+        mesh = as_mesh(self.path)
+        if getattr(self.args, "orient_outward", False):
+            from ..orientation import orient_outward
+
+            mesh = orient_outward(mesh)
+        return mesh
 
     @functools.cached_property
     def scene(self) -> Scene:
@@ -173,6 +178,9 @@ def add_common(p: argparse.ArgumentParser, model: bool = False) -> None:
     """The mesh, --json and the scene options every model command takes."""
     p.add_argument("mesh", nargs="?", help="mesh file (default: the bundled sample mesh)")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout and nothing else")
+    p.add_argument("--orient-outward", action="store_true",
+                   help="turn the mesh's faces outwards first (a mesh wound inwards shows its inside to the "
+                        "scene's light and camera; jndmesh.orient_outward, needs libigl)")
     add_scene_options(p, model)
 
 
