@@ -3,7 +3,7 @@ from the defaults (`paper.ABLATION`), and its effect on each row of Fig. 10a / 1
 
 from __future__ import annotations
 
-from typing import List, Sequence
+from typing import Sequence
 
 from . import fig10_quantization as fig10
 from . import paper

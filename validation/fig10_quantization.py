@@ -12,7 +12,8 @@ from typing import Dict, List, Optional, Sequence
 import numpy as np
 
 import jndmesh
-from jndmesh.quantization import level_visibility, quantization_grid, select_quantization
+from jndmesh import jnd_many, minkowski_score
+from jndmesh.quantization import QuantizationGrid, level_visibility, quantization_grid, select_quantization
 
 from . import paper
 
@@ -25,6 +26,9 @@ ROWS = [
     ("feline, 1/10 of the faces", 9, "feline_49864/10", None, None),
     ("feline, far (viewer at 100 cm)", 11, "feline_49864", 100.0, None),
     ("feline, low light (energy 0.25)", 11, "feline_49864", None, 0.25),
+    # Not a row of the paper: the shared Lion (2,502 vertices) at the resolution of its Rabbit and Feline
+    # (Loop-subdivided twice: 40,002), the paper's Lion being of a resolution the text does not state.
+    ("lion, Loop-subdivided to 40k vertices", 10, "lion_vase_2502@loop2", None, None),
 ]
 
 
@@ -39,8 +43,75 @@ class Row:
 
 def level(name: str, reading: paper.Reading = paper.DEFAULT, distance_cm=None, energy=None) -> Row:
     t = time.perf_counter()
+    if reading.custom:
+        bits, scores = custom_level(paper.mesh(name), reading, distance_cm, energy)
+        return Row(name, -1, bits, scores, time.perf_counter() - t)
     q = select_quantization(paper.mesh(name), reading.scene(distance_cm, energy), **reading.kwargs())
     return Row(name, -1, q.bits, dict(sorted(q.scores.items())), time.perf_counter() - t)
+
+
+class AxisGrid(QuantizationGrid):
+    """Each axis its own range (the bounding box's, 2^b - 1 steps), as KHR_mesh_quantization's per-axis
+    scale allows; Draco's and select_quantization's grid is the bounding cube."""
+
+    def __init__(self, mesh):
+        V = np.asarray(mesh.vertices, dtype=np.float64)
+        super().__init__(V.min(axis=0), float(np.ptp(V, axis=0).max()))
+        object.__setattr__(self, "sides", np.maximum(np.ptp(V, axis=0), 1e-300))
+
+    def quantize(self, vertices, bits):
+        V = np.asarray(vertices, dtype=np.float64)
+        step = self.sides / float((1 << bits) - 1)
+        return self.origin + np.floor((V - self.origin) / step + 0.5) * step
+
+
+def at_mean_luminance(mesh, scene):
+    """``scene`` with the CSF's luminance (Eq. 9's l, peak luminance x E) at the rendered mean instead:
+    the mean displayed luminance of the faces the camera sees, weighted by their projected area. Peak and
+    black are scaled together, so that the contrasts (which read black / (peak E) only) are unchanged."""
+    a = jndmesh.analyze(mesh, scene)
+    V, F = np.asarray(mesh.vertices, dtype=np.float64), np.asarray(mesh.faces)
+    n = np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]]) / 2  # area-weighted normals
+    cam = np.asarray(jndmesh._core.view_geometry(mesh, scene.to_dict())["camera_position"])
+    view = cam - V[F].mean(axis=1)
+    w = np.maximum(np.einsum("ij,ij->i", n, view / np.linalg.norm(view, axis=1)[:, None]), 0.0)
+    mean = float(np.sum(w * (np.asarray(a.luminance_max) + np.asarray(a.luminance_min)) / 2) / np.sum(w))
+    d = scene.to_dict()
+    k = mean / a.global_luminance
+    d["display"]["peak_luminance"] *= k
+    d["display"]["black_luminance"] *= k
+    return jndmesh.Scene.from_dict(d)
+
+
+def custom_level(mesh, reading: paper.Reading, distance_cm=None, energy=None, bits=range(6, 21)):
+    """The lowest level with S <= 1 under a reading no library setting carries, by S at each level
+    upwards (S falls with bits on every row: the curves table): Eq. 18's jnd(v_i) along the normal, the
+    cap's vertices left out of S, a per-axis grid, or the CSF at the rendered mean luminance."""
+    scene = reading.scene(distance_cm, energy)
+    if reading.csf_luminance == "mean":
+        scene = at_mean_luminance(mesh, scene)
+    settings = reading.settings()
+    grid = AxisGrid(mesh) if reading.grid == "axes" else quantization_grid(mesh)
+    V = np.asarray(mesh.vertices, dtype=np.float64)
+    along_normal = jnd_many(mesh, scene, settings=settings)[0] if reading.jnd_direction == "normal" else None
+    scores: Dict[int, float] = {}
+    for b in bits:
+        d = grid.quantize(V, b) - V
+        mag = np.linalg.norm(d, axis=1)
+        moved = mag > 0
+        if along_normal is None:
+            u = np.where(moved[:, None], d / np.where(moved, mag, 1.0)[:, None], np.asarray(mesh.vertex_normals))
+            u[~u.any(axis=1)] = (0.0, 0.0, 1.0)
+            r = jnd_many(mesh, scene, directions=[u], settings=settings)[0]
+        else:
+            r = along_normal
+        theta = np.where(moved, mag / np.asarray(r.threshold), 0.0)
+        if reading.saturated == "drop":
+            theta[np.asarray(r.saturated, dtype=bool)] = 0.0
+        scores[b] = minkowski_score(theta, 2.0)
+        if scores[b] <= 1.0:
+            return b, scores
+    return None, scores
 
 
 def rows(reading: paper.Reading = paper.DEFAULT, which: Optional[Sequence[str]] = None) -> List[Row]:

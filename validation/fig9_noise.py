@@ -7,7 +7,7 @@ front light alone the unlit back half saturates at 0.1 D (the ablation's row).""
 
 from __future__ import annotations
 
-from typing import Dict, List, Tuple
+from typing import Dict, Tuple
 
 import numpy as np
 
@@ -26,10 +26,24 @@ def point_light_scene(mesh: jndmesh.Mesh, reading: paper.Reading = paper.DEFAULT
     return jndmesh.Scene.from_dict(scene.to_dict())
 
 
-def row(model: str, reading: paper.Reading = paper.DEFAULT, samples: int = 200_000, noise_lights=GrazingBandLights()):
-    m = paper.mesh(paper.MODELS[model])
+#: (row, the model of Table 1, mesh). The last is not the paper's: the shared Lion at the resolution of
+#: the other models (Loop-subdivided twice, 40,002 vertices), as in Fig. 10's table.
+ROWS = [(k, k, paper.MODELS[k]) for k in paper.BETA_JND] + [
+    ("lion, Loop-subdivided to 40k vertices", "lion", "lion_vase_2502@loop2")]
+
+
+def row(name: str, reading: paper.Reading = paper.DEFAULT, samples: int = 200_000, noise_lights=GrazingBandLights()):
+    m = paper.mesh(name)
     noise = inject_noise(m, "jnd", beta=1.0, seed=0, lights=noise_lights)
-    out = {"mrms": mrms(m, (noise.vertices, np.asarray(m.faces)), samples=samples) / m.diagonal}
+    F = np.asarray(m.faces)
+    out = {"mrms": mrms(m, (noise.vertices, F), samples=samples) / m.diagonal}
+    # Vertices whose search saw no change up to the cap (0.1 D): the noise moves them by 0.1 D, a spike.
+    # The MRMS with them left in place says how much of it they carry.
+    capped = noise.saturated
+    kept = np.array(noise.vertices)
+    kept[capped] = np.asarray(m.vertices)[capped]
+    out["saturated"] = int(capped.sum())
+    out["mrms_unsaturated"] = mrms(m, (kept, F), samples=samples) / m.diagonal if capped.any() else out["mrms"]
     kw = reading.kwargs()
     kw.setdefault("unseen_faces", "ignore")  # the observers' view: the scene's camera
     for key, scene in (("directional", reading.scene()), ("point", point_light_scene(m, reading))):
@@ -38,16 +52,18 @@ def row(model: str, reading: paper.Reading = paper.DEFAULT, samples: int = 200_0
     return out
 
 
-def rows(models=tuple(paper.BETA_JND), reading: paper.Reading = paper.DEFAULT, samples: int = 200_000):
-    return {k: row(k, reading, samples) for k in models}
+def rows(which=None, reading: paper.Reading = paper.DEFAULT, samples: int = 200_000):
+    return {label: (model, name, row(name, reading, samples)) for label, model, name in ROWS
+            if which is None or label in which}
 
 
-def table(results: Dict[str, Dict[str, float]]) -> str:
-    lines = ["| model (mesh) | MRMS / D at beta = 1 (Fig. 9: < 1e-3) | beta_jnd directional: paper / jndmesh | point: paper / jndmesh |",
-             "|---|---|---|---|"]
-    for k, r in results.items():
-        d, p = paper.BETA_JND[k]
-        lines.append(f"| {k} ({paper.MODELS[k]}) | {r['mrms']:.2e} | {d} / {r['directional']:.2f} | {p} / {r['point']:.2f} |")
+def table(results: Dict[str, Tuple[str, str, Dict[str, float]]]) -> str:
+    lines = ["| model (mesh) | MRMS / D at beta = 1 (Fig. 9: < 1e-3) | vertices at the 0.1 D cap | MRMS / D, those left in place "
+             "| beta_jnd directional: paper / jndmesh | point: paper / jndmesh |", "|---|---|---|---|---|---|"]
+    for label, (model, name, r) in results.items():
+        d, p = paper.BETA_JND[model]
+        lines.append(f"| {label} ({name}) | {r['mrms']:.2e} | {r['saturated']} | {r['mrms_unsaturated']:.2e} | "
+                     f"{d} / {r['directional']:.2f} | {p} / {r['point']:.2f} |")
     return "\n".join(lines)
 
 

@@ -35,13 +35,25 @@ def mesh_dir() -> Path:
 
 @lru_cache(maxsize=None)
 def mesh(name: str) -> jndmesh.Mesh:
-    """A shared mesh by file stem; ``STEM/k``: quadric-decimated to 1/k of its faces (the paper's lower
-    resolutions; OpenMesh's decimater, deterministic)."""
+    """A shared mesh by file stem, its faces turned outwards; ``STEM/k``: quadric-decimated to 1/k of its faces (the paper's lower
+    resolutions; OpenMesh's decimater, deterministic); ``STEM@loopK``: Loop-subdivided K times."""
+    if "@loop" in name:  # STEM@loopK: Loop-subdivided K times (libigl), a finer version of the same shape
+        stem, k = name.split("@loop")
+        import igl
+        import numpy as np
+
+        base = mesh(stem)
+        V, F = np.asarray(base.vertices, dtype=np.float64), np.asarray(base.faces, dtype=np.int64)
+        for _ in range(int(k)):
+            V, F = igl.loop(V, F)
+        return jndmesh.Mesh(V, F)
     if "/" in name:
         stem, k = name.split("/")
         base = mesh(stem)
         return jndmesh.quadric_decimate(base, base.n_faces // int(k))
-    return jndmesh.Mesh.load(mesh_dir() / f"{name}.ply")
+    # bunny_35947 and horse_48485 are wound inwards as shared (LICENSES.md); the paper's renderings show
+    # their outside, which is what the scene's light and camera must see (jndmesh.orientation).
+    return jndmesh.orient_outward(jndmesh.Mesh.load(mesh_dir() / f"{name}.ply"))
 
 
 def available() -> bool:
@@ -58,6 +70,18 @@ class Reading:
     unseen_faces: Optional[str] = None       # "count" or "ignore" (None: the application's default)
     dark_faces: str = "count"
     log_base: Optional[str] = None           # "e" or "10"
+    method: Optional[str] = None             # Scene.method: "exact" or "gnomonic" (frequency and contrast, §3-4.1)
+    scan_start: Optional[float] = None       # the threshold search's first point, relative to D (MODEL_NOTES §7)
+    # Readings no library setting carries (validation/fig10_quantization.custom_level computes them):
+    jnd_direction: str = "displacement"      # Eq. 18's jnd(v_i): along each vertex's displacement, or "normal"
+    grid: str = "cube"                       # the bounding cube, 2^b - 1 steps; or "axes" (each axis its own range)
+    csf_luminance: str = "peak"              # the CSF's l: peak luminance x E; or "mean", the rendered mean
+    saturated: str = "count"                 # vertices at the 0.1 D cap in S; or "drop" (theta = 0)
+
+    @property
+    def custom(self) -> bool:
+        """Whether the reading needs validation's own level search (a setting the library does not have)."""
+        return (self.jnd_direction, self.grid, self.csf_luminance, self.saturated) != ("displacement", "cube", "peak", "count")
 
     def scene(self, distance_cm: Optional[float] = None, energy: Optional[float] = None) -> jndmesh.Scene:
         d = jndmesh.Scene().to_dict()
@@ -69,6 +93,8 @@ class Reading:
             d["light"]["energy"] = energy
         if self.log_base is not None:
             d["masking"]["log_base"] = self.log_base
+        if self.method is not None:
+            d["method"] = self.method
         return jndmesh.Scene.from_dict(d)
 
     def light_set(self):
@@ -78,18 +104,21 @@ class Reading:
         return GrazingBandLights(n=n) if kind == "band" else HemisphereLights(n=n)
 
     def kwargs(self) -> dict:
-        """select_quantization / visibility keyword arguments (unseen_faces only when set)."""
+        """select_quantization / visibility keyword arguments (unseen_faces, scan_start only when set)."""
         kw = {"lights": self.light_set(), "dark_faces": self.dark_faces}
         if self.unseen_faces is not None:
             kw["unseen_faces"] = self.unseen_faces
+        if self.scan_start is not None:
+            kw["scan_start"] = self.scan_start
         return kw
 
     def settings(self) -> jndmesh.JndSettings:
         """The quantization search's JND settings under this reading."""
         from jndmesh.quantization import DEFAULT_SETTINGS
 
+        extra = {} if self.scan_start is None else {"scan_start": self.scan_start}
         return DEFAULT_SETTINGS.replace(lights=self.light_set() or "scene", dark_faces=self.dark_faces,
-                                        unseen_faces=self.unseen_faces)
+                                        unseen_faces=self.unseen_faces, **extra)
 
     def replace(self, **kw) -> "Reading":
         return dataclasses.replace(self, **kw)
@@ -104,6 +133,12 @@ ABLATION = [
     Reading("unseen faces counted (MODEL_NOTES §1)", unseen_faces="count"),
     Reading("dark faces ignored", dark_faces="ignore"),
     Reading("log base 10", log_base="10"),
+    Reading("JND along the normal in ϑ (Eq. 18's jnd(v_i))", jnd_direction="normal"),
+    Reading("vertices at the 0.1 D cap left out of S", saturated="drop"),
+    Reading("search from 1e-4 D (MODEL_NOTES: 1e-6 D)", scan_start=1e-4),
+    Reading("per-axis grid (each axis its own range)", grid="axes"),
+    Reading("CSF at the rendered mean luminance", csf_luminance="mean"),
+    Reading("gnomonic method (§3-4.1)", method="gnomonic"),
     Reading("64 band lights", lights="band64"),
     Reading("64 hemisphere lights", lights="hemisphere64"),
     Reading("v0.1 settings (64 band lights, unseen counted, black 0.3)", lights="band64", unseen_faces="count",

@@ -50,7 +50,10 @@ def angle_deficit(mesh: MeshLike) -> np.ndarray:
 
 @dataclass(frozen=True)
 class Noise:
-    """Injected noise: ``vertices`` = v + sign * magnitude * direction (unit directions, before the sign)."""
+    """Injected noise: ``vertices`` = v + sign * magnitude * direction (unit directions, before the sign).
+    ``saturated`` ("jnd" mode; None otherwise): the vertices whose search saw no change up to the cap
+    (``JndSettings.scan_end``, 0.1 D), moved by beta times the cap: spikes on folds and needles that the
+    contrast model does not see (docs/model.md, "Agreement with the paper": Fig. 9)."""
 
     vertices: np.ndarray
     sign: np.ndarray
@@ -59,6 +62,7 @@ class Noise:
     mode: str
     beta: float
     seed: int
+    saturated: Optional[np.ndarray] = None
 
     @property
     def displacement(self) -> np.ndarray:
@@ -110,13 +114,15 @@ def _check_beta(beta: float) -> float:
     return real("beta", beta, 0.0, 1e6)
 
 
-def _pattern_thresholds(mesh, scene, sign, d, settings: JndSettings, progress) -> np.ndarray:
-    """jnd(v_i; rnd_i dir_i): each vertex's JND along the direction it moves (normal for the unmoved)."""
+def _pattern_thresholds(mesh, scene, sign, d, settings: JndSettings, progress):
+    """jnd(v_i; rnd_i dir_i): each vertex's JND along the direction it moves (normal for the unmoved), and
+    which of them saturated."""
     u = sign[:, None] * d
     still = ~u.any(axis=1)
     u[still] = np.asarray(mesh.vertex_normals)[still]
     u[still & ~u.any(axis=1)] = (0.0, 0.0, 1.0)  # unreferenced: any direction, the threshold is unused
-    return np.array(jnd(mesh, scene, direction=u, settings=settings, progress=progress).threshold)
+    r = jnd(mesh, scene, direction=u, settings=settings, progress=progress)
+    return np.array(r.threshold), np.array(r.saturated, dtype=bool)
 
 
 def inject_noise(
@@ -140,11 +146,12 @@ def inject_noise(
         raise _core.InputError(f"mode must be one of {', '.join(MODES)}, got {mode!r}")
     beta = _check_beta(beta)
     sign, d = noise_pattern(mesh, direction, seed)
-    thresholds = _pattern_thresholds(mesh, scene, sign, d, settings, progress) if mode == "jnd" else None
+    thresholds, saturated = _pattern_thresholds(mesh, scene, sign, d, settings, progress) if mode == "jnd" else (None, None)
     magnitude = beta * _unit_magnitude(mode, mesh, thresholds)
     V = np.asarray(mesh.vertices, dtype=np.float64)
     displaced = V + (sign * magnitude)[:, None] * d
-    return Noise(vertices=displaced, sign=sign, direction=d, magnitude=magnitude, mode=mode, beta=beta, seed=seed)
+    return Noise(vertices=displaced, sign=sign, direction=d, magnitude=magnitude, mode=mode, beta=beta, seed=seed,
+                 saturated=saturated)
 
 
 @dataclass(frozen=True)
@@ -186,7 +193,7 @@ def calibrate_noise(
         if m not in MODES:
             raise _core.InputError(f"mode must be one of {', '.join(MODES)} or 'all', got {m!r}")
     sign, d = noise_pattern(mesh, direction, seed)
-    thresholds = _pattern_thresholds(mesh, scene, sign, d, settings, progress)
+    thresholds, saturated = _pattern_thresholds(mesh, scene, sign, d, settings, progress)
     moving = d.any(axis=1)
     V = np.asarray(mesh.vertices, dtype=np.float64)
     out = {}
@@ -199,7 +206,7 @@ def calibrate_noise(
         beta = 1.0 / s_unit
         magnitude = beta * unit
         noise = Noise(vertices=V + (sign * magnitude)[:, None] * d, sign=sign, direction=d, magnitude=magnitude,
-                      mode=m, beta=beta, seed=seed)
+                      mode=m, beta=beta, seed=seed, saturated=saturated if m == "jnd" else None)
         score = float("nan")
         if verify:
             score = visibility(mesh, noise.vertices, scene, p=p, settings=settings, probabilities=False).score

@@ -106,3 +106,19 @@ def test_bad_input_raises(bimba):
     V, F = igl.icosahedron()  # roughness 0 everywhere: roughness noise can never become visible
     with pytest.raises(jndmesh.InputError, match="roughness noise"):
         jndmesh.calibrate_noise(jndmesh.Mesh(V, F), "roughness", verify=False)
+
+
+def test_noise_reports_its_saturated_vertices(sample_mesh):
+    """Noise.saturated: the vertices whose JND along their noise direction is the cap (they move by beta
+    times 0.1 D); the same flags as jnd's along those directions. None for the other modes."""
+    from jndmesh.noise import noise_pattern
+
+    scene = jndmesh.Scene()  # the front light: the unlit back saturates
+    noise = jndmesh.inject_noise(sample_mesh, "jnd", beta=0.5, seed=3, scene=scene)
+    sign, d = noise_pattern(sample_mesh, "normal", 3)
+    r = jndmesh.jnd(sample_mesh, scene, direction=sign[:, None] * d)
+    assert noise.saturated.dtype == bool and noise.saturated.shape == (sample_mesh.n_vertices,)
+    np.testing.assert_array_equal(noise.saturated, np.asarray(r.saturated, dtype=bool))
+    assert 0 < noise.saturated.sum() < sample_mesh.n_vertices
+    np.testing.assert_allclose(noise.magnitude[noise.saturated], 0.5 * 0.1 * sample_mesh.diagonal, rtol=1e-12)
+    assert jndmesh.inject_noise(sample_mesh, "uniform", beta=1e-3).saturated is None

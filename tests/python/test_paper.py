@@ -177,7 +177,7 @@ def test_light_independent_median_converges(real_mesh, name, most):
 # --------------------------------------------------------------------------------------------------
 
 #: Fig. 10a / 10c under the defaults (docs/validation.md), in fig10.ROWS order.
-PINNED_LEVELS = [8, 11, 12, 10, 10, 11, 10]
+PINNED_LEVELS = [8, 10, 12, 10, 10, 11, 10, 10]
 
 
 @pytest.fixture(scope="module")
@@ -231,7 +231,34 @@ def test_ablation_rows_on_the_scene_light(shared_meshes):
     assert counted == PINNED_ABLATION["unseen counted"]
 
 
-PINNED_ABLATION = {"black 0.3": [12, 13, 10], "unseen counted": [11, 12, 11]}
+PINNED_ABLATION = {"black 0.3": [10, 13, 10], "unseen counted": [12, 12, 11]}
+
+
+def test_rabbit_is_seen_from_outside(shared_meshes):
+    """bunny_35947 is wound inwards as shared (LICENSES.md); the suite turns it outwards (paper.mesh), as
+    the paper's renderings show it. As shared, the scene's light and camera see the inside of its far
+    half, and the level was 11 bits (the paper's number, by accident of the winding); from outside it is
+    10 (docs/model.md, "Agreement with the paper")."""
+    shared = jndmesh.Mesh.load(paper.mesh_dir() / "bunny_35947.ply")
+    outward = paper.mesh("bunny_35947")
+    assert jndmesh.points_inward(shared) and not jndmesh.points_inward(outward)
+    with pytest.warns(jndmesh.InwardFacesWarning):
+        inside = jndmesh.select_quantization(shared)
+    outside = jndmesh.select_quantization(outward)
+    assert (inside.bits, outside.bits) == (11, 10)
+
+
+def test_fig9_spikes_at_the_cap(shared_meshes):
+    """Fig. 9's dino row: two vertices of dinosaur_14070 (a fold and a needle, whose two-ring's normals
+    spread past a right angle, so that the grazing band is the one light along the normal) see no change
+    up to the 0.1 D cap, and the noise moves them by 0.1 D: they lift the MRMS above Fig. 9's axis, which
+    it is below without them (docs/validation.md)."""
+    from validation import fig9_noise
+
+    (_, _, r), = fig9_noise.rows(["dino"]).values()
+    assert r["saturated"] == 2
+    assert r["mrms"] == pytest.approx(1.22e-3, rel=0.02) and r["mrms_unsaturated"] == pytest.approx(8.29e-4, rel=0.02)
+    assert r["mrms_unsaturated"] < paper.FIG9_MRMS_TOP < r["mrms"]
 
 
 def test_subdivision_leaves_unseen_faces_alone():
@@ -254,3 +281,45 @@ def test_subdivision_leaves_unseen_faces_alone():
     assert share["ignore"] > 0.7 and share["count"] == 0.0, share
     with pytest.raises(jndmesh.InputError, match="unseen_faces"):
         jndmesh.adaptive_subdivide(mesh, unseen_faces="never")
+
+
+# --------------------------------------------------------------------------------------------------
+# the ablation's readings that no library setting carries (validation/fig10_quantization.custom_level)
+# --------------------------------------------------------------------------------------------------
+def test_custom_level_is_select_quantization_under_the_defaults(shared_meshes):
+    """The ablation's own level search, given the defaults, finds select_quantization's level and S."""
+    mesh = paper.mesh("lion_vase_2502")
+    bits, scores = fig10.custom_level(mesh, paper.DEFAULT)
+    q = fig10.level("lion_vase_2502")
+    assert bits == q.bits == 8
+    for b in (7, 8):
+        assert scores[b] == pytest.approx(q.scores[b], rel=1e-12)
+
+
+def test_axis_grid_quantizes_each_axis_on_its_own_range(real_mesh):
+    mesh = real_mesh("lion_vase_2502.ply")  # box 0.605 x 1 x 0.739
+    V = np.asarray(mesh.vertices, dtype=np.float64)
+    grid = fig10.AxisGrid(mesh)
+    for b in (4, 9):
+        step = np.ptp(V, axis=0) / (2**b - 1)
+        Q = grid.quantize(V, b)
+        k = (Q - V.min(axis=0)) / step
+        np.testing.assert_allclose(k, np.round(k), atol=1e-6)  # on the grid
+        assert np.all(np.abs(Q - V) <= step / 2 * (1 + 1e-9))  # the nearest point
+        assert np.all(k.min(axis=0) == 0) and np.allclose(k.max(axis=0), 2**b - 1)  # each axis spans its range
+    cube = jndmesh.quantization_grid(mesh)
+    assert np.abs(grid.quantize(V, 9) - V).max(axis=0)[0] < np.abs(cube.quantize(V, 9) - V).max(axis=0)[0]
+
+
+def test_csf_at_the_mean_luminance_keeps_the_contrasts(real_mesh):
+    """Peak and black scaled together: every contrast is unchanged, only Eq. 9's l (and so the
+    thresholds) moves, to the mean displayed luminance of the seen faces, between black and peak."""
+    mesh = real_mesh("bimba_2502.ply")
+    scene = jndmesh.Scene()
+    moved = fig10.at_mean_luminance(mesh, scene)
+    a, b = jndmesh.analyze(mesh, scene), jndmesh.analyze(mesh, moved)
+    np.testing.assert_allclose(b.contrast, a.contrast, rtol=1e-12, atol=1e-15)
+    assert scene.display.black_luminance < b.global_luminance < 0.9 * a.global_luminance
+    assert moved.display.black_luminance / b.global_luminance == pytest.approx(
+        scene.display.black_luminance / a.global_luminance, rel=1e-12)
+    assert not np.allclose(b.contrast_threshold, a.contrast_threshold)
