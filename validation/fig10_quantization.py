@@ -13,7 +13,8 @@ import numpy as np
 
 import jndmesh
 from jndmesh import jnd_many, minkowski_score
-from jndmesh.quantization import QuantizationGrid, level_visibility, quantization_grid, select_quantization
+from jndmesh.quantization import (QuantizationGrid, displacement_directions, level_visibility, quantization_grid,
+                                  select_quantization)
 
 from . import paper
 
@@ -71,10 +72,10 @@ def at_mean_luminance(mesh, scene):
     black are scaled together, so that the contrasts (which read black / (peak E) only) are unchanged."""
     a = jndmesh.analyze(mesh, scene)
     V, F = np.asarray(mesh.vertices, dtype=np.float64), np.asarray(mesh.faces)
-    n = np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]]) / 2  # area-weighted normals
     cam = np.asarray(jndmesh._core.view_geometry(mesh, scene.to_dict())["camera_position"])
     view = cam - V[F].mean(axis=1)
-    w = np.maximum(np.einsum("ij,ij->i", n, view / np.linalg.norm(view, axis=1)[:, None]), 0.0)
+    cosine = np.einsum("ij,ij->i", np.asarray(mesh.face_normals), view / np.linalg.norm(view, axis=1)[:, None])
+    w = np.asarray(mesh.face_areas) * np.maximum(cosine, 0.0)  # projected areas of the faces seen
     mean = float(np.sum(w * (np.asarray(a.luminance_max) + np.asarray(a.luminance_min)) / 2) / np.sum(w))
     d = scene.to_dict()
     k = mean / a.global_luminance
@@ -96,15 +97,8 @@ def custom_level(mesh, reading: paper.Reading, distance_cm=None, energy=None, bi
     along_normal = jnd_many(mesh, scene, settings=settings)[0] if reading.jnd_direction == "normal" else None
     scores: Dict[int, float] = {}
     for b in bits:
-        d = grid.quantize(V, b) - V
-        mag = np.linalg.norm(d, axis=1)
-        moved = mag > 0
-        if along_normal is None:
-            u = np.where(moved[:, None], d / np.where(moved, mag, 1.0)[:, None], np.asarray(mesh.vertex_normals))
-            u[~u.any(axis=1)] = (0.0, 0.0, 1.0)
-            r = jnd_many(mesh, scene, directions=[u], settings=settings)[0]
-        else:
-            r = along_normal
+        u, mag, moved = displacement_directions(mesh, grid.quantize(V, b) - V)
+        r = along_normal if along_normal is not None else jnd_many(mesh, scene, directions=[u], settings=settings)[0]
         theta = np.where(moved, mag / np.asarray(r.threshold), 0.0)
         if reading.saturated == "drop":
             theta[np.asarray(r.saturated, dtype=bool)] = 0.0

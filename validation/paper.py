@@ -35,9 +35,10 @@ def mesh_dir() -> Path:
 
 @lru_cache(maxsize=None)
 def mesh(name: str) -> jndmesh.Mesh:
-    """A shared mesh by file stem, its faces turned outwards; ``STEM/k``: quadric-decimated to 1/k of its faces (the paper's lower
-    resolutions; OpenMesh's decimater, deterministic); ``STEM@loopK``: Loop-subdivided K times."""
-    if "@loop" in name:  # STEM@loopK: Loop-subdivided K times (libigl), a finer version of the same shape
+    """A shared mesh by file stem, its faces turned outwards; ``STEM/k``: quadric-decimated to 1/k of its
+    faces (the paper's lower resolutions; OpenMesh's decimater, deterministic); ``STEM@loopK``:
+    Loop-subdivided K times (libigl), a finer version of the same shape."""
+    if "@loop" in name:
         stem, k = name.split("@loop")
         import igl
         import numpy as np

@@ -63,7 +63,7 @@ def as_mesh(obj: MeshLike, what: str = "mesh") -> _core.Mesh:
         V, F = arrays
         return _core.Mesh(np.asarray(V), np.asarray(F))
     raise NotAMesh(f"{what} must be a jndmesh.Mesh, a (vertices, faces) pair, a trimesh, Open3D, meshio "
-                           f"or pymeshlab mesh, or a path, got {type(obj).__name__}")
+                   f"or pymeshlab mesh, or a path, got {type(obj).__name__}")
 
 
 def is_mesh_like(obj) -> bool:

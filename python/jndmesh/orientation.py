@@ -67,9 +67,9 @@ def orient_outward(mesh: MeshLike) -> _core.Mesh:
     # libigl may write a face rotated as well as reversed; a face is flipped where its output is no
     # rotation of the input. Write it (a, d, b): the same face and first corner, only the winding changed.
     flipped = ~np.any([(np.roll(oriented, k, axis=1) == F).all(axis=1) for k in range(3)], axis=0)
-    out = F.copy()
-    out[flipped] = F[flipped][:, [0, 2, 1]]
-    return _core.Mesh(np.asarray(mesh.vertices), out.astype(np.asarray(mesh.faces).dtype, copy=False))
+    out = np.array(mesh.faces)  # in the mesh's own index type
+    out[flipped] = out[flipped][:, [0, 2, 1]]
+    return _core.Mesh(np.asarray(mesh.vertices), out)
 
 
 def reads_winding(settings) -> bool:

@@ -153,6 +153,16 @@ def level_visibility(meshes: List[_core.Mesh], grid: QuantizationGrid, bits: int
     return levels_visibility(meshes, grid, [bits], scene, settings, p, progress, sample)[0]
 
 
+def displacement_directions(mesh: _core.Mesh, d: np.ndarray):
+    """Each vertex's unit direction of displacement ``d`` (N, 3) for its JND (the normal for a vertex that
+    does not move), with the magnitudes and which vertices move."""
+    mag = np.linalg.norm(d, axis=1)
+    moved = mag > 0
+    u = np.where(moved[:, None], d / np.where(moved, mag, 1.0)[:, None], np.asarray(mesh.vertex_normals))
+    u[~u.any(axis=1)] = (0.0, 0.0, 1.0)  # an unmoved, unreferenced vertex: its threshold is unused
+    return u, mag, moved
+
+
 def levels_visibility(meshes: List[_core.Mesh], grid: QuantizationGrid, bits: Sequence[int], scene,
                       settings: JndSettings, p: float = 2.0, progress=None, sample: Optional[List[np.ndarray]] = None):
     """``level_visibility`` of several levels, [(S, per-mesh ϑ)] in the order of ``bits``: their JND
@@ -164,11 +174,7 @@ def levels_visibility(meshes: List[_core.Mesh], grid: QuantizationGrid, bits: Se
         idx = None if sample is None else sample[k]
         fields, moves = [], []
         for b in bits:
-            d = grid.quantize(V, b) - V
-            mag = np.linalg.norm(d, axis=1)
-            moved = mag > 0
-            u = np.where(moved[:, None], d / np.where(moved, mag, 1.0)[:, None], np.asarray(mesh.vertex_normals))
-            u[~u.any(axis=1)] = (0.0, 0.0, 1.0)  # an unmoved, unreferenced vertex: its threshold is unused
+            u, mag, moved = displacement_directions(mesh, grid.quantize(V, b) - V)
             fields.append(u)
             moves.append((mag, moved) if idx is None else (mag[idx], moved[idx]))
         results = jnd_many(mesh, scene, directions=fields, settings=settings, progress=progress, vertices=idx)

@@ -129,3 +129,22 @@ def test_cli_orient_outward(tmp_path):
     assert "InwardFacesWarning" not in quiet
     expected = jndmesh.select_quantization(jndmesh.orient_outward(jndmesh.Mesh.load(str(path))))  # float32 PLY
     assert fixed["bits"] == expected.bits and fixed["scores"] == {str(b): s for b, s in expected.scores.items()}
+    # The one-level path (--bits) warns alike, and scores the level as select_quantization does.
+    level, warned = quantize("--bits", "7")
+    fixed, quiet = quantize("--bits", "7", "--orient-outward")
+    assert "InwardFacesWarning" in warned and "InwardFacesWarning" not in quiet
+    outward = jndmesh.orient_outward(jndmesh.Mesh.load(str(path)))
+    assert fixed["score"] == jndmesh.select_quantization(outward, bits=[7]).scores[7] != level["score"]
+
+
+def test_orientation_takes_every_mesh_kind(tmp_path):
+    """The functions take any MeshLike (a pair, a path) and name what is not one."""
+    V, F = cube(1.0)
+    path = tmp_path / "cube.ply"
+    reversed_winding(V, F).save(str(path))
+    assert jndmesh.points_inward(path) and jndmesh.signed_volume(str(path)) == pytest.approx(-1.0, rel=1e-6)
+    np.testing.assert_array_equal(jndmesh.orient_outward((V, F[:, [0, 2, 1]])).faces, F)
+    for bad in (None, 3.0, np.zeros((4, 3))):
+        for fn in (jndmesh.signed_volume, jndmesh.points_inward, jndmesh.orient_outward):
+            with pytest.raises(jndmesh.InputError, match="mesh must be"):
+                fn(bad)

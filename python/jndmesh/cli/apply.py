@@ -71,11 +71,10 @@ def run_quantize(ctx: CommandContext) -> int:
     path, mesh = ctx.path, ctx.mesh
     settings = ctx.settings(DEFAULT_SETTINGS)
     if args.bits is not None:
-        # One given level: its score, and the quantized mesh.
-        from ..quantization import level_visibility, quantization_grid
-
-        grid = quantization_grid(mesh)
-        score, _ = level_visibility([mesh], grid, args.bits, ctx.scene, settings)
+        # One given level: its score, and the quantized mesh (select_quantization over that level alone:
+        # its checks and warnings, one evaluation).
+        q = select_quantization(mesh, ctx.scene, bits=[args.bits], settings=settings)
+        grid, score = q.grid, q.scores[args.bits]
         info = {"mesh": str(path), "bits": args.bits, "score": score, "visible": score > 1.0, "step": grid.step(args.bits)}
         if args.out:
             info["out"] = ctx.save_mesh(args.out, grid.quantize(mesh.vertices, args.bits), mesh.faces)
