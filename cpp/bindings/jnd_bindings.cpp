@@ -298,6 +298,18 @@ void bind_jnd(py::module_& m) {
       py::arg("normal"), py::arg("best"), py::arg("n_set"), py::arg("refine"),
       "A grazing band's refinement lights (rows) around its best light: light_index n_set + k is row k.");
   m.def(
+      "band_axis",
+      [](const Mesh& mesh, std::int32_t v) {
+        if (v < 0 || static_cast<std::size_t>(v) >= mesh.n_vertices())
+          throw IndexOutOfRange("vertex index out of range");
+        const BandAxis b = band_axis(mesh, v);
+        return py::make_tuple(b.axis, b.reference_angle);
+      },
+      py::arg("mesh"), py::arg("vertex"),
+      "The grazing band's axis for the vertex (unit) and its reference angle: the vertex normal and "
+      "band_reference_angle, or, where that angle is a right angle or more, the axis and half-angle of the "
+      "smallest cone holding the two-ring's vertex normals (where narrower).");
+  m.def(
       "band_reference_angle",
       [](const Mesh& mesh, std::int32_t v) {
         if (v < 0 || static_cast<std::size_t>(v) >= mesh.n_vertices())

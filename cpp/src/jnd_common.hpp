@@ -86,7 +86,8 @@ inline std::vector<FaceBase> base_from_analysis(const Mesh& mesh, const FaceAnal
 }
 
 // The lights a vertex's threshold is minimized over: the scene's light, or the light set around its
-// normal, carrying the scene light's effective energy; `dirs` is scratch space.
+// normal (a grazing band: around its band_axis), carrying the scene light's effective energy; `dirs` is
+// scratch space.
 inline void vertex_lights(const Context& ctx, std::int32_t v, double energy, std::vector<Light>& lights,
                           std::vector<Eigen::Vector3d>& dirs) {
   lights.clear();
@@ -94,21 +95,22 @@ inline void vertex_lights(const Context& ctx, std::int32_t v, double energy, std
     lights.push_back(ctx.scene.light);
     return;
   }
-  const Eigen::Vector3d n = ctx.mesh.vertex_normals().row(v).transpose();
-  ctx.light_set.directions(n, jndmesh::band_reference_angle(ctx.mesh, v), dirs);
+  const BandAxis around = std::holds_alternative<GrazingBandLights>(ctx.options.lights)
+                              ? jndmesh::band_axis(ctx.mesh, v)
+                              : BandAxis{ctx.mesh.vertex_normals().row(v).transpose(), 0.0};
+  ctx.light_set.directions(around.axis, around.reference_angle, dirs);
   for (const Eigen::Vector3d& l : dirs) lights.push_back(DirectionalLight{l, energy});
 }
 
 // A grazing band's refinement lights (GrazingBandLights::refine) around light `best` of vertex v's set of
-// `n_set` lights, into `out`; none for other light sets. Both searches consider them after the set.
+// `n_set` lights (rotations about the band's axis), into `out`; none for other light sets. Both searches consider them after the set.
 inline void refinement_lights(const Context& ctx, std::int32_t v, const Light& best, int n_set, double energy,
                               std::vector<Light>& out) {
   out.clear();
   const auto* band = std::get_if<GrazingBandLights>(&ctx.options.lights);
   if (!band || band->refine <= 0) return;
-  const Eigen::Vector3d n = ctx.mesh.vertex_normals().row(v).transpose();
-  for (const Eigen::Vector3d& d :
-       refinement_directions(n, std::get<DirectionalLight>(best).direction, n_set, band->refine))
+  for (const Eigen::Vector3d& d : refinement_directions(
+           jndmesh::band_axis(ctx.mesh, v).axis, std::get<DirectionalLight>(best).direction, n_set, band->refine))
     out.push_back(DirectionalLight{d, energy});
 }
 

@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+
+#include <Eigen/LU>
 
 namespace jndmesh {
 
@@ -98,6 +101,111 @@ double band_reference_angle(const Mesh& mesh, std::int32_t v) {
   for (const std::int32_t g : mesh.two_ring_faces()[static_cast<std::size_t>(v)])
     for (int k = 0; k < 3; ++k) smallest = std::min(smallest, n.dot(VN.row(F(g, k)).transpose()));
   return std::acos(std::clamp(smallest, -1.0, 1.0));
+}
+
+namespace {
+
+// The point of the convex hull of `pts` nearest the origin, as barycentric weights over `pts` (at most
+// three nonzero, unless the origin is inside a tetrahedron of them: then all four weights, nearest point
+// the origin itself). Tries every face of the small simplex: the nearest point of a hull lies inside one
+// face, where it is that face's affine projection of the origin with positive weights.
+std::vector<double> nearest_hull_weights(const std::vector<Eigen::Vector3d>& pts) {
+  const std::size_t k = pts.size();
+  std::vector<double> best(k, 0.0);
+  if (k == 4) {  // the origin inside the tetrahedron?
+    Eigen::Matrix3d E;
+    E << pts[1] - pts[0], pts[2] - pts[0], pts[3] - pts[0];
+    const Eigen::Vector3d st = E.fullPivLu().solve(-pts[0]);
+    const double w0 = 1.0 - st.sum();
+    if (std::fabs(E.determinant()) > 1e-18 && w0 >= 0 && (st.array() >= 0).all()) return {w0, st[0], st[1], st[2]};
+  }
+  double best_norm = std::numeric_limits<double>::infinity();
+  for (unsigned mask = 1; mask < (1u << k); ++mask) {
+    std::vector<std::size_t> idx;
+    for (std::size_t i = 0; i < k; ++i)
+      if (mask & (1u << i)) idx.push_back(i);
+    if (idx.size() > 3) continue;
+    std::vector<double> w(idx.size(), 1.0);
+    const Eigen::Vector3d& a = pts[idx[0]];
+    if (idx.size() == 2) {
+      const Eigen::Vector3d e = pts[idx[1]] - a;
+      const double ee = e.squaredNorm();
+      if (ee <= 0) continue;
+      w[1] = -a.dot(e) / ee, w[0] = 1.0 - w[1];
+    } else if (idx.size() == 3) {
+      const Eigen::Vector3d e1 = pts[idx[1]] - a, e2 = pts[idx[2]] - a;
+      const double g11 = e1.squaredNorm(), g12 = e1.dot(e2), g22 = e2.squaredNorm();
+      const double det = g11 * g22 - g12 * g12;
+      if (det <= 1e-18 * g11 * g22) continue;
+      const double r1 = -a.dot(e1), r2 = -a.dot(e2);
+      w[1] = (r1 * g22 - r2 * g12) / det, w[2] = (g11 * r2 - g12 * r1) / det, w[0] = 1.0 - w[1] - w[2];
+    }
+    if (std::any_of(w.begin(), w.end(), [](double x) { return x < 0; })) continue;
+    Eigen::Vector3d x = Eigen::Vector3d::Zero();
+    for (std::size_t j = 0; j < idx.size(); ++j) x += w[j] * pts[idx[j]];
+    if (x.squaredNorm() < best_norm) {
+      best_norm = x.squaredNorm();
+      std::fill(best.begin(), best.end(), 0.0);
+      for (std::size_t j = 0; j < idx.size(); ++j) best[idx[j]] = w[j];
+    }
+  }
+  return best;
+}
+
+}  // namespace
+
+// Where the two-ring's normals spread a right angle or more from the vertex normal, the band around it is
+// empty (phi_max = 0: one light, along the normal, a headlight) and its threshold can saturate at the cap
+// on a fold or a needle (docs/model.md, "Agreement with the paper", decision 4). The band's reason holds
+// around any axis that sees every two-ring normal within a right angle; the widest band has the axis of
+// the smallest cone holding them. That cone's axis is the direction of the point of the normals' convex
+// hull nearest the origin (the centre of their smallest enclosing ball, by its dual), found exactly by
+// Gilbert-Johnson-Keerthi: a simplex of at most three normals, its nearest point x, the normal least
+// along x added, until none is (the duality gap |x|^2 - min p.x vanishes). Negating every normal (a
+// reversed winding) negates each step exactly, so the axis is odd in the normals.
+BandAxis band_axis(const Mesh& mesh, std::int32_t v) {
+  const auto VN = mesh.vertex_normals();
+  const auto& F = mesh.faces();
+  const Eigen::Vector3d n = VN.row(v).transpose();
+  const double around_normal = band_reference_angle(mesh, v);
+  if (around_normal < M_PI / 2) return {n, around_normal};
+  std::vector<std::int32_t> ids;  // the two-ring's vertices, once each, in index order
+  for (const std::int32_t g : mesh.two_ring_faces()[static_cast<std::size_t>(v)])
+    for (int k = 0; k < 3; ++k) ids.push_back(F(g, k));
+  std::sort(ids.begin(), ids.end());
+  ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+  std::vector<std::int32_t> simplex{v};
+  Eigen::Vector3d x = n;
+  for (int it = 0; it < kBandAxisIterations; ++it) {
+    std::int32_t s = ids.front();
+    double sx = VN.row(s).dot(x);
+    for (const std::int32_t i : ids) {
+      const double d = VN.row(i).dot(x);
+      if (d < sx) sx = d, s = i;
+    }
+    const double xx = x.squaredNorm();
+    if (xx - sx <= 1e-12 * xx || std::find(simplex.begin(), simplex.end(), s) != simplex.end()) break;
+    simplex.push_back(s);
+    std::vector<Eigen::Vector3d> pts;
+    for (const std::int32_t i : simplex) pts.push_back(VN.row(i).transpose());
+    const std::vector<double> w = nearest_hull_weights(pts);
+    // The origin in the hull: no open hemisphere holds the normals, and no band keeps the two-ring lit.
+    if (simplex.size() == 4 && std::all_of(w.begin(), w.end(), [](double c) { return c > 0; }))
+      return {n, around_normal};
+    x.setZero();
+    std::vector<std::int32_t> kept;
+    for (std::size_t j = 0; j < simplex.size(); ++j)
+      if (w[j] > 0) x += w[j] * pts[j], kept.push_back(simplex[j]);
+    simplex = kept;
+  }
+  if (x.norm() < 1e-9) return {n, around_normal};
+  const Eigen::Vector3d c = x.normalized();
+  double smallest = 1.0;  // cosine
+  for (const std::int32_t i : ids) smallest = std::min(smallest, c.dot(VN.row(i).transpose()));
+  const double angle = std::acos(std::clamp(smallest, -1.0, 1.0));
+  // A cone of a right angle or more leaves the band empty about any axis (and the nearest hull point no
+  // longer gives the smallest such cone): the normal's headlight, as before.
+  return angle < M_PI / 2 ? BandAxis{c, angle} : BandAxis{n, around_normal};
 }
 
 }  // namespace jndmesh

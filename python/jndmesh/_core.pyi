@@ -13,7 +13,7 @@ import numpy
 import numpy.typing
 import os
 import typing
-__all__: list[str] = ['Adjacency', 'Cancelled', 'EdgeAnalysis', 'Error', 'FaceAnalysis', 'InputError', 'InputIndexError', 'JndResult', 'Mesh', 'MeshIOError', 'OutOfMemoryError', 'adaptive_subdivide', 'analyze_edges', 'analyze_faces', 'angle_deficit', 'available_memory', 'band_reference_angle', 'camera_facing_faces', 'check_jnd_settings', 'csf', 'csf_flat', 'csf_peak', 'detection_probability', 'discrimination', 'displacement_probabilities', 'displacement_probability', 'extremes', 'face_extremes', 'has_openmp', 'jnd', 'jnd_defaults', 'jnd_many', 'light_directions', 'light_set_defaults', 'masking_slope', 'minkowski_score', 'normalized_contrast', 'num_threads', 'point_light_defaults', 'quadric_decimate', 'refinement_directions', 'render', 'require_memory', 'roughness', 'roughness_defaults', 'scene_defaults', 'set_num_threads', 'simplify', 'simplify_defaults', 'subdivision_defaults', 'supported_extensions', 'threshold', 'threshold_flat', 'validate_scene', 'view_geometry', 'visibility']
+__all__: list[str] = ['Adjacency', 'Cancelled', 'EdgeAnalysis', 'Error', 'FaceAnalysis', 'InputError', 'InputIndexError', 'JndResult', 'Mesh', 'MeshIOError', 'OutOfMemoryError', 'adaptive_subdivide', 'analyze_edges', 'analyze_faces', 'angle_deficit', 'available_memory', 'band_axis', 'band_reference_angle', 'camera_facing_faces', 'check_jnd_settings', 'csf', 'csf_flat', 'csf_peak', 'detection_probability', 'discrimination', 'displacement_probabilities', 'displacement_probability', 'extremes', 'face_extremes', 'has_openmp', 'jnd', 'jnd_defaults', 'jnd_many', 'light_directions', 'light_set_defaults', 'masking_slope', 'minkowski_score', 'normalized_contrast', 'num_threads', 'point_light_defaults', 'quadric_decimate', 'refinement_directions', 'render', 'require_memory', 'roughness', 'roughness_defaults', 'scene_defaults', 'set_num_threads', 'simplify', 'simplify_defaults', 'subdivision_defaults', 'supported_extensions', 'threshold', 'threshold_flat', 'validate_scene', 'view_geometry', 'visibility']
 class Adjacency:
     """
     Neighbourhood table in compressed sparse rows: row ``i`` is ``indices[offsets[i]:offsets[i + 1]]``,
@@ -354,6 +354,10 @@ def angle_deficit(mesh: Mesh) -> typing.Annotated[numpy.typing.NDArray[numpy.flo
 def available_memory() -> int:
     """
     Bytes this process can still allocate: the smallest of the system's MemAvailable, the cgroup's limit less its usage, RLIMIT_AS/RLIMIT_DATA less the mapped size, and $JNDMESH_MEMORY_LIMIT less the resident set (2**64 - 1 where none is known).
+    """
+def band_axis(mesh: Mesh, vertex: typing.SupportsInt | typing.SupportsIndex) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"], float]:
+    """
+    The grazing band's axis for the vertex (unit) and its reference angle: the vertex normal and band_reference_angle, or, where that angle is a right angle or more, the axis and half-angle of the smallest cone holding the two-ring's vertex normals (where narrower).
     """
 def band_reference_angle(mesh: Mesh, vertex: typing.SupportsInt | typing.SupportsIndex) -> float:
     """

@@ -205,6 +205,41 @@ TEST_CASE("light sets are odd in the normal, their band keeps the two-ring lit, 
   }
 }
 
+TEST_CASE("band_axis: the normal where its band holds, else the smallest cone's axis, odd in the winding", "[jnd]") {
+  const Mesh m = read_mesh(testing::sample_mesh());
+  Eigen::Matrix<std::int32_t, Eigen::Dynamic, 3, Eigen::RowMajor> flipped = m.faces();
+  flipped.col(1).swap(flipped.col(2));
+  const Mesh back(m.vertices(), flipped);
+  const auto VN = m.vertex_normals();
+  const auto& F = m.faces();
+  int empty = 0;
+  for (std::int32_t v = 0; v < static_cast<std::int32_t>(m.n_vertices()); ++v) {
+    const BandAxis b = band_axis(m, v), r = band_axis(back, v);
+    const Eigen::Vector3d n = VN.row(v).transpose();
+    CHECK((r.axis + b.axis).norm() == 0.0);  // exactly: a reversed winding negates the axis
+    CHECK(r.reference_angle == b.reference_angle);
+    const double a = band_reference_angle(m, v);
+    if (a < M_PI / 2) {
+      CHECK(b.axis == n);
+      CHECK(b.reference_angle == a);
+      continue;
+    }
+    ++empty;  // spot's 36 vertices whose two-ring normals spread past a right angle: each has a cone below it
+    REQUIRE(b.reference_angle < M_PI / 2);
+    CHECK(b.axis.norm() == Approx(1.0).margin(1e-12));
+    double smallest = 1.0;
+    for (const std::int32_t g : m.two_ring_faces()[static_cast<std::size_t>(v)])
+      for (int k = 0; k < 3; ++k) smallest = std::min(smallest, b.axis.dot(VN.row(F(g, k)).transpose()));
+    CHECK(std::acos(smallest) == Approx(b.reference_angle).margin(1e-12));
+    for (const Eigen::Vector3d& l : light_directions(GrazingBandLights{}, b.axis, b.reference_angle)) {
+      CHECK(l.dot(n) > 0.0);  // no light behind the vertex
+      for (const std::int32_t g : m.two_ring_faces()[static_cast<std::size_t>(v)])
+        for (int k = 0; k < 3; ++k) CHECK(VN.row(F(g, k)).dot(l) > 0.0);  // no terminator in the two-ring
+    }
+  }
+  CHECK(empty == 36);
+}
+
 TEST_CASE("unseen faces: the back-face test, ignored by both searches", "[jnd]") {
   const Mesh m = read_mesh(testing::sample_mesh());
   const ViewGeometry view = view_geometry(Scene{}, m);

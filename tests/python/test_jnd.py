@@ -244,6 +244,57 @@ def test_light_set_directions(sample_mesh):
                                       jndmesh._core.light_directions(kind, -n, a))
 
 
+def two_ring_vertices(mesh, v):
+    F = np.asarray(mesh.faces)
+    ring = np.unique(F[np.any(F == v, axis=1)])
+    return np.unique(F[np.any(np.isin(F, ring), axis=1)])
+
+
+def test_band_axis_is_the_smallest_cone_where_the_normals_band_is_empty(real_mesh):
+    """Where the two-ring's normals spread a right angle or more from the vertex normal, the band around it
+    is empty; band_axis then gives the axis of the smallest cone holding them, checked against a brute-force
+    search over 200,000 directions, and a band around it keeps every two-ring normal lit. Elsewhere it is
+    the normal and band_reference_angle, exactly; a reversed winding negates it, exactly."""
+    mesh = real_mesh("lion_vase_2502.ply")
+    N = np.asarray(mesh.vertex_normals)
+    reversed_mesh = jndmesh.Mesh(mesh.vertices, np.asarray(mesh.faces)[:, ::-1].copy())
+    ref = np.array([jndmesh._core.band_reference_angle(mesh, v) for v in range(mesh.n_vertices)])
+    empty = np.flatnonzero(ref >= np.pi / 2)
+    assert len(empty) > 500  # 29 % of this coarse mesh's vertices
+    for v in np.flatnonzero(ref < np.pi / 2)[::97]:
+        axis, angle = jndmesh._core.band_axis(mesh, int(v))
+        np.testing.assert_array_equal(axis, N[v])
+        assert angle == ref[v] == pytest.approx(band_reference_angle(mesh, v), abs=1e-12)
+    k = 200_000  # a spherical Fibonacci set of candidate axes, about 0.008 rad apart
+    i = np.arange(k) + 0.5
+    z = 1 - 2 * i / k
+    candidates = np.column_stack([np.sqrt(1 - z**2) * np.cos(np.pi * (3 - np.sqrt(5)) * i),
+                                  np.sqrt(1 - z**2) * np.sin(np.pi * (3 - np.sqrt(5)) * i), z])
+    found = 0
+    for v in empty[:: len(empty) // 25]:
+        axis, angle = jndmesh._core.band_axis(mesh, int(v))
+        P = N[two_ring_vertices(mesh, v)]
+        best = float(np.arccos(np.clip((candidates @ P.T).min(axis=1).max(), -1, 1)))
+        back, back_angle = jndmesh._core.band_axis(reversed_mesh, int(v))
+        np.testing.assert_array_equal(back, -axis)
+        assert back_angle == angle
+        if angle >= np.pi / 2:  # no cone below a right angle: the normal, as before
+            assert best > np.pi / 2 - 0.01
+            np.testing.assert_array_equal(axis, N[v])
+            assert angle == ref[v]
+            continue
+        found += 1
+        assert np.linalg.norm(axis) == pytest.approx(1, abs=1e-12)
+        assert angle == pytest.approx(np.arccos(np.clip((P @ axis).min(), -1, 1)), abs=1e-12)
+        # The smallest cone: no sampled axis does better, and it is no wider than the sampled best plus the
+        # sampling's spacing.
+        assert best - 0.01 <= angle <= best + 1e-9
+        band = np.asarray(jndmesh._core.light_directions({"type": "band", "n": 16, "lo": 0.8, "hi": 0.85}, axis, angle))
+        assert (P @ band.T).min() > 0  # the terminator stays out of the two-ring
+        assert (band @ N[v]).min() > 0  # and no light is behind the vertex
+    assert found >= 20
+
+
 @pytest.mark.parametrize("lights", [jndmesh.GrazingBandLights(n=4), jndmesh.HemisphereLights(n=4)])
 def test_light_independent_threshold_is_the_minimum_over_fixed_lights(sample_mesh, lights):
     """Each light of a vertex's set, run as the scene's fixed light over the whole mesh (global
@@ -258,15 +309,19 @@ def test_light_independent_threshold_is_the_minimum_over_fixed_lights(sample_mes
         scene = jndmesh.Scene(camera=cam, light=jndmesh.DirectionalLight(direction=tuple(l)))
         return jndmesh.jnd(sample_mesh, scene).threshold[v]
 
-    for v in (11, 1200, 2501):
-        dirs = np.asarray(jndmesh._core.light_directions(lights.to_dict(), n[v], band_reference_angle(sample_mesh, v)))
+    # Vertex 54's two-ring normals spread past a right angle: its band is built around band_axis.
+    for v in (11, 54, 1200, 2501):
+        band = isinstance(lights, jndmesh.GrazingBandLights)
+        axis, angle = jndmesh._core.band_axis(sample_mesh, v) if band else (n[v], 0.0)
+        assert not band or (v == 54) == (not np.array_equal(axis, n[v]))
+        dirs = np.asarray(jndmesh._core.light_directions(lights.to_dict(), axis, angle))
         per_light = np.array([fixed(l) for l in dirs])
         best = int(np.argmin(per_light))
-        if isinstance(lights, jndmesh.GrazingBandLights):
-            extra = np.asarray(jndmesh._core.refinement_directions(n[v], dirs[best], len(dirs), lights.refine))
+        if band:
+            extra = np.asarray(jndmesh._core.refinement_directions(axis, dirs[best], len(dirs), lights.refine))
             assert len(extra) == lights.refine
-            # rotations of the best light about the normal: the same polar angle, new azimuths
-            np.testing.assert_allclose(extra @ n[v], dirs[best] @ n[v], atol=1e-12)
+            # rotations of the best light about the band's axis: the same polar angle, new azimuths
+            np.testing.assert_allclose(extra @ axis, dirs[best] @ axis, atol=1e-12)
             refined = np.array([fixed(l) for l in extra])
             if refined.min() < per_light[best]:
                 best = len(dirs) + int(np.argmin(refined))

@@ -160,8 +160,9 @@ def test_light_set_thresholds_do_not_depend_on_the_winding(real_mesh, lights):
 
 @pytest.mark.parametrize("name,most", [("lion_vase_2502.ply", 0.05), ("bimba_2502.ply", 0.05)])
 def test_light_independent_median_converges(real_mesh, name, most):
-    """From 64 to 256 grazing-band lights the median threshold falls by 2.3 % (lion_vase_2502) and
-    3.9 % (bimba_2502) with the refinement lights (3.7 % and 6.0 % without); with the band's reference
+    """From 64 to 256 grazing-band lights the median threshold falls by 4.6 % (lion_vase_2502) and
+    4.3 % (bimba_2502) with the refinement lights and the empty bands built around band_axis (2.3 % and
+    3.9 % with those bands the headlight, 3.7 % and 6.0 % without refinement); with the band's reference
     angle of MODEL_NOTES (the mean angle to the incident face normals) it fell by 27 % and 31 %, and
     its 1st percentile by a factor of 3 to 4 (the terminator inside the two-ring)."""
     mesh = real_mesh(name)
@@ -248,17 +249,19 @@ def test_rabbit_is_seen_from_outside(shared_meshes):
     assert (inside.bits, outside.bits) == (11, 10)
 
 
-def test_fig9_spikes_at_the_cap(shared_meshes):
-    """Fig. 9's dino row: two vertices of dinosaur_14070 (a fold and a needle, whose two-ring's normals
-    spread past a right angle, so that the grazing band is the one light along the normal) see no change
-    up to the 0.1 D cap, and the noise moves them by 0.1 D: they lift the MRMS above Fig. 9's axis, which
-    it is below without them (docs/validation.md)."""
+def test_fig9_dino_on_the_figure_s_scale(shared_meshes):
+    """Fig. 9's dino row. Two vertices of dinosaur_14070 (a fold and a needle) have two-ring normals that
+    spread past a right angle from their own, so that the band around the normal was the one light along
+    it, under which they saw no change up to the 0.1 D cap; the noise moved them by 0.1 D and lifted the
+    MRMS to 1.22e-3 of D, above the figure's axis. Their band is now built around the axis of the smallest
+    cone holding those normals (band_axis): none saturates, and the MRMS is on the scale of Fig. 9
+    (docs/validation.md)."""
     from validation import fig9_noise
 
     (_, _, r), = fig9_noise.rows(["dino"]).values()
-    assert r["saturated"] == 2
-    assert r["mrms"] == pytest.approx(1.22e-3, rel=0.02) and r["mrms_unsaturated"] == pytest.approx(8.29e-4, rel=0.02)
-    assert r["mrms_unsaturated"] < paper.FIG9_MRMS_TOP < r["mrms"]
+    assert r["saturated"] == 0
+    assert r["mrms"] == pytest.approx(5.88e-4, rel=0.02)
+    assert r["mrms"] < paper.FIG9_MRMS_TOP
 
 
 def test_subdivision_leaves_unseen_faces_alone():

@@ -16,8 +16,9 @@ namespace jndmesh {
 /// angles, golden-angle azimuths (deterministic). phi_max = pi/2 - `band_reference_angle`, the largest
 /// angle between the vertex normal and its two-ring's vertex normals, so that no light of the band puts
 /// the terminator inside the two-ring (MODEL_NOTES took the mean angle to the incident face normals;
-/// docs/model.md, "Agreement with the paper", says why that did not converge).
-/// `refine` more lights then sharpen the minimum: the best light of the set rotated about the normal
+/// docs/model.md, "Agreement with the paper", says why that did not converge). Where that band is empty
+/// (the normals spread past a right angle), it is built around `band_axis` instead.
+/// `refine` more lights then sharpen the minimum: the best light of the set rotated about the band's axis
 /// by j * 2 pi / (n refine), j = +-1 .. +-refine/2 (even; 0: none), their thresholds counted too; the
 /// minimum over a finite set otherwise keeps falling as n grows (docs/model.md).
 struct GrazingBandLights {
@@ -45,7 +46,23 @@ std::vector<Eigen::Vector3d> light_directions(const LightSet& lights, const Eige
 /// The largest angle between vertex v's normal and the vertex normals of its two-ring faces (radians).
 double band_reference_angle(const Mesh& mesh, std::int32_t v);
 
-/// The refinement lights of a grazing band (GrazingBandLights::refine) around unit normal n, from the
+/// The axis a vertex's grazing band is built around (unit), and its reference angle: the largest angle
+/// between the axis and the vertex normals of the two-ring's faces (phi_max = pi/2 - it).
+struct BandAxis {
+  Eigen::Vector3d axis;
+  double reference_angle;
+};
+
+/// Most Gilbert-Johnson-Keerthi steps band_axis takes (each adds one normal; a few suffice).
+constexpr int kBandAxisIterations = 64;
+
+/// The grazing band's axis for vertex v: its normal, with `band_reference_angle`, where that angle is
+/// below a right angle; otherwise (the band around the normal is empty) the axis of the smallest cone
+/// holding the two-ring's vertex normals, with its half-angle, where that cone is narrower (else the
+/// normal again). Odd in the normals: a reversed winding negates the axis (docs/model.md, decision 4).
+BandAxis band_axis(const Mesh& mesh, std::int32_t v);
+
+/// The refinement lights of a grazing band (GrazingBandLights::refine) around its unit axis n, from the
 /// set's best light `best` (unit): rotations of it about n by j * 2 pi / (n_set refine), in the order
 /// j = 1, -1, 2, -2, ...; odd in (n, best), as light_directions is.
 std::vector<Eigen::Vector3d> refinement_directions(const Eigen::Vector3d& n, const Eigen::Vector3d& best, int n_set,
