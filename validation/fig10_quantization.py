@@ -32,6 +32,10 @@ ROWS = [
     ("lion, Loop-subdivided to 40k vertices", 10, "lion_vase_2502@loop2", None, None),
 ]
 
+#: The other shared meshes, not rows of Fig. 10: S must fall as bits grow on every mesh tried (issue #19).
+OTHER_MESHES = ["spot_2930", "bunny_3301", "bimba_2502", "bimba_8857", "dinosaur_14070", "horse_48485",
+                "venus_50002", "igea_134345"]
+
 
 @dataclass
 class Row:
@@ -153,11 +157,12 @@ def main() -> str:
 
 
 def curves() -> str:
-    """S at every level from 6 to 16 bits on every row (Eq. 19 must fall as bits grow), and how many
-    vertices carry half of S² at the optimum."""
+    """S at every level from 6 to 16 bits on every row and on the other shared meshes (Eq. 19 must fall as
+    bits grow), and how many vertices carry half of S² at the optimum."""
     lines = ["| row | S from 6 to 16 bits | falls at every level | vertices carrying half of S² at the optimum (of all) | "
              "top 1 % share of S² |", "|---|---|---|---|---|"]
-    for label, _, name, distance, energy in ROWS:
+    others = [(f"{name} (not a row of Fig. 10)", None, name, None, None) for name in OTHER_MESHES]
+    for label, _, name, distance, energy in ROWS + others:
         c = score_curve(name, range(6, 17), paper.DEFAULT, distance, energy)
         vals = list(c.values())
         best = min(b for b, v in c.items() if v <= 1.0)

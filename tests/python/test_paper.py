@@ -215,10 +215,12 @@ def test_the_optimum_sits_on_s_equal_one(fig10_rows):
 
 
 @pytest.mark.parametrize("label,name,distance,energy", [(r[0], r[2], r[3], r[4]) for r in fig10.ROWS
-                                                        if r[2] in ("lion_vase_2502", "feline_49864/4", "feline_49864/10")])
+                                                        if r[2] in ("lion_vase_2502", "feline_49864/4", "feline_49864/10")]
+                         + [(m, m, None, None) for m in fig10.OTHER_MESHES[:5]])
 def test_s_falls_as_bits_grow(shared_meshes, label, name, distance, energy):
     """S (Eq. 19) strictly decreasing from 6 to 16 bits (the defaults; v0.1's scene light gave
-    S(9) = 3.8 < S(10) = 7.0 on feline 1/10). The three faster rows here; all seven in docs/validation.md."""
+    S(9) = 3.8 < S(10) = 7.0 on feline 1/10). The three faster rows and the five smaller other shared
+    meshes here; every row and every shared mesh in docs/validation.md."""
     s = list(fig10.score_curve(name, range(6, 17), distance_cm=distance, energy=energy).values())
     assert all(a > b for a, b in zip(s, s[1:])), s
 
