@@ -21,6 +21,7 @@ from . import _core
 from .meshlike import MeshLike, as_mesh
 from .extras import require
 from ._files import atomic_write
+from .orientation import inward_checked, reads_winding, warn_if_inward
 from .scene import SceneLike
 from .quantization import (DEFAULT_BITS, DEFAULT_SETTINGS, GLTFPACK_MAX_BITS, QuantizationGrid, QuantizationResult,
                            _check_bits, quantization_grid, select_quantization)
@@ -113,20 +114,25 @@ def encode_draco(
     if bits is not None:
         bits = _check_bits(bits)
     grid = grid or quantization_grid(mesh)
+    if reads_winding(settings):
+        warn_if_inward(mesh, "encode_draco")
     selection = None
-    if bits is None:
-        selection = select_quantization(mesh, scene, bits=levels, settings=settings, p=p, grid=grid, progress=progress)
-        if selection.bits is None:
-            raise _core.Error(f"no quantization level in {min(levels)}..{max(levels)} bits is invisible "
-                              f"(S = {selection.scores[max(levels)]:.3g} at {max(levels)} bits)")
-        bits = selection.bits
-    bumped = 0
-    while True:
-        data, decoded = draco_roundtrip(mesh, bits, grid, compression_level)
-        score = visibility(mesh, decoded, scene, p=p, settings=settings, probabilities=False, progress=progress).score
-        if score <= 1.0 or selection is None or bits >= 30:
-            break
-        bits, bumped = bits + 1, bumped + 1
+    with inward_checked():  # one warning, above, not one from each call below
+        if bits is None:
+            selection = select_quantization(mesh, scene, bits=levels, settings=settings, p=p, grid=grid,
+                                            progress=progress)
+            if selection.bits is None:
+                raise _core.Error(f"no quantization level in {min(levels)}..{max(levels)} bits is invisible "
+                                  f"(S = {selection.scores[max(levels)]:.3g} at {max(levels)} bits)")
+            bits = selection.bits
+        bumped = 0
+        while True:
+            data, decoded = draco_roundtrip(mesh, bits, grid, compression_level)
+            score = visibility(mesh, decoded, scene, p=p, settings=settings, probabilities=False,
+                               progress=progress).score
+            if score <= 1.0 or selection is None or bits >= 30:
+                break
+            bits, bumped = bits + 1, bumped + 1
     atomic_write(path, lambda tmp: tmp.write_bytes(data))
     return DracoResult(path=path, bits=bits, size=len(data), score=score, decoded=decoded, grid=grid,
                        selection=selection, bumped=bumped)

@@ -25,6 +25,7 @@ import numpy as np
 from . import _core
 from ._files import atomic_write
 from .extras import require
+from .orientation import inward_checked, reads_winding, warn_if_inward
 from .quantization import DEFAULT_SETTINGS, GLTFPACK_MAX_BITS, QuantizationGrid
 from .scene import SceneLike
 from .settings import JndSettings, resolve
@@ -267,6 +268,8 @@ def quantize_gltf(
         raise _core.InputError(f"levels must lie in [1, {top}] bits{'' if draco else ' (16-bit positions)'}, got {levels}")
     gs = load_gltf(path)
     _check_rewritable(gs)
+    if reads_winding(settings):
+        warn_if_inward(gs.mesh, "quantize_gltf")
     grid = position_grid(gs)
     decoded_at: Dict[int, tuple] = {}
 
@@ -284,8 +287,9 @@ def quantize_gltf(
     def score(b: int) -> float:
         if b not in scores:
             world = gs.world(decode(b)[1])
-            scores[b] = visibility(gs.mesh, world, scene, p=p, settings=settings, probabilities=False,
-                                   progress=progress).score
+            with inward_checked():  # warned once, above
+                scores[b] = visibility(gs.mesh, world, scene, p=p, settings=settings, probabilities=False,
+                                       progress=progress).score
         return scores[b]
 
     # The lowest invisible level, by bisection (S falls as the grid gets finer).

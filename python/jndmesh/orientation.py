@@ -16,6 +16,8 @@ the cone from the centroid, whose sign still says which way most of the surface 
 
 from __future__ import annotations
 
+import contextlib
+import contextvars
 import warnings
 
 import numpy as np
@@ -78,8 +80,27 @@ def reads_winding(settings) -> bool:
     return settings.lights is None or settings.unseen_faces == "ignore"
 
 
+# Set while an application that has already checked its mesh runs the others (encode_draco runs
+# select_quantization and visibility): they then stay quiet, so one call gives one warning, naming the call
+# the user made. A context variable, so that threads (batch on Dask) do not silence each other.
+_CHECKED = contextvars.ContextVar("jndmesh_inward_checked", default=False)
+
+
+@contextlib.contextmanager
+def inward_checked():
+    """Within this block, :func:`warn_if_inward` stays quiet (the caller has warned already)."""
+    token = _CHECKED.set(True)
+    try:
+        yield
+    finally:
+        _CHECKED.reset(token)
+
+
 def warn_if_inward(mesh: _core.Mesh, what: str, stacklevel: int = 3) -> None:
-    """Warn (:class:`InwardFacesWarning`) when ``mesh`` points inwards, naming the call ``what``."""
+    """Warn (:class:`InwardFacesWarning`) when ``mesh`` points inwards, naming the call ``what``; quiet
+    inside :func:`inward_checked`."""
+    if _CHECKED.get():
+        return
     volume = signed_volume(mesh)
     if volume < 0.0:
         warnings.warn(f"{what}: the mesh's faces point inwards (signed volume {volume:.4g}), so the scene's "
@@ -87,4 +108,5 @@ def warn_if_inward(mesh: _core.Mesh, what: str, stacklevel: int = 3) -> None:
                       "turns them outwards", InwardFacesWarning, stacklevel=stacklevel)
 
 
-__all__ = ["InwardFacesWarning", "orient_outward", "points_inward", "reads_winding", "signed_volume", "warn_if_inward"]
+__all__ = ["InwardFacesWarning", "inward_checked", "orient_outward", "points_inward", "reads_winding", "signed_volume",
+           "warn_if_inward"]

@@ -93,6 +93,31 @@ def test_the_applications_warn_on_an_inward_mesh():
         jndmesh.visibility(inward, q, probabilities=False, lights=jndmesh.GrazingBandLights(n=4))
 
 
+def test_an_application_that_runs_others_warns_once(tmp_path):
+    """encode_draco runs select_quantization and visibility, quantize_gltf runs visibility: one warning,
+    naming the call made (they gave one from each call inside, naming those)."""
+    pytest.importorskip("DracoPy")
+    S, T = icosphere(2)
+    inward = reversed_winding(S, T)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        jndmesh.encode_draco(inward, tmp_path / "in.drc", levels=range(6, 13))
+    names = [str(w.message).split(":")[0] for w in caught if issubclass(w.category, jndmesh.InwardFacesWarning)]
+    assert names == ["encode_draco"]
+    pytest.importorskip("pygltflib")
+    trimesh = pytest.importorskip("trimesh")
+    glb = tmp_path / "in.glb"
+    trimesh.Trimesh(np.asarray(inward.vertices), np.asarray(inward.faces), process=False).export(glb)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        jndmesh.gltf.quantize_gltf(glb, tmp_path / "out.glb", levels=range(6, 13))
+    names = [str(w.message).split(":")[0] for w in caught if issubclass(w.category, jndmesh.InwardFacesWarning)]
+    assert names == ["quantize_gltf"]
+    # And the context is restored: a later call warns again.
+    with pytest.warns(jndmesh.InwardFacesWarning, match="select_quantization"):
+        jndmesh.select_quantization(inward, bits=[8])
+
+
 def test_inward_winding_changes_the_answer():
     """Why the warning: under the scene's light an inward sphere is its inside, lit from behind, and its
     score is not the outward sphere's."""
