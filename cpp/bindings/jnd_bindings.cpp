@@ -286,7 +286,8 @@ void bind_jnd(py::module_& m) {
         return out;
       },
       py::arg("lights"), py::arg("normal"), py::arg("reference_angle") = 0.0,
-      "The light set's directions around a unit normal (rows); reference_angle: the vertex's band_reference_angle.");
+      "The light set's directions around a unit axis (rows): a vertex normal, or for a grazing band its band_axis; "
+      "reference_angle: band_axis's angle (the grazing band's phi_max = pi/2 - it).");
   m.def(
       "refinement_directions",
       [](const Eigen::Vector3d& normal, const Eigen::Vector3d& best, int n_set, int refine) {

@@ -155,14 +155,16 @@ std::vector<double> nearest_hull_weights(const std::vector<Eigen::Vector3d>& pts
 }  // namespace
 
 // Where the two-ring's normals spread a right angle or more from the vertex normal, the band around it is
-// empty (phi_max = 0: one light, along the normal, a headlight) and its threshold can saturate at the cap
+// empty (phi_max = 0: all its lights along the normal, a headlight) and its threshold can saturate at the cap
 // on a fold or a needle (docs/model.md, "Agreement with the paper", decision 4). The band's reason holds
 // around any axis that sees every two-ring normal within a right angle; the widest band has the axis of
-// the smallest cone holding them. That cone's axis is the direction of the point of the normals' convex
-// hull nearest the origin (the centre of their smallest enclosing ball, by its dual), found exactly by
+// the smallest cone holding them. While that cone is narrower than a hemisphere, its axis is the direction
+// of the point of the normals' convex hull nearest the origin (the centre of their smallest enclosing
+// ball, by its dual, and its cosine that point's length), found exactly by
 // Gilbert-Johnson-Keerthi: a simplex of at most three normals, its nearest point x, the normal least
-// along x added, until none is (the duality gap |x|^2 - min p.x vanishes). Negating every normal (a
-// reversed winding) negates each step exactly, so the axis is odd in the normals.
+// along x added, until none is (the duality gap |x|^2 - min p.x vanishes). Negating every normal
+// negates each step exactly, so the axis is odd in the normals (exactly so for a reversed winding that
+// keeps each face's first corner, whose face normals negate exactly; other reversals round differently).
 BandAxis band_axis(const Mesh& mesh, std::int32_t v) {
   const auto VN = mesh.vertex_normals();
   const auto& F = mesh.faces();
@@ -184,7 +186,11 @@ BandAxis band_axis(const Mesh& mesh, std::int32_t v) {
       if (d < sx) sx = d, s = i;
     }
     const double xx = x.squaredNorm();
-    if (xx - sx <= 1e-12 * xx || std::find(simplex.begin(), simplex.end(), s) != simplex.end()) break;
+    // Done when no normal is nearer the origin along x, or the nearest is one the simplex has (by value:
+    // vertices of a flat region share a normal, and a twin would only spin the loop).
+    if (xx - sx <= 1e-12 * xx ||
+        std::any_of(simplex.begin(), simplex.end(), [&](std::int32_t i) { return VN.row(i) == VN.row(s); }))
+      break;
     simplex.push_back(s);
     std::vector<Eigen::Vector3d> pts;
     for (const std::int32_t i : simplex) pts.push_back(VN.row(i).transpose());
@@ -203,8 +209,8 @@ BandAxis band_axis(const Mesh& mesh, std::int32_t v) {
   double smallest = 1.0;  // cosine
   for (const std::int32_t i : ids) smallest = std::min(smallest, c.dot(VN.row(i).transpose()));
   const double angle = std::acos(std::clamp(smallest, -1.0, 1.0));
-  // A cone of a right angle or more leaves the band empty about any axis (and the nearest hull point no
-  // longer gives the smallest such cone): the normal's headlight, as before.
+  // A nonzero nearest point gives a cone below a right angle in exact arithmetic; this guards against
+  // rounding and the iteration cap: then the normal's headlight, as before.
   return angle < M_PI / 2 ? BandAxis{c, angle} : BandAxis{n, around_normal};
 }
 

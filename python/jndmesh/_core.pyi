@@ -414,7 +414,7 @@ def jnd_many(mesh: Mesh, scene: typing.Any = None, directions: collections.abc.S
     """
 def light_directions(lights: typing.Any, normal: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], reference_angle: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"]:
     """
-    The light set's directions around a unit normal (rows); reference_angle: the vertex's band_reference_angle.
+    The light set's directions around a unit axis (rows): a vertex normal, or for a grazing band its band_axis; reference_angle: band_axis's angle (the grazing band's phi_max = pi/2 - it).
     """
 def masking_slope(r: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], scene: typing.Any = None) -> typing.Any:
     ...

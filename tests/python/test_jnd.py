@@ -257,7 +257,8 @@ def test_band_axis_is_the_smallest_cone_where_the_normals_band_is_empty(real_mes
     the normal and band_reference_angle, exactly; a reversed winding negates it, exactly."""
     mesh = real_mesh("lion_vase_2502.ply")
     N = np.asarray(mesh.vertex_normals)
-    reversed_mesh = jndmesh.Mesh(mesh.vertices, np.asarray(mesh.faces)[:, ::-1].copy())
+    # Each face's first corner kept, so that the face normals negate exactly (faces[:, ::-1] rounds them).
+    reversed_mesh = jndmesh.Mesh(mesh.vertices, np.asarray(mesh.faces)[:, [0, 2, 1]].copy())
     ref = np.array([jndmesh._core.band_reference_angle(mesh, v) for v in range(mesh.n_vertices)])
     empty = np.flatnonzero(ref >= np.pi / 2)
     assert len(empty) > 500  # 29 % of this coarse mesh's vertices
