@@ -18,9 +18,11 @@ class GrazingBandLights:
     """n directional lights in a near-grazing band around each vertex normal: polar angle in
     [lo, hi] x phi_max, stratified; golden-angle azimuths (MODEL_NOTES §7, the predecessor's practical
     choice). phi_max = pi/2 - the largest angle between the vertex normal and its two-ring's vertex
-    normals, so the band never puts the terminator inside the two-ring; then ``refine`` lights around the
-    best one (rotated about the normal by multiples of 2 pi / (n refine)) sharpen the minimum
-    (``light_index`` n + k). docs/model.md, "Agreement with the paper", measures both choices."""
+    normals, so the band never puts the terminator inside the two-ring. Where that angle is a right angle or
+    more (the band around the normal is empty: a fold, a needle), the band is built the same way around the
+    axis of the smallest cone holding those normals (``_core.band_axis``). Then ``refine`` lights around the
+    best one (rotated about the band's axis by multiples of 2 pi / (n refine)) sharpen the minimum
+    (``light_index`` n + k). docs/model.md, "Agreement with the paper", measures these choices."""
 
     n: int = _BAND["n"]
     lo: float = _BAND["lo"]
