@@ -103,7 +103,8 @@ inline void vertex_lights(const Context& ctx, std::int32_t v, double energy, std
 }
 
 // A grazing band's refinement lights (GrazingBandLights::refine) around light `best` of vertex v's set of
-// `n_set` lights (rotations about the band's axis), into `out`; none for other light sets. Both searches consider them after the set.
+// `n_set` lights (rotations about the band's axis), into `out`; none for other light sets. Both searches
+// consider them after the set.
 inline void refinement_lights(const Context& ctx, std::int32_t v, const Light& best, int n_set, double energy,
                               std::vector<Light>& out) {
   out.clear();

@@ -21,7 +21,7 @@ from . import _core
 from .meshlike import MeshLike, as_mesh
 from .extras import require
 from ._files import atomic_write
-from .orientation import inward_checked, reads_winding, warn_if_inward
+from .orientation import inward_checked, warn_if_inward
 from .scene import SceneLike
 from .quantization import (DEFAULT_BITS, DEFAULT_SETTINGS, GLTFPACK_MAX_BITS, QuantizationGrid, QuantizationResult,
                            _check_bits, quantization_grid, select_quantization)
@@ -114,8 +114,7 @@ def encode_draco(
     if bits is not None:
         bits = _check_bits(bits)
     grid = grid or quantization_grid(mesh)
-    if reads_winding(settings):
-        warn_if_inward(mesh, "encode_draco")
+    warn_if_inward(mesh, "encode_draco", settings)
     selection = None
     with inward_checked():  # one warning, above, not one from each call below
         if bits is None:

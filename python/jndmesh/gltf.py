@@ -25,7 +25,7 @@ import numpy as np
 from . import _core
 from ._files import atomic_write
 from .extras import require
-from .orientation import inward_checked, reads_winding, warn_if_inward
+from .orientation import inward_checked, warn_if_inward
 from .quantization import DEFAULT_SETTINGS, GLTFPACK_MAX_BITS, QuantizationGrid
 from .scene import SceneLike
 from .settings import JndSettings, resolve
@@ -268,8 +268,7 @@ def quantize_gltf(
         raise _core.InputError(f"levels must lie in [1, {top}] bits{'' if draco else ' (16-bit positions)'}, got {levels}")
     gs = load_gltf(path)
     _check_rewritable(gs)
-    if reads_winding(settings):
-        warn_if_inward(gs.mesh, "quantize_gltf")
+    warn_if_inward(gs.mesh, "quantize_gltf", settings)
     grid = position_grid(gs)
     decoded_at: Dict[int, tuple] = {}
 

@@ -96,10 +96,11 @@ def inward_checked():
         _CHECKED.reset(token)
 
 
-def warn_if_inward(mesh: _core.Mesh, what: str, stacklevel: int = 3) -> None:
-    """Warn (:class:`InwardFacesWarning`) when ``mesh`` points inwards, naming the call ``what``; quiet
-    inside :func:`inward_checked`."""
-    if _CHECKED.get():
+def warn_if_inward(mesh: _core.Mesh, what: str, settings=None, stacklevel: int = 3) -> None:
+    """Warn (:class:`InwardFacesWarning`) when ``mesh`` points inwards, naming the call ``what``; not when
+    the JND ``settings`` read no winding (:func:`reads_winding`; None: the call always reads it), nor inside
+    :func:`inward_checked`."""
+    if _CHECKED.get() or (settings is not None and not reads_winding(settings)):
         return
     volume = signed_volume(mesh)
     if volume < 0.0:

@@ -35,7 +35,7 @@ import numpy as np
 
 from . import _core
 from .meshlike import MeshLike, as_mesh, is_mesh_like
-from .orientation import reads_winding, warn_if_inward
+from .orientation import warn_if_inward
 from .jnd import jnd_many
 from .scene import SceneLike
 from .settings import JndSettings, resolve
@@ -210,9 +210,8 @@ def select_quantization(
     settings = resolve(settings, DEFAULT_SETTINGS, **conveniences)
     meshes = _as_list(mesh)
     p = check_minkowski_exponent(p)
-    if reads_winding(settings):
-        for m in meshes:
-            warn_if_inward(m, "select_quantization")
+    for m in meshes:
+        warn_if_inward(m, "select_quantization", settings)
     if isinstance(bits, (str, bytes)) or not hasattr(bits, "__iter__"):
         raise _core.InputError(f"bits must be a sequence of levels in [1, 30], got {bits!r}")
     levels = sorted({_check_bits(b) for b in bits})

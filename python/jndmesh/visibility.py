@@ -10,7 +10,7 @@ import numpy as np
 
 from . import _core
 from .meshlike import MeshLike, as_mesh, is_mesh_like
-from .orientation import reads_winding, warn_if_inward
+from .orientation import warn_if_inward
 from .extras import require
 from .scene import SceneLike, as_scene_dict
 from .settings import JndSettings, resolve
@@ -85,8 +85,7 @@ def visibility(
     """
     mesh = as_mesh(mesh)
     settings = resolve(settings, JndSettings(), **conveniences)
-    if reads_winding(settings):
-        warn_if_inward(mesh, "visibility")
+    warn_if_inward(mesh, "visibility", settings)
     V = np.asarray(mesh.vertices)
     if is_mesh_like(distorted):
         distorted = as_mesh(distorted, "distorted")
