@@ -26,6 +26,7 @@ from .distance import surface_distance
 from .jnd import jnd
 from .scene import SceneLike
 from .settings import JndSettings, resolve
+from .orientation import inward_checked, warn_if_inward
 from .visibility import minkowski_score, visibility
 
 MODES = ("uniform", "roughness", "jnd")
@@ -145,6 +146,8 @@ def inject_noise(
     if mode not in MODES:
         raise _core.InputError(f"mode must be one of {', '.join(MODES)}, got {mode!r}")
     beta = _check_beta(beta)
+    if mode == "jnd":
+        warn_if_inward(mesh, "inject_noise", settings)
     sign, d = noise_pattern(mesh, direction, seed)
     thresholds, saturated = _pattern_thresholds(mesh, scene, sign, d, settings, progress) if mode == "jnd" else (None, None)
     magnitude = beta * _unit_magnitude(mode, mesh, thresholds)
@@ -192,6 +195,7 @@ def calibrate_noise(
     for m in modes:
         if m not in MODES:
             raise _core.InputError(f"mode must be one of {', '.join(MODES)} or 'all', got {m!r}")
+    warn_if_inward(mesh, "calibrate_noise", settings)  # the thresholds, and the check, read the winding
     sign, d = noise_pattern(mesh, direction, seed)
     thresholds, saturated = _pattern_thresholds(mesh, scene, sign, d, settings, progress)
     moving = d.any(axis=1)
@@ -209,7 +213,8 @@ def calibrate_noise(
                       mode=m, beta=beta, seed=seed, saturated=saturated if m == "jnd" else None)
         score = float("nan")
         if verify:
-            score = visibility(mesh, noise.vertices, scene, p=p, settings=settings, probabilities=False).score
+            with inward_checked():  # warned once, above, not once per mode
+                score = visibility(mesh, noise.vertices, scene, p=p, settings=settings, probabilities=False).score
         dist = surface_distance(mesh, (noise.vertices, np.asarray(mesh.faces)), samples=samples, seed=seed)
         out[m] = NoiseCalibration(mode=m, beta=beta, score=score, mrms=dist.mrms, mrms_relative=dist.mrms / mesh.diagonal,
                                   hausdorff=dist.hausdorff, noise=noise)

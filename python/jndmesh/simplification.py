@@ -24,6 +24,7 @@ from ._checks import integer, real
 from .jnd import jnd
 from .scene import SceneLike
 from .settings import JndSettings, resolve
+from .orientation import inward_checked, warn_if_inward
 from .visibility import visibility
 
 _D = _core.simplify_defaults
@@ -83,6 +84,7 @@ def simplify(
     if target_faces is not None and (isinstance(target_faces, bool) or not isinstance(target_faces, (int, np.integer))
                                      or not 1 <= target_faces <= 2**62):
         raise _core.InputError(f"target_faces must be an integer in [1, 2**62], got {target_faces!r}")
+    warn_if_inward(mesh, "simplify", settings)  # the thresholds, and the check, read the winding
     thresholds = normal_jnd(mesh, scene, settings, progress)
     attempts: List[float] = []
 
@@ -92,7 +94,8 @@ def simplify(
         out = _core.Mesh(d["vertices"], d["faces"])
         score = float("nan")
         if verify:
-            score = visibility(mesh, out, scene, settings=settings, probabilities=False).score
+            with inward_checked():  # warned once, above, not once per attempt
+                score = visibility(mesh, out, scene, settings=settings, probabilities=False).score
         return out, score, d["seconds"]
 
     budget = max_attempts

@@ -113,6 +113,18 @@ def test_an_application_that_runs_others_warns_once(tmp_path):
         jndmesh.gltf.quantize_gltf(glb, tmp_path / "out.glb", levels=range(6, 13))
     names = [str(w.message).split(":")[0] for w in caught if issubclass(w.category, jndmesh.InwardFacesWarning)]
     assert names == ["quantize_gltf"]
+    # The others whose thresholds read the winding, two of which verify with visibility: simplify (once
+    # per attempt) and calibrate_noise (per mode); inject_noise's JND mode; and not its other modes.
+    for what, call in (("simplify", lambda: jndmesh.simplify(inward, max_attempts=3)),
+                       ("calibrate_noise", lambda: jndmesh.calibrate_noise(inward, mode=("uniform", "jnd"))),
+                       ("inject_noise", lambda: jndmesh.inject_noise(inward, "jnd")),
+                       (None, lambda: jndmesh.inject_noise(inward, "uniform", beta=1e-3)),
+                       (None, lambda: jndmesh.inject_noise(inward, "jnd", lights=jndmesh.GrazingBandLights(n=4)))):
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            call()
+        names = [str(w.message).split(":")[0] for w in caught if issubclass(w.category, jndmesh.InwardFacesWarning)]
+        assert names == ([what] if what else [])
     # And the context is restored: a later call warns again.
     with pytest.warns(jndmesh.InwardFacesWarning, match="select_quantization"):
         jndmesh.select_quantization(inward, bits=[8])
@@ -130,6 +142,21 @@ def test_inward_winding_changes_the_answer():
     b = jndmesh.visibility(outward, q, probabilities=False, unseen_faces="ignore").score
     c = jndmesh.visibility(jndmesh.orient_outward(inward), q, probabilities=False, unseen_faces="ignore").score
     assert c == b and abs(a / b - 1) > 0.1
+
+
+def test_cli_quantize_with_draco_warns_once(tmp_path):
+    """``quantize --draco`` runs select_quantization, then encode_draco at its level: one warning."""
+    import subprocess
+    import sys
+
+    pytest.importorskip("DracoPy")
+    S, T = icosphere(2)
+    path = tmp_path / "inward.ply"
+    reversed_winding(S, T).save(str(path))
+    r = subprocess.run([sys.executable, "-W", "always", "-m", "jndmesh", "quantize", str(path), "--json", "--draco",
+                        str(tmp_path / "out.drc")], capture_output=True, text=True, cwd=tmp_path, timeout=300)
+    assert r.returncode == 0, r.stderr
+    assert r.stderr.count("InwardFacesWarning") == 1 and "select_quantization:" in r.stderr
 
 
 def test_cli_orient_outward(tmp_path):

@@ -87,8 +87,10 @@ def run_quantize(ctx: CommandContext) -> int:
         info["out"] = ctx.save_mesh(args.out, q.grid.quantize(mesh.vertices, q.bits), mesh.faces)
     if args.draco and q.bits is not None:
         from ..draco import encode_draco
+        from ..orientation import inward_checked
 
-        d = encode_draco(mesh, args.draco, ctx.scene, bits=q.bits, settings=settings, grid=q.grid)
+        with inward_checked():  # select_quantization has warned
+            d = encode_draco(mesh, args.draco, ctx.scene, bits=q.bits, settings=settings, grid=q.grid)
         info["draco"] = {"path": args.draco, "bytes": d.size, "score": d.score}
     if args.plot:
         from ..plots import plot_quantization
