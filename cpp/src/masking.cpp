@@ -1,5 +1,6 @@
 #include "jndmesh/masking.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "jndmesh/csf.hpp"
@@ -19,6 +20,9 @@ double masked(double c_normalized, double s, double k1, double k2, double b) {
 }  // namespace
 
 double masking_slope(double r, const Masking& m) {
+  // Held at min_regularity: below it the Weibull's cusp at r = 0 (s - gamma grows as r^0.28) makes a
+  // face's threshold dip where its regularity residual crosses zero, at isolated light directions.
+  r = std::max(r, m.min_regularity);
   if (r <= 0.0) return m.gamma;  // the limit r -> 0: exp(-10^(+inf)) = 0
   const double neg_log_r = m.log_base == LogBase::Natural ? -std::log(r) : -std::log10(r);
   return (1.0 - m.delta) - (1.0 - m.gamma - m.delta) * std::exp(-std::pow(10.0, m.beta * (neg_log_r - m.epsilon)));

@@ -76,6 +76,8 @@ void validate(const Scene& s) {
   // s(r) runs between gamma and 1 - delta (Eq. 13): a slope <= 0 would mask a zero contrast infinitely
   // (dis(0) = 0^s), and the searches' bounds rely on dis(0) = 1.
   require(m.gamma > 0 && m.delta < 1, "masking slope range [gamma, 1 - delta] must be positive: gamma > 0, delta < 1");
+  require(std::isfinite(m.min_regularity) && m.min_regularity >= 0,
+          "masking min_regularity must be finite and >= 0, got " + std::to_string(m.min_regularity));
   require(std::isfinite(s.psychometric.exponent) && s.psychometric.exponent > 0,
           "psychometric exponent must be positive");
   // What the computation derives must be finite too (values that pass one by one can overflow together:

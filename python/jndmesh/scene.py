@@ -147,7 +147,8 @@ def _params(name: str, section: str, doc: str):
 
 BartenCSF = _params("BartenCSF", "csf", "Barten's CSF as fitted by the paper (Eq. 9).")
 Masking = _params("Masking", "masking", "Contrast masking with regularity (Eq. 13); log_base 'e' or '10'; "
-                  "the slope range [gamma, 1 - delta] must be positive.")
+                  "the slope range [gamma, 1 - delta] must be positive; min_regularity (default 0) holds s(r) "
+                  "at s(min_regularity) below it (docs/model.md, decision 4).")
 Psychometric = _params("Psychometric", "psychometric", "Detection probability exponent (Eq. 15).")
 SakrisonCSF = _params("SakrisonCSF", "flat_csf", "The flat-shaded predecessor's CSF (MODEL_NOTES §8).")
 DalyMasking = _params("DalyMasking", "flat_masking", "The flat-shaded predecessor's masking (MODEL_NOTES §8).")

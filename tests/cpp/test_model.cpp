@@ -49,6 +49,22 @@ TEST_CASE("masking slope, discrimination, threshold and probability by hand", "[
   CHECK(detection_probability(1.3682, 1.0) == Approx(0.95).margin(1e-4));
 }
 
+TEST_CASE("min_regularity holds the masking slope below it", "[model][masking]") {
+  Masking held;
+  held.min_regularity = std::exp(-10.0);                       // the end of Fig. 8's -ln r axis
+  const double at_floor = masking_slope(held.min_regularity);  // the default's value there
+  // By hand: (1 + 0.23) - (1 - 0.63 + 0.23) exp(-10^(-0.12 (10 + 3.5))), 0.0142 above gamma.
+  CHECK(at_floor == Approx(1.23 - 0.6 * std::exp(-std::pow(10.0, -0.12 * 13.5))).epsilon(1e-12));
+  CHECK(at_floor - held.gamma == Approx(0.0142).margin(5e-4));
+  for (double r : {0.0, 1e-300, 1e-9, held.min_regularity}) CHECK(masking_slope(r, held) == at_floor);
+  for (double r : {1.001 * held.min_regularity, 1e-3, 0.5, 10.0}) CHECK(masking_slope(r, held) == masking_slope(r));
+  CHECK(threshold(0.05, 4.0, 300.0, 1e-9, {}, held) == threshold(0.05, 4.0, 300.0, held.min_regularity));
+  CHECK(threshold(0.05, 4.0, 300.0, 1e-9) < threshold(0.05, 4.0, 300.0, held.min_regularity));
+  Scene s;
+  s.masking.min_regularity = -1e-5;
+  CHECK_THROWS_AS(validate(s), InvalidInput);
+}
+
 TEST_CASE("analytic contrast cases", "[model][contrast]") {
   SECTION("a flat plane has zero contrast everywhere") {
     const Mesh m = testing::plane_grid(8);

@@ -150,6 +150,21 @@ def test_csf_uses_scene_parameters():
 # --------------------------------------------------------------------------------------------------
 
 
+def test_min_regularity_holds_the_slope_below_it():
+    """Masking(min_regularity): below it s(r) is s(min_regularity), above it unchanged; the default 0
+    follows the Weibull to s(0) = gamma."""
+    floor = math.exp(-10)  # the end of Fig. 8's -ln r axis
+    scene = jndmesh.Scene(masking=jndmesh.Masking(min_regularity=floor))
+    below, above = np.array([0.0, 1e-300, 1e-9, floor]), np.geomspace(floor * 1.001, 10.0, 50)
+    np.testing.assert_array_equal(jndmesh.masking_slope(below, scene), my_slope(floor))
+    np.testing.assert_allclose(jndmesh.masking_slope(above, scene), [my_slope(x) for x in above], rtol=1e-12)
+    assert my_slope(floor) - GAMMA == pytest.approx(0.0142, abs=5e-4)  # what the floor takes from the cusp
+    assert jndmesh.Masking().min_regularity == 0.0 and jndmesh.masking_slope(0.0) == pytest.approx(GAMMA, abs=1e-15)
+    # The threshold follows: a face more regular than the floor is masked as one at the floor.
+    T = lambda r, sc=None: float(jndmesh.threshold(0.05, 4.0, 300.0, r, sc))
+    assert T(1e-9, scene) == T(floor, scene) == pytest.approx(T(floor), rel=1e-12) and T(1e-9) < T(floor)
+
+
 def test_masking_slope_limit_and_monotonicity():
     r = np.geomspace(1e-12, 1e3, 400)
     s = jndmesh.masking_slope(r)

@@ -11,7 +11,7 @@
 
 namespace jndmesh {
 
-/// Masking slope s(r) (Eq. 13); rises from γ at r = 0 towards 1 - δ.
+/// Masking slope s(r) (Eq. 13); rises from γ at r = 0 towards 1 - δ (r counted at least m.min_regularity).
 double masking_slope(double r, const Masking& m = {});
 
 /// Normalized discrimination threshold dis(ĉ, r) (Eq. 13).

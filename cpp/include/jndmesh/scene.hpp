@@ -65,6 +65,10 @@ struct Masking {
   double gamma = 0.63, delta = -0.23, beta = -0.12,
          epsilon = -3.5;  ///< regularity slope s(r), in [gamma, 1 - delta] (> 0)
   LogBase log_base = LogBase::Natural;
+  /// Regularities below this count as it in s(r). 0 (the default, MODEL_NOTES §6) follows the Weibull
+  /// to its limit s(0) = gamma; exp(-10), the end of Fig. 8's -ln r axis, holds the slope at the most
+  /// regular stimulus measured (docs/model.md, "Agreement with the paper").
+  double min_regularity = 0.0;
 };
 
 /// Detection probability p = 1 - exp(-(Δc / T)^exponent) (Eq. 15).
