@@ -4,6 +4,7 @@ readings of the text that the ablation varies (docs/model.md, "Agreement with th
 from __future__ import annotations
 
 import dataclasses
+import math
 import os
 from dataclasses import dataclass
 from functools import lru_cache
@@ -73,6 +74,7 @@ class Reading:
     log_base: Optional[str] = None           # "e" or "10"
     method: Optional[str] = None             # Scene.method: "exact" or "gnomonic" (frequency and contrast, §3-4.1)
     scan_start: Optional[float] = None       # the threshold search's first point, relative to D (MODEL_NOTES §7)
+    min_regularity: Optional[float] = None   # Masking.min_regularity: s(r) held below it (0: the Weibull to r = 0)
     # Readings no library setting carries (validation/fig10_quantization.custom_level computes them):
     jnd_direction: str = "displacement"      # Eq. 18's jnd(v_i): along each vertex's displacement, or "normal"
     grid: str = "cube"                       # the bounding cube, 2^b - 1 steps; or "axes" (each axis its own range)
@@ -96,6 +98,8 @@ class Reading:
             d["masking"]["log_base"] = self.log_base
         if self.method is not None:
             d["method"] = self.method
+        if self.min_regularity is not None:
+            d["masking"]["min_regularity"] = self.min_regularity
         return jndmesh.Scene.from_dict(d)
 
     def light_set(self):
@@ -140,6 +144,7 @@ ABLATION = [
     Reading("per-axis grid (each axis its own range)", grid="axes"),
     Reading("CSF at the rendered mean luminance", csf_luminance="mean"),
     Reading("gnomonic method (§3-4.1)", method="gnomonic"),
+    Reading("s(r) held at Fig. 8's most regular stimulus (r >= e^-10)", min_regularity=math.exp(-10)),
     Reading("64 band lights", lights="band64"),
     Reading("64 hemisphere lights", lights="hemisphere64"),
     Reading("v0.1 settings (64 band lights, unseen counted, black 0.3)", lights="band64", unseen_faces="count",

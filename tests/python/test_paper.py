@@ -173,6 +173,34 @@ def test_light_independent_median_converges(real_mesh, name, most):
     assert np.percentile(t256, 1) > 0.8 * np.percentile(t64, 1)
 
 
+def _rotated(l, axis, degrees):
+    """l rotated about the unit axis by the angle (Rodrigues)."""
+    a = np.radians(degrees)
+    return l * np.cos(a) + np.cross(axis, l) * np.sin(a) + axis * (axis @ l) * (1 - np.cos(a))
+
+
+def test_knife_edge_window_from_the_masking_slopes_cusp(real_mesh):
+    """One of the band's dips, measured (docs/model.md, decision 4): lion_vase_2502's vertex 1452 has a
+    threshold 3.5 times lower for lights in a 0.28° window of azimuth than on either side, because there
+    face 2389's regularity residual crosses zero and s(r) - gamma grows as r^0.28. Holding s(r) at
+    Fig. 8's most regular stimulus (Masking.min_regularity = e^-10) closes the window."""
+    mesh, v = real_mesh("lion_vase_2502.ply"), 1452
+    axis, angle = (np.asarray(x) for x in jndmesh._core.band_axis(mesh, v))
+    l0 = np.asarray(jndmesh._core.light_directions({"type": "band", "n": 1, "lo": 0.825, "hi": 0.825}, axis, angle))[0]
+
+    def threshold(degrees, **masking):
+        light = jndmesh.DirectionalLight(direction=tuple(_rotated(l0, axis, degrees)))
+        scene = jndmesh.Scene(light=light, masking=jndmesh.Masking(**masking))
+        return float(jndmesh.jnd(mesh, scene, vertices=np.array([v])).threshold[0])
+
+    inside, before, after = threshold(85.89), threshold(85.5), threshold(86.3)
+    assert inside == pytest.approx(4.32e-3, rel=0.02)
+    assert before == pytest.approx(1.51e-2, rel=0.03) and after == pytest.approx(1.51e-2, rel=0.03)
+    held = dict(min_regularity=np.exp(-10))
+    assert before < threshold(85.89, **held) < after  # the window closed: between its neighbours
+    assert threshold(85.5, **held) == before and threshold(86.3, **held) == after  # which do not move
+
+
 # --------------------------------------------------------------------------------------------------
 # the reproduced figures (validation/)
 # --------------------------------------------------------------------------------------------------
