@@ -87,39 +87,35 @@ inline std::vector<FaceBase> base_from_analysis(const Mesh& mesh, const FaceAnal
 
 // The lights a vertex's threshold is minimized over: the scene's light, or the light set around its
 // normal (a grazing band: around its band_axis), carrying the scene light's effective energy; `dirs` is
-// scratch space.
-inline void vertex_lights(const Context& ctx, std::int32_t v, double energy, std::vector<Light>& lights,
-                          std::vector<Eigen::Vector3d>& dirs) {
+// scratch space. Returns the axis the set was built around (the vertex normal for the scene's light),
+// which the grazing band's refinement lights turn about.
+inline Eigen::Vector3d vertex_lights(const Context& ctx, std::int32_t v, double energy, std::vector<Light>& lights,
+                                     std::vector<Eigen::Vector3d>& dirs) {
   lights.clear();
+  const Eigen::Vector3d n = ctx.mesh.vertex_normals().row(v).transpose();
   if (std::holds_alternative<std::monostate>(ctx.options.lights)) {
     lights.push_back(ctx.scene.light);
-    return;
+    return n;
   }
   const BandAxis around = std::holds_alternative<GrazingBandLights>(ctx.options.lights)
                               ? jndmesh::band_axis(ctx.mesh, v)
-                              : BandAxis{ctx.mesh.vertex_normals().row(v).transpose(), 0.0};
+                              : BandAxis{n, 0.0};
   ctx.light_set.directions(around.axis, around.reference_angle, dirs);
   for (const Eigen::Vector3d& l : dirs) lights.push_back(DirectionalLight{l, energy});
+  return around.axis;
 }
 
-// A grazing band's refinement lights (GrazingBandLights::refine) around light `best` of vertex v's set of
-// `n_set` lights (rotations about the band's axis), into `out`; none for other light sets. Both searches
-// consider them after the set.
-inline void refinement_lights(const Context& ctx, std::int32_t v, const Light& best, int n_set, double energy,
-                              std::vector<Light>& out) {
+// A grazing band's refinement lights (GrazingBandLights::refine) around light `best` of a vertex's set of
+// `n_set` lights (rotations about `axis`, the one vertex_lights built the set around), into `out`; none
+// for other light sets. Both searches consider them after the set.
+inline void refinement_lights(const Context& ctx, const Eigen::Vector3d& axis, const Light& best, int n_set,
+                              double energy, std::vector<Light>& out) {
   out.clear();
   const auto* band = std::get_if<GrazingBandLights>(&ctx.options.lights);
   if (!band || band->refine <= 0) return;
-  for (const Eigen::Vector3d& d : refinement_directions(
-           jndmesh::band_axis(ctx.mesh, v).axis, std::get<DirectionalLight>(best).direction, n_set, band->refine))
+  for (const Eigen::Vector3d& d :
+       refinement_directions(axis, std::get<DirectionalLight>(best).direction, n_set, band->refine))
     out.push_back(DirectionalLight{d, energy});
-}
-
-inline std::vector<Light> vertex_lights(const Context& ctx, std::int32_t v, double energy) {
-  std::vector<Light> lights;
-  std::vector<Eigen::Vector3d> dirs;
-  vertex_lights(ctx, v, energy, lights, dirs);
-  return lights;
 }
 
 // An edge between two faces, and the two vertices opposite it (its pattern), with its initial state

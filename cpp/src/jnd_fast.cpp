@@ -100,7 +100,7 @@ void VertexLights::start(const Context& ctx, std::int32_t v, double energy, cons
   if (refined)
     lights = *refined;
   else
-    vertex_lights(ctx, v, energy, lights, dirs);  // dirs as its scratch, then normalized:
+    axis = vertex_lights(ctx, v, energy, lights, dirs);  // dirs as its scratch, then normalized:
   dirs.resize(lights.size());
   for (std::size_t j = 0; j < lights.size(); ++j) {
     const auto* dl = std::get_if<DirectionalLight>(&lights[j]);
@@ -197,7 +197,7 @@ VertexThreshold FastSearch::run(std::int32_t v, const Eigen::Vector3d& u, const 
   VertexThreshold r = run_lights(v, u, grid, reuse_vertex, nullptr);
   if (r.light < 0) return r;
   const int n_set = static_cast<int>(lights_.size());
-  refinement_lights(ctx_, v, lights_.lights[static_cast<std::size_t>(r.light)], n_set, sh_.energy, refined_);
+  refinement_lights(ctx_, lights_.axis, lights_.lights[static_cast<std::size_t>(r.light)], n_set, sh_.energy, refined_);
   if (refined_.empty()) return r;
   VertexThreshold q = run_lights(v, u, grid, false, &refined_);
   q.evaluations += r.evaluations;

@@ -71,6 +71,7 @@ struct VertexLights {
   std::vector<Light> lights;
   std::vector<Eigen::Vector3d> dirs;
   std::vector<double> x, y, z;
+  Eigen::Vector3d axis = Eigen::Vector3d::Zero();  // the set's axis (vertex_lights); kept under `refined`
   bool is_set = true;  // the vertex's light set (not refinement lights): the units' state can be reused
   std::size_t size() const { return lights.size(); }
   // `refined`: refinement lights to search instead of the vertex's set (nullptr: the set).

@@ -125,7 +125,9 @@ VertexThreshold reference_threshold(const Context& ctx, const FaceAnalysis& base
   const bool fixed_light = std::holds_alternative<std::monostate>(options.lights);
   const bool flat = scene.shading == Shading::Flat;
   VertexThreshold best{grid.last};
-  std::vector<Light> lights = detail::vertex_lights(ctx, v, energy);
+  std::vector<Light> lights;
+  std::vector<Eigen::Vector3d> scratch;
+  const Eigen::Vector3d axis = detail::vertex_lights(ctx, v, energy, lights, scratch);
   // Each light in turn (index j of `lights`); the first smallest threshold wins.
   auto consider = [&](std::size_t j) {
     // Flat shading (MODEL_NOTES §8): per-edge pairs, evaluated locally under every light.
@@ -181,7 +183,7 @@ VertexThreshold reference_threshold(const Context& ctx, const FaceAnalysis& base
   // A grazing band's refinement lights around its best light, then.
   if (best.light >= 0) {
     std::vector<Light> refined;
-    detail::refinement_lights(ctx, v, lights[static_cast<std::size_t>(best.light)], static_cast<int>(n_set), energy,
+    detail::refinement_lights(ctx, axis, lights[static_cast<std::size_t>(best.light)], static_cast<int>(n_set), energy,
                               refined);
     lights.insert(lights.end(), refined.begin(), refined.end());
     for (std::size_t j = n_set; j < lights.size(); ++j) consider(j);
