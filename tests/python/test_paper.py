@@ -12,6 +12,7 @@ import sys
 
 import numpy as np
 import pytest
+import trimesh
 
 import jndmesh
 from conftest import REPO, real_mesh_path
@@ -173,12 +174,6 @@ def test_light_independent_median_converges(real_mesh, name, most):
     assert np.percentile(t256, 1) > 0.8 * np.percentile(t64, 1)
 
 
-def _rotated(l, axis, degrees):
-    """l rotated about the unit axis by the angle (Rodrigues)."""
-    a = np.radians(degrees)
-    return l * np.cos(a) + np.cross(axis, l) * np.sin(a) + axis * (axis @ l) * (1 - np.cos(a))
-
-
 def test_knife_edge_window_from_the_masking_slopes_cusp(real_mesh):
     """One of the band's dips, measured (docs/model.md, decision 4): lion_vase_2502's vertex 1452 has a
     threshold 3.5 times lower for lights in a 0.28° window of azimuth than on either side, because there
@@ -189,7 +184,8 @@ def test_knife_edge_window_from_the_masking_slopes_cusp(real_mesh):
     l0 = np.asarray(jndmesh._core.light_directions({"type": "band", "n": 1, "lo": 0.825, "hi": 0.825}, axis, angle))[0]
 
     def threshold(degrees, **masking):
-        light = jndmesh.DirectionalLight(direction=tuple(_rotated(l0, axis, degrees)))
+        turned = trimesh.transformations.rotation_matrix(np.radians(degrees), axis)[:3, :3] @ l0
+        light = jndmesh.DirectionalLight(direction=tuple(turned))
         scene = jndmesh.Scene(light=light, masking=jndmesh.Masking(**masking))
         return float(jndmesh.jnd(mesh, scene, vertices=np.array([v])).threshold[0])
 
