@@ -68,6 +68,7 @@ class Reading:
 
     label: str = "default"
     black_luminance: Optional[float] = None  # cd/m²
+    black_scaling: Optional[str] = None      # Display.black_scaling: "with_light" or "fixed"
     lights: Optional[str] = None             # None: the scene's light; "band64", "hemisphere64", "band256"
     unseen_faces: Optional[str] = None       # "count" or "ignore" (None: the application's default)
     dark_faces: str = "count"
@@ -90,6 +91,8 @@ class Reading:
         d = jndmesh.Scene().to_dict()
         if self.black_luminance is not None:
             d["display"]["black_luminance"] = self.black_luminance
+        if self.black_scaling is not None:
+            d["display"]["black_scaling"] = self.black_scaling
         if distance_cm is not None:
             d["viewer"]["distance_cm"] = distance_cm
         if energy is not None:
@@ -135,6 +138,7 @@ ABLATION = [
     DEFAULT,
     Reading("black 0.3 cd/m² (MODEL_NOTES §1)", black_luminance=0.3),
     Reading("black 0 (the paper's Eq. 1)", black_luminance=0.0),
+    Reading("black fixed in cd/m² whatever the light (MODEL_NOTES §1)", black_scaling="fixed"),
     Reading("unseen faces counted (MODEL_NOTES §1)", unseen_faces="count"),
     Reading("dark faces ignored", dark_faces="ignore"),
     Reading("log base 10", log_base="10"),
@@ -147,6 +151,6 @@ ABLATION = [
     Reading("s(r) held at Fig. 8's most regular stimulus (r >= e^-10)", min_regularity=math.exp(-10)),
     Reading("64 band lights", lights="band64"),
     Reading("64 hemisphere lights", lights="hemisphere64"),
-    Reading("v0.1 settings (64 band lights, unseen counted, black 0.3)", lights="band64", unseen_faces="count",
-            black_luminance=0.3),
+    Reading("v0.1 settings (64 band lights, unseen counted, black 0.3 fixed)", lights="band64", unseen_faces="count",
+            black_luminance=0.3, black_scaling="fixed"),
 ]

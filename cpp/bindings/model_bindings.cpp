@@ -162,6 +162,7 @@ void read_keys(const py::handle& section_value, const char* section, const std::
 const Names<Shading> kShadings = {{Shading::Smooth, "smooth"}, {Shading::Flat, "flat"}, {Shading::Cell, "cell"}};
 const Names<ContrastMethod> kMethods = {{ContrastMethod::Exact, "exact"}, {ContrastMethod::Gnomonic, "gnomonic"}};
 const Names<LogBase> kLogBases = {{LogBase::Natural, "e"}, {LogBase::Ten, "10"}};
+const Names<BlackScaling> kBlackScalings = {{BlackScaling::WithLight, "with_light"}, {BlackScaling::Fixed, "fixed"}};
 
 Light light_from_dict(const py::handle& v) {
   const py::dict ld = as_dict(v, "light");
@@ -188,6 +189,18 @@ Light light_from_dict(const py::handle& v) {
   throw InvalidInput("invalid scene: light type must be 'directional' or 'point', got '" + type + "'");
 }
 
+// A section made of its number fields and one enumeration, `key`, read into `target`.
+template <class E>
+void read_numbers_and_enum(Scene& s, const py::handle& v, const char* section, const char* key, const Names<E>& names,
+                           E& target) {
+  read_keys(v, section, keys_of(number_section(section), {key}), [&](const std::string& f, const py::handle& x) {
+    if (f == key)
+      target = parse_enum<E>(x, names, key);
+    else
+      set_number(s, *number_section(section), f, x);
+  });
+}
+
 Scene scene_from_dict(const py::dict& d) {
   Scene s;
   std::vector<std::string> top = keys_of(number_section(""), {"light", "shading", "method"});
@@ -212,14 +225,10 @@ Scene scene_from_dict(const py::dict& d) {
                   else
                     set_number(s, *number_section("camera"), f, x);
                 });
+    } else if (k == "display") {
+      read_numbers_and_enum(s, v, "display", "black_scaling", kBlackScalings, s.display.black_scaling);
     } else if (k == "masking") {
-      read_keys(v, "masking", keys_of(number_section("masking"), {"log_base"}),
-                [&](const std::string& f, const py::handle& x) {
-                  if (f == "log_base")
-                    s.masking.log_base = parse_enum<LogBase>(x, kLogBases, "log_base");
-                  else
-                    set_number(s, *number_section("masking"), f, x);
-                });
+      read_numbers_and_enum(s, v, "masking", "log_base", kLogBases, s.masking.log_base);
     } else {
       const Section& sec = *number_section(k);
       read_keys(v, sec.name, keys_of(&sec, {}),
@@ -234,7 +243,9 @@ py::dict scene_to_dict(const Scene& s) {
   auto numbers = [&](const char* name) { return numbers_dict(s, *number_section(name)); };
   const py::dict own = numbers("");
   py::dict d;
-  d["display"] = numbers("display");
+  py::dict display = numbers("display");
+  display["black_scaling"] = name_of(kBlackScalings, s.display.black_scaling);
+  d["display"] = display;
   d["viewer"] = numbers("viewer");
   py::dict camera;
   camera["position"] = s.camera.position ? py::object(list3(*s.camera.position)) : py::none();
@@ -309,6 +320,14 @@ void bind_model(py::module_& m) {
       },
       py::arg("mesh"), py::arg("scene") = py::none(), "Derived viewing geometry (MODEL_NOTES §3).");
   m.def(
+      "displayed_black",
+      [](const py::object& scene, double energy) {
+        if (!(std::isfinite(energy) && energy > 0)) throw InvalidInput("displayed_black: the energy must be positive");
+        return displayed_black(scene_or_default(scene).display, energy);
+      },
+      py::arg("scene"), py::arg("energy"),
+      "The displayed black (cd/m²) under a light of effective energy E (Display.black_scaling).");
+  m.def(
       "camera_facing_faces",
       [](const Mesh& mesh, const py::object& scene) {
         const std::vector<std::uint8_t> seen = camera_facing_faces(mesh, view_geometry(scene_or_default(scene), mesh));
@@ -334,7 +353,9 @@ void bind_model(py::module_& m) {
                   "(M,) zero-area faces and faces whose extremes came from the sampling fallback.", true);
   matrix_property(fa, "brightest", &FaceAnalysis::brightest, "(M, 3) brightest point of each face.");
   matrix_property(fa, "darkest", &FaceAnalysis::darkest, "(M, 3) darkest point of each face.");
-  fa.def_readonly("global_luminance", &FaceAnalysis::global_luminance)
+  fa.def_readonly("global_luminance", &FaceAnalysis::global_luminance, "l = L_peak · E (cd/m²).")
+      .def_readonly("black_luminance", &FaceAnalysis::black_luminance,
+                    "The displayed black (cd/m²): Display.black_luminance, times E under black_scaling='with_light'.")
       .def_readonly("effective_energy", &FaceAnalysis::effective_energy)
       .def_readonly("energy_capped", &FaceAnalysis::energy_capped)
       .def_readonly("n_degenerate", &FaceAnalysis::n_degenerate)
@@ -344,10 +365,10 @@ void bind_model(py::module_& m) {
           [](const FaceAnalysis& a) {
             return py::make_tuple(a.contrast, a.brightest, a.darkest, a.luminance_max, a.luminance_min, a.frequency,
                                   a.regularity, a.normalized_contrast, a.threshold, a.degenerate, a.global_luminance,
-                                  a.effective_energy, a.energy_capped, a.n_degenerate, a.seconds);
+                                  a.effective_energy, a.energy_capped, a.n_degenerate, a.seconds, a.black_luminance);
           },
           [](const py::tuple& t) {
-            if (t.size() != 15) throw InvalidInput("FaceAnalysis: bad pickled state");
+            if (t.size() != 16) throw InvalidInput("FaceAnalysis: bad pickled state");
             FaceAnalysis a;
             a.contrast = t[0].cast<Eigen::VectorXd>();
             a.brightest = t[1].cast<RowMatrixX3d>();
@@ -364,6 +385,7 @@ void bind_model(py::module_& m) {
             a.energy_capped = t[12].cast<bool>();
             a.n_degenerate = t[13].cast<std::size_t>();
             a.seconds = t[14].cast<double>();
+            a.black_luminance = t[15].cast<double>();
             return a;
           }))
       .def("__repr__", [](const FaceAnalysis& a) {
@@ -382,7 +404,9 @@ void bind_model(py::module_& m) {
   deprecated_alias(ea, "threshold", "contrast_threshold");
   matrix_property(ea, "edges", &EdgeAnalysis::edges, "(E, 2) vertex indices of each interior edge.");
   matrix_property(ea, "faces", &EdgeAnalysis::faces, "(E, 2) the two faces of each edge.");
-  ea.def_readonly("global_luminance", &EdgeAnalysis::global_luminance)
+  ea.def_readonly("global_luminance", &EdgeAnalysis::global_luminance, "l = L_peak · E (cd/m²).")
+      .def_readonly("black_luminance", &EdgeAnalysis::black_luminance,
+                    "The displayed black (cd/m²): Display.black_luminance, times E under black_scaling='with_light'.")
       .def_readonly("effective_energy", &EdgeAnalysis::effective_energy)
       .def_readonly("energy_capped", &EdgeAnalysis::energy_capped)
       .def_readonly("seconds", &EdgeAnalysis::seconds, "Wall time of the C++ computation.")
@@ -390,10 +414,11 @@ void bind_model(py::module_& m) {
       .def(py::pickle(
           [](const EdgeAnalysis& a) {
             return py::make_tuple(a.edges, a.faces, a.contrast, a.frequency, a.normalized_contrast, a.threshold,
-                                  a.global_luminance, a.effective_energy, a.energy_capped, a.seconds);
+                                  a.global_luminance, a.effective_energy, a.energy_capped, a.seconds,
+                                  a.black_luminance);
           },
           [](const py::tuple& t) {
-            if (t.size() != 10) throw InvalidInput("EdgeAnalysis: bad pickled state");
+            if (t.size() != 11) throw InvalidInput("EdgeAnalysis: bad pickled state");
             EdgeAnalysis a;
             a.edges = t[0].cast<RowMatrixX2i>();
             a.faces = t[1].cast<RowMatrixX2i>();
@@ -405,6 +430,7 @@ void bind_model(py::module_& m) {
             a.effective_energy = t[7].cast<double>();
             a.energy_capped = t[8].cast<bool>();
             a.seconds = t[9].cast<double>();
+            a.black_luminance = t[10].cast<double>();
             return a;
           }))
       .def("__repr__", [](const EdgeAnalysis& a) {

@@ -20,11 +20,12 @@ namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 // The scene's luminance levels (MODEL_NOTES §1, §4): effective energy E, global luminance
-// l = L_peak E, and the relative black level b = L_black / l of the Michelson contrast.
+// l = L_peak E, the displayed black and the relative black level b = black / l of the Michelson contrast.
 struct Lighting {
   double energy;
   bool capped;
   double global_luminance;
+  double black_luminance;
   double black;
 };
 
@@ -34,7 +35,9 @@ Lighting lighting(const Scene& scene, const Mesh& mesh, Result& out) {
   Lighting L{};
   L.energy = effective_energy(scene, mesh, &L.capped);
   L.global_luminance = scene.display.peak_luminance * L.energy;
-  L.black = scene.display.black_luminance / L.global_luminance;
+  L.black_luminance = displayed_black(scene.display, L.energy);
+  L.black = relative_black(scene.display, L.energy);
+  out.black_luminance = L.black_luminance;
   out.effective_energy = L.energy;
   out.energy_capped = L.capped;
   out.global_luminance = L.global_luminance;
@@ -105,8 +108,8 @@ FaceAnalysis analyze(const Mesh& mesh, const Scene& scene) {
     out.contrast[f] = c;
     out.brightest.row(f) = pt.x_max.transpose();
     out.darkest.row(f) = pt.x_min.transpose();
-    out.luminance_max[f] = scene.display.black_luminance + l * pt.extremes.y_max;
-    out.luminance_min[f] = scene.display.black_luminance + l * pt.extremes.y_min;
+    out.luminance_max[f] = L.black_luminance + l * pt.extremes.y_max;
+    out.luminance_min[f] = L.black_luminance + l * pt.extremes.y_min;
     // Counted as degenerate: extremes found by the sampling fallback, and zero-area faces (MODEL_NOTES §2).
     out.degenerate[f] = (pt.extremes.degenerate || mesh.face_areas()[f] == 0.0) ? 1 : 0;
     out.frequency[f] = pt.frequency;

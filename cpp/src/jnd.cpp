@@ -63,8 +63,7 @@ double displacement_probability(const Mesh& mesh, const Scene& scene, const Face
     throw InvalidInput(
         "displacement_probability: the displacement must be finite and non-negative, along a finite direction");
   const Context ctx(mesh, scene, options);
-  return probability(ctx, scene.light, detail::base_from_analysis(mesh, base, scene.display.black_luminance, v), v, u,
-                     t, face);
+  return probability(ctx, scene.light, detail::base_from_analysis(mesh, base, v), v, u, t, face);
 }
 
 Eigen::VectorXd displacement_probabilities(const Mesh& mesh, const Scene& scene, const RowMatrixX3d& displacements,
@@ -80,10 +79,7 @@ Eigen::VectorXd displacement_probabilities(const Mesh& mesh, const Scene& scene,
     const Eigen::Vector3d d = displacements.row(i).transpose();
     const double t = d.norm();
     const auto v = static_cast<std::int32_t>(i);
-    p[i] = t > 0
-               ? probability(ctx, scene.light, detail::base_from_analysis(mesh, base, scene.display.black_luminance, v),
-                             v, d / t, t, nullptr)
-               : 0.0;
+    p[i] = t > 0 ? probability(ctx, scene.light, detail::base_from_analysis(mesh, base, v), v, d / t, t, nullptr) : 0.0;
   }
   return p;
 }

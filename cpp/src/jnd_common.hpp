@@ -30,9 +30,10 @@ struct Context {
   const Scene& scene;
   const JndOptions& options;
   ViewGeometry view;
+  double energy;  // effective_energy: E
   double global_luminance;
   BartenAtLuminance sensitivity;
-  double black;                    // L_black / l
+  double black;                    // relative_black: the displayed black / l
   LightSetSampler light_set;       // options.lights
   std::vector<std::uint8_t> seen;  // per face, where options.unseen_faces ignores the others (else empty)
   Context(const Mesh& m, const Scene& s, const JndOptions& o)
@@ -40,9 +41,10 @@ struct Context {
         scene(s),
         options(o),
         view(view_geometry(s, m)),
-        global_luminance(s.display.peak_luminance * effective_energy(s, m)),
+        energy(effective_energy(s, m)),
+        global_luminance(s.display.peak_luminance * energy),
         sensitivity(global_luminance, s.csf),
-        black(s.display.black_luminance / global_luminance),
+        black(relative_black(s.display, energy)),
         light_set(o.lights),
         seen(o.unseen_faces == UnseenFaces::Ignore ? camera_facing_faces(m, view) : std::vector<std::uint8_t>{}) {}
   // Whether a face contributes p = 0: dark before the move and ignored as such, or not seen by the camera.
@@ -77,11 +79,10 @@ inline double face_threshold(const Context& ctx, double c0, double r0, double f)
 }
 
 // The affected faces' initial state from the mesh's analysis under the scene's own light.
-inline std::vector<FaceBase> base_from_analysis(const Mesh& mesh, const FaceAnalysis& a, double black_luminance,
-                                                std::int32_t v) {
+inline std::vector<FaceBase> base_from_analysis(const Mesh& mesh, const FaceAnalysis& a, std::int32_t v) {
   std::vector<FaceBase> base;
   for (const std::int32_t g : mesh.two_ring_faces()[static_cast<std::size_t>(v)])
-    base.push_back({g, a.contrast[g], a.frequency[g], a.regularity[g], a.luminance_max[g] == black_luminance});
+    base.push_back({g, a.contrast[g], a.frequency[g], a.regularity[g], a.luminance_max[g] == a.black_luminance});
   return base;
 }
 

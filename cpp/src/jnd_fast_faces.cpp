@@ -137,13 +137,13 @@ void FaceUnits::setup(bool reuse) {
         x.T0 = x.c0 > 0.0 ? a.threshold[fc.id] : kInf;
         anchor(static_cast<int>(i), static_cast<int>(j)).r0 = a.regularity[fc.id];
         x.has_r0 = true;
-        x.dark = a.luminance_max[fc.id] == sc.display.black_luminance;
+        x.dark = a.luminance_max[fc.id] == a.black_luminance;
         if (sc.shading == Shading::Cell) {
           const FaceExtremes e = extremes(lights_.lights[j], sc.method, fc.N0, fc.P0);
           y_max = e.y_max, y_min = e.y_min;
         } else {
-          y_max = (a.luminance_max[fc.id] - sc.display.black_luminance) / ctx_.global_luminance;
-          y_min = (a.luminance_min[fc.id] - sc.display.black_luminance) / ctx_.global_luminance;
+          y_max = (a.luminance_max[fc.id] - a.black_luminance) / ctx_.global_luminance;
+          y_min = (a.luminance_min[fc.id] - a.black_luminance) / ctx_.global_luminance;
         }
       } else if (batch) {
         y_max = columns_.y_max[j], y_min = columns_.y_min[j];

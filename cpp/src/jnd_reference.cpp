@@ -132,10 +132,9 @@ VertexThreshold reference_threshold(const Context& ctx, const FaceAnalysis& base
   auto consider = [&](std::size_t j) {
     // Flat shading (MODEL_NOTES §8): per-edge pairs, evaluated locally under every light.
     const std::vector<EdgePair> pairs = flat ? detail::flat_base(ctx, lights[j], v) : std::vector<EdgePair>{};
-    const std::vector<FaceBase> fb = flat ? std::vector<FaceBase>{}
-                                     : fixed_light
-                                         ? detail::base_from_analysis(mesh, base, scene.display.black_luminance, v)
-                                         : (*local)(v, lights[j]);
+    const std::vector<FaceBase> fb = flat          ? std::vector<FaceBase>{}
+                                     : fixed_light ? detail::base_from_analysis(mesh, base, v)
+                                                   : (*local)(v, lights[j]);
     std::int32_t face = -1;
     std::size_t pair = 0, pair_g = 0;
     auto reaches = [&](double t, std::int32_t* g) {

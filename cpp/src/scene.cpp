@@ -39,6 +39,16 @@ void require_global_luminance(const Scene& s, double E) {
               " cd/m² is below 1e-6 cd/m², where the CSF vanishes (nothing would be visible)");
 }
 
+double displayed_black(const Display& d, double E) {
+  return d.black_scaling == BlackScaling::WithLight ? d.black_luminance * E : d.black_luminance;
+}
+
+// E cancels under WithLight: written out, so that a face's contrast is exactly the same at every energy.
+double relative_black(const Display& d, double E) {
+  return d.black_scaling == BlackScaling::WithLight ? d.black_luminance / d.peak_luminance
+                                                    : d.black_luminance / (d.peak_luminance * E);
+}
+
 void validate(const Scene& s) {
   const Display& d = s.display;
   require(d.width_px > 0 && d.height_px > 0, "display resolution must be positive");

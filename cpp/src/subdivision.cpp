@@ -37,8 +37,7 @@ struct FixedView {
       : scene(s),
         view(view_geometry(s, reference)),
         sensitivity(s.display.peak_luminance * effective_energy(s, reference), s.csf) {
-    const double l = s.display.peak_luminance * effective_energy(s, reference);
-    black = s.display.black_luminance / l;
+    black = relative_black(s.display, effective_energy(s, reference));
     scene.camera.position = view.camera_position;
   }
 };

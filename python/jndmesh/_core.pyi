@@ -13,7 +13,7 @@ import numpy
 import numpy.typing
 import os
 import typing
-__all__: list[str] = ['Adjacency', 'Cancelled', 'EdgeAnalysis', 'Error', 'FaceAnalysis', 'InputError', 'InputIndexError', 'JndResult', 'Mesh', 'MeshIOError', 'OutOfMemoryError', 'adaptive_subdivide', 'analyze_edges', 'analyze_faces', 'angle_deficit', 'available_memory', 'band_axis', 'band_reference_angle', 'camera_facing_faces', 'check_jnd_settings', 'csf', 'csf_flat', 'csf_peak', 'detection_probability', 'discrimination', 'displacement_probabilities', 'displacement_probability', 'extremes', 'face_extremes', 'has_openmp', 'jnd', 'jnd_defaults', 'jnd_many', 'light_directions', 'light_set_defaults', 'masking_slope', 'minkowski_score', 'normalized_contrast', 'num_threads', 'point_light_defaults', 'quadric_decimate', 'refinement_directions', 'render', 'require_memory', 'roughness', 'roughness_defaults', 'scene_defaults', 'set_num_threads', 'simplify', 'simplify_defaults', 'subdivision_defaults', 'supported_extensions', 'threshold', 'threshold_flat', 'validate_scene', 'view_geometry', 'visibility']
+__all__: list[str] = ['Adjacency', 'Cancelled', 'EdgeAnalysis', 'Error', 'FaceAnalysis', 'InputError', 'InputIndexError', 'JndResult', 'Mesh', 'MeshIOError', 'OutOfMemoryError', 'adaptive_subdivide', 'analyze_edges', 'analyze_faces', 'angle_deficit', 'available_memory', 'band_axis', 'band_reference_angle', 'camera_facing_faces', 'check_jnd_settings', 'csf', 'csf_flat', 'csf_peak', 'detection_probability', 'discrimination', 'displacement_probabilities', 'displacement_probability', 'displayed_black', 'extremes', 'face_extremes', 'has_openmp', 'jnd', 'jnd_defaults', 'jnd_many', 'light_directions', 'light_set_defaults', 'masking_slope', 'minkowski_score', 'normalized_contrast', 'num_threads', 'point_light_defaults', 'quadric_decimate', 'refinement_directions', 'render', 'require_memory', 'roughness', 'roughness_defaults', 'scene_defaults', 'set_num_threads', 'simplify', 'simplify_defaults', 'subdivision_defaults', 'supported_extensions', 'threshold', 'threshold_flat', 'validate_scene', 'view_geometry', 'visibility']
 class Adjacency:
     """
     Neighbourhood table in compressed sparse rows: row ``i`` is ``indices[offsets[i]:offsets[i + 1]]``,
@@ -145,7 +145,7 @@ class FaceAnalysis:
     """
     Per-face results of analyze(); arrays are read-only views.
     """
-    def __getstate__(self) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.uint8], "[m, 1]"], float, float, bool, int, float]:
+    def __getstate__(self) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.uint8], "[m, 1]"], float, float, bool, int, float, float]:
         ...
     def __len__(self) -> int:
         ...
@@ -153,6 +153,11 @@ class FaceAnalysis:
         ...
     def __setstate__(self, arg0: tuple) -> None:
         ...
+    @property
+    def black_luminance(self) -> float:
+        """
+        The displayed black (cd/m²): Display.black_luminance, times E under black_scaling='with_light'.
+        """
     @property
     def brightest(self) -> numpy.ndarray:
         """
@@ -191,7 +196,9 @@ class FaceAnalysis:
         """
     @property
     def global_luminance(self) -> float:
-        ...
+        """
+        l = L_peak · E (cd/m²).
+        """
     @property
     def luminance_max(self) -> typing.Any:
         """
@@ -229,7 +236,7 @@ class EdgeAnalysis:
     """
     Per-edge results of the flat-shaded model; arrays are read-only views.
     """
-    def __getstate__(self) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.int32], "[m, 2]"], typing.Annotated[numpy.typing.NDArray[numpy.int32], "[m, 2]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], float, float, bool, float]:
+    def __getstate__(self) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.int32], "[m, 2]"], typing.Annotated[numpy.typing.NDArray[numpy.int32], "[m, 2]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], float, float, bool, float, float]:
         ...
     def __len__(self) -> int:
         ...
@@ -237,6 +244,11 @@ class EdgeAnalysis:
         ...
     def __setstate__(self, arg0: tuple) -> None:
         ...
+    @property
+    def black_luminance(self) -> float:
+        """
+        The displayed black (cd/m²): Display.black_luminance, times E under black_scaling='with_light'.
+        """
     @property
     def contrast(self) -> typing.Any:
         """
@@ -270,7 +282,9 @@ class EdgeAnalysis:
         """
     @property
     def global_luminance(self) -> float:
-        ...
+        """
+        l = L_peak · E (cd/m²).
+        """
     @property
     def normalized_contrast(self) -> typing.Any:
         """
@@ -389,6 +403,10 @@ def displacement_probabilities(mesh: Mesh, displacements: typing.Annotated[numpy
 def displacement_probability(mesh: Mesh, vertex: typing.SupportsInt | typing.SupportsIndex, direction: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], t: typing.SupportsFloat | typing.SupportsIndex, scene: typing.Any = None, settings: typing.Any = None) -> tuple[float, int]:
     """
     (p, face): detection probability of moving one vertex by t along direction, and the deciding face.
+    """
+def displayed_black(scene: typing.Any, energy: typing.SupportsFloat | typing.SupportsIndex) -> float:
+    """
+    The displayed black (cd/m²) under a light of effective energy E (Display.black_scaling).
     """
 def extremes(normals: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 3]"], light: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], kind: str = 'exact', positions: typing.Any = None) -> dict:
     """

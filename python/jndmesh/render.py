@@ -2,8 +2,8 @@
 Phong-interpolated normals and Lambert shading, on the display's pixel grid; or a colour map of any
 per-vertex or per-face array, shaded, with a colour bar. PNG files are written with Pillow, atomically.
 
-Grey levels are the displayed luminance L = L_black + l Y (MODEL_NOTES §1) over the display's peak,
-encoded with the sRGB-like gamma 1/2.2 that a monitor undoes.
+Grey levels are the displayed luminance L = black + l Y (MODEL_NOTES §1; the black as Display.black_scaling
+shows it) over the display's peak, encoded with the sRGB-like gamma 1/2.2 that a monitor undoes.
 """
 
 from __future__ import annotations
@@ -122,7 +122,8 @@ def render(
     Y, face, bc = r["shading"], r["face"], r["barycentric"]
     seen = face >= 0
     lum = sc.display.peak_luminance * sc.light.energy
-    L = np.where(seen, sc.display.black_luminance + lum * np.nan_to_num(Y), sc.display.black_luminance)
+    black = _core.displayed_black(sc.to_dict(), sc.light.energy)
+    L = np.where(seen, black + lum * np.nan_to_num(Y), black)
     grey = np.clip(L / sc.display.peak_luminance, 0, 1) ** (1 / 2.2)
     if values is None:
         rgb = np.where(seen[..., None], np.repeat((255 * grey)[..., None], 3, axis=2), bg)

@@ -56,13 +56,20 @@ class _Section:
 
 @dataclass
 class Display(_Section):
-    """The monitor: resolution (px), diagonal (inches), peak and black luminance (cd/m²)."""
+    """The monitor: resolution (px), diagonal (inches), peak and black luminance (cd/m²).
+
+    black_scaling: "with_light" (default) shows the black as ``black_luminance`` times the light's effective
+    energy E, a fixed fraction of the lit scene, so that a face's contrast does not depend on E (as the
+    paper's Eq. 1 does not) and the energy acts through the CSF's global luminance; "fixed" keeps
+    ``black_luminance`` cd/m² under every light, a physical display black (MODEL_NOTES §1). docs/model.md,
+    "Agreement with the paper", decision 6."""
 
     width_px: int = _D["display"]["width_px"]
     height_px: int = _D["display"]["height_px"]
     diagonal_in: float = _D["display"]["diagonal_in"]
     peak_luminance: float = _D["display"]["peak_luminance"]
     black_luminance: float = _D["display"]["black_luminance"]
+    black_scaling: str = _D["display"]["black_scaling"]
     _section = "display"
 
 

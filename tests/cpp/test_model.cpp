@@ -107,6 +107,49 @@ TEST_CASE("analytic contrast cases", "[model][contrast]") {
   }
 }
 
+TEST_CASE("black_scaling: with the light the contrast does not depend on the energy; fixed, it does",
+          "[model][contrast]") {
+  const Mesh m = read_mesh(testing::sample_mesh());
+  Scene full, weak;
+  weak.light = DirectionalLight{Eigen::Vector3d(0, 0, 1), 0.25};
+  REQUIRE(full.display.black_scaling == BlackScaling::WithLight);  // the default (docs/model.md, decision 6)
+  Scene weak_fixed = weak;
+  weak_fixed.display.black_scaling = BlackScaling::Fixed;
+  // By hand: 2.0 cd/m² x E with the light, 2.0 whatever the light when fixed.
+  CHECK(displayed_black(weak.display, 0.25) == 0.5);
+  CHECK(displayed_black(weak_fixed.display, 0.25) == 2.0);
+  CHECK(relative_black(weak.display, 0.25) == 2.0 / 300.0);
+  CHECK(relative_black(full.display, 1.0) == 2.0 / 300.0);
+  CHECK(relative_black(weak_fixed.display, 0.25) == 2.0 / 75.0);
+  const FaceAnalysis a = analyze(m, full), b = analyze(m, weak), c = analyze(m, weak_fixed);
+  CHECK(a.black_luminance == 2.0);
+  CHECK(b.black_luminance == 0.5);
+  CHECK(c.black_luminance == 2.0);
+  CHECK(b.global_luminance == 75.0);
+  CHECK(b.contrast == a.contrast);  // exactly: E cancels before the division
+  std::size_t lit = 0, lower = 0, higher = 0;
+  for (Eigen::Index f = 0; f < a.contrast.size(); ++f) {
+    // Every scaling's contrast is Michelson's on its own displayed luminances (MODEL_NOTES §1).
+    for (const FaceAnalysis* x : {&a, &b, &c}) {
+      const double hi = x->luminance_max[f], lo = x->luminance_min[f];
+      CHECK(x->contrast[f] == Approx((hi - lo) / (hi + lo)).epsilon(1e-12).margin(1e-15));
+    }
+    CHECK(b.luminance_max[f] == Approx(0.25 * a.luminance_max[f]).epsilon(1e-14));
+    if (a.contrast[f] > 0) {
+      ++lit;
+      // Fixed, the weak light's faces are dimmer over the same black: less contrast.
+      if (c.contrast[f] < a.contrast[f]) ++lower;
+      // With the light, the weak light's face differs only by the CSF's global luminance, 75 cd/m² (Eq. 14).
+      CHECK(b.frequency[f] == a.frequency[f]);
+      CHECK(b.threshold[f] == Approx(threshold(a.contrast[f], a.frequency[f], 75.0, b.regularity[f])).epsilon(1e-12));
+      if (b.threshold[f] > a.threshold[f]) ++higher;
+    }
+  }
+  CHECK(lit > 1000);
+  CHECK(lower == lit);
+  CHECK(higher > lit * 9 / 10);  // a dimmer scene is less sensitive (but s(r) > 1 can turn it on busy faces)
+}
+
 TEST_CASE("exact extremes bound a dense sampling of the luminance", "[model][contrast]") {
   std::mt19937 rng(7);
   std::normal_distribution<double> g;

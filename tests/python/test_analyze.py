@@ -441,9 +441,10 @@ def test_bit_identical_with_one_and_two_threads(real_mesh, restore_threads, whic
 # --------------------------------------------------------------------------------------------------
 
 
-def my_flat(mesh, light, *, black=None, peak=300.0, view, point=None, energy=1.0):
+def my_flat(mesh, light, *, black=None, peak=300.0, view, point=None, energy=1.0, black_scaling="with_light"):
     """Per interior edge (sorted vertex pair): faces, contrast from face normals, frequency from the
-    two opposite vertices, Sakrison CSF, Daly masking. ``black``: cd/m² (default: the default display's)."""
+    two opposite vertices, Sakrison CSF, Daly masking. ``black``: cd/m² (default: the default display's),
+    shown as black x E (``black_scaling="with_light"``) or as it is ("fixed")."""
     if black is None:
         black = jndmesh.Display().black_luminance
     V = np.asarray(mesh.vertices)
@@ -466,7 +467,7 @@ def my_flat(mesh, light, *, black=None, peak=300.0, view, point=None, energy=1.0
         edges[(a, b)] = (f1, f2, o1, o2)
     keys = sorted(edges)
     f1, f2, o1, o2 = (np.array([edges[k][i] for k in keys]) for i in range(4))
-    bb = black / (peak * energy)
+    bb = black / peak if black_scaling == "with_light" else black / (peak * energy)
     y1, y2 = Y[f1], Y[f2]
     den = y1 + y2 + 2 * bb
     c = np.divide(np.abs(y1 - y2), den, out=np.zeros_like(den), where=den > 0)
@@ -522,9 +523,12 @@ def test_flat_model_with_point_light_at_centroids(real_mesh):
     mesh = real_mesh("bimba_2502.ply")
     lo, hi = mesh.bounds
     p = 0.5 * (lo + hi) + 2.0 * mesh.diagonal * unit([0.2, 1.0, 0.6])
-    e = jndmesh.analyze(mesh, jndmesh.Scene(shading="flat", light=jndmesh.PointLight(position=tuple(p))))
-    assert e.effective_energy == pytest.approx(0.25, rel=1e-12)
-    check_flat(e, my_flat(mesh, None, point=p, energy=0.25, view=my_view(mesh)))
+    for scaling in ("with_light", "fixed"):
+        e = jndmesh.analyze(mesh, jndmesh.Scene(shading="flat", light=jndmesh.PointLight(position=tuple(p)),
+                                                display=jndmesh.Display(black_scaling=scaling)))
+        assert e.effective_energy == pytest.approx(0.25, rel=1e-12)
+        assert e.black_luminance == pytest.approx(0.5 if scaling == "with_light" else 2.0, rel=1e-12)
+        check_flat(e, my_flat(mesh, None, point=p, energy=0.25, view=my_view(mesh), black_scaling=scaling))
 
 
 # --------------------------------------------------------------------------------------------------

@@ -383,7 +383,7 @@ def test_point_light_contrast_matches_sampling_plus_local_search(real_mesh, name
     assert a.effective_energy == pytest.approx(E_expected, rel=1e-12)
     assert a.energy_capped == (dist < 1.0)
     E = a.effective_energy
-    b_black = LB / (300.0 * E)
+    b_black = LB / 300.0  # the default black follows the light: LB x E shown, over a peak of 300 E
 
     N, P = corner_normals(mesh)
     y_max, y_min, _, _ = point_light_reference(N, P, p)
@@ -402,7 +402,7 @@ def test_point_light_contrast_matches_sampling_plus_local_search(real_mesh, name
     e1 = np.abs(shade_point(N, P, lb_max[:, None, :], p)[:, 0] - ly_max)
     e2 = np.abs(shade_point(N, P, lb_min[:, None, :], p)[:, 0] - ly_min)
     assert max(e1.max(), e2.max()) <= 1e-12
-    np.testing.assert_allclose(a.luminance_max, LB + 300.0 * E * ly_max, rtol=1e-12)
+    np.testing.assert_allclose(a.luminance_max, E * (LB + 300.0 * ly_max), rtol=1e-12)
     np.testing.assert_allclose(a.brightest, np.einsum("mi,mik->mk", lb_max, P), atol=1e-12 * D)
 
 

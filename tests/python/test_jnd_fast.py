@@ -134,7 +134,8 @@ def test_fast_matches_reference_in_random_scenes(real_mesh, seed):
     scene = jndmesh.Scene(
         light=jndmesh.DirectionalLight(tuple(d / np.linalg.norm(d)), energy=float(rng.uniform(0.2, 1.0))),
         viewer=jndmesh.Viewer(distance_cm=float(rng.uniform(20, 150))),
-        display=jndmesh.Display(black_luminance=float(rng.choice([0.0, 0.3, 1.0]))),
+        display=jndmesh.Display(black_luminance=float(rng.choice([0.0, 0.3, 1.0])),
+                                black_scaling=["with_light", "fixed"][seed // 2 % 2]),
         shading=str(rng.choice(["smooth", "cell", "flat"])),
     )
     lights = [None, jndmesh.GrazingBandLights(n=4), jndmesh.HemisphereLights(n=4)][seed % 3 if seed >= 3 else 0]
@@ -152,7 +153,7 @@ def test_shaded_cosines_never_exceed_one(sample_mesh):
         d = rng.normal(size=3)
         scene = jndmesh.Scene(shading="cell", light=jndmesh.DirectionalLight(tuple(d / np.linalg.norm(d))))
         a = jndmesh.analyze(sample_mesh, scene)
-        top = scene.display.black_luminance + a.global_luminance
+        top = a.black_luminance + a.global_luminance
         assert np.all(np.asarray(a.luminance_max) <= top * (1 + 1e-15))
 
 

@@ -202,7 +202,7 @@ def test_knife_edge_window_from_the_masking_slopes_cusp(real_mesh):
 # --------------------------------------------------------------------------------------------------
 
 #: Fig. 10a / 10c under the defaults (docs/validation.md), in fig10.ROWS order.
-PINNED_LEVELS = [8, 10, 12, 10, 10, 11, 10, 10]
+PINNED_LEVELS = [8, 10, 12, 10, 10, 11, 11, 10]
 
 
 @pytest.fixture(scope="module")
@@ -228,8 +228,8 @@ def test_fig10_effects_go_the_paper_s_way(fig10_rows):
     by = {r.label: r.bits for r in fig10_rows}
     high = by["feline"]
     assert high - by["feline, 1/4 of the faces"] >= 2 and high - by["feline, 1/10 of the faces"] >= 2
-    assert 1 <= high - by["feline, far (viewer at 100 cm)"] <= 2
-    assert 1 <= high - by["feline, low light (energy 0.25)"] <= 2
+    assert high - by["feline, far (viewer at 100 cm)"] == 1  # the paper's "about one" for both
+    assert high - by["feline, low light (energy 0.25)"] == 1
     assert by["lion"] < by["rabbit"] < by["feline"]  # the paper's order: 10 < 11 < 12
 
 
@@ -259,6 +259,18 @@ def test_ablation_rows_on_the_scene_light(shared_meshes):
 
 
 PINNED_ABLATION = {"black 0.3": [10, 13, 10], "unseen counted": [12, 12, 11]}
+
+
+def test_the_weak_light_acts_through_the_csf(shared_meshes):
+    """Decision 6 (docs/model.md): with the black scaled with the light (the default) the weak light's
+    contrasts are the full light's and only the CSF's l = 75 cd/m² lowers the level, one bit as the
+    paper's; with MODEL_NOTES' fixed display black the dimmer faces over the same black lose contrast
+    too, and the level falls a second bit."""
+    which = ["feline", "feline, low light (energy 0.25)"]
+    scaled = [r.bits for r in fig10.rows(paper.DEFAULT, which)]
+    fixed = [r.bits for r in fig10.rows(paper.Reading(black_scaling="fixed"), which)]
+    assert scaled == [12, 11]
+    assert fixed == [12, 10]
 
 
 def test_rabbit_is_seen_from_outside(shared_meshes):

@@ -20,10 +20,11 @@ except ModuleNotFoundError:  # Python < 3.11
 from jndmesh import Camera, DirectionalLight, Display, InputError, Masking, PointLight, Scene, Viewer
 
 # MODEL_NOTES' values, except the display's black level: 2.0 cd/m², fitted on the paper's Fig. 10a
-# (MODEL_NOTES said 0.3; docs/model.md, "Agreement with the paper").
+# (MODEL_NOTES said 0.3), and scaled with the light's energy (MODEL_NOTES: a fixed display black);
+# docs/model.md, "Agreement with the paper", decisions 3 and 6.
 NOTES_DEFAULTS = {
     "display": {"width_px": 1600, "height_px": 1200, "diagonal_in": 20.0, "peak_luminance": 300.0,
-                "black_luminance": 2.0},
+                "black_luminance": 2.0, "black_scaling": "with_light"},
     "viewer": {"distance_cm": 50.0},
     "camera": {"position": None, "fov_deg": 60.0, "viewport_height_px": None},
     "light": {"type": "directional", "direction": [0.0, 0.0, 1.0], "energy": 1.0},
@@ -59,7 +60,8 @@ def test_default_scene_and_none_give_identical_results(sample_mesh):
 
 def test_keyword_construction():
     s = Scene(
-        display=Display(width_px=1920, height_px=1080, diagonal_in=24, peak_luminance=250, black_luminance=0.1),
+        display=Display(width_px=1920, height_px=1080, diagonal_in=24, peak_luminance=250, black_luminance=0.1,
+                        black_scaling="fixed"),
         viewer=Viewer(distance_cm=70),
         camera=Camera(position=(0, 0, 3), fov_deg=45, viewport_height_px=800),
         light=PointLight(position=(1, 2, 3), energy=0.5),
@@ -68,7 +70,7 @@ def test_keyword_construction():
     )
     d = s.to_dict()
     assert d["display"] == {"width_px": 1920, "height_px": 1080, "diagonal_in": 24, "peak_luminance": 250,
-                            "black_luminance": 0.1}
+                            "black_luminance": 0.1, "black_scaling": "fixed"}
     assert tuple(d["camera"]["position"]) == (0.0, 0.0, 3.0)
     assert (d["camera"]["fov_deg"], d["camera"]["viewport_height_px"]) == (45, 800)
     assert d["light"] == {"type": "point", "position": [1.0, 2.0, 3.0], "energy": 0.5}
@@ -99,6 +101,9 @@ BAD = {
     "zero bands": lambda: Scene(cell_bands=0),
     "negative f_min": lambda: Scene(f_min=-0.5),
     "bad log base": lambda: Masking(log_base="2"),
+    "bad black scaling": lambda: Display(black_scaling="proportional"),
+    "black scaling not a name": lambda: Display(black_scaling=1),
+    "dict: bad black scaling": lambda: Scene.from_dict({"display": {"black_scaling": "With_Light"}}),
     "negative min_regularity": lambda: Masking(min_regularity=-1e-5),
     "nan min_regularity": lambda: Masking(min_regularity=math.nan),
     "infinite min_regularity": lambda: Masking(min_regularity=math.inf),
@@ -142,7 +147,8 @@ def test_unnormalized_direction_in_a_plain_dict_is_normalized_by_analyze(sample_
 
 def custom_scene():
     return Scene(
-        display=Display(width_px=2560, height_px=1440, diagonal_in=27.0, peak_luminance=400.0, black_luminance=0.2),
+        display=Display(width_px=2560, height_px=1440, diagonal_in=27.0, peak_luminance=400.0, black_luminance=0.2,
+                        black_scaling="fixed"),
         viewer=Viewer(distance_cm=65.5),
         camera=Camera(position=(0.1, -0.2, 2.5), fov_deg=40.0, viewport_height_px=900),
         light=PointLight(position=(1.0, 2.0, 3.0), energy=0.75),
@@ -210,6 +216,7 @@ def test_readable_repr():
     {"light": {"type": "point", "direction": [0, 0, 1]}},
     {"light": {"type": "spot", "position": [0, 0, 1]}},
     {"masking": {"log": "e"}},
+    {"display": {"black_scale": "fixed"}},
 ])
 def test_unknown_keys_rejected(bad):
     with pytest.raises(InputError):
@@ -247,6 +254,39 @@ def test_point_light_effective_energy(sample_mesh, dist, energy):
         e = jndmesh.analyze(mesh, Scene(light=scene.light, shading="flat"))
     assert e.effective_energy == a.effective_energy and e.energy_capped == a.energy_capped
     assert e.global_luminance == a.global_luminance
+
+
+@pytest.mark.parametrize("energy", [0.25, 0.6, 1.0])
+def test_black_scaling_with_the_light_leaves_contrast_to_the_csf(sample_mesh, energy):
+    """black_scaling='with_light' (the default): the displayed black is black_luminance x E, so the
+    contrasts are the full light's at every energy and only the CSF's l = 300 E moves the thresholds;
+    'fixed' keeps black_luminance cd/m² and is what MODEL_NOTES §1 wrote (c on the displayed luminances,
+    with b = L_black / (L_peak E)). Checked by hand from the full light's unit shading."""
+    light = DirectionalLight(energy=energy)
+    full = jndmesh.analyze(sample_mesh)
+    scaled = jndmesh.analyze(sample_mesh, Scene(light=light))
+    fixed = jndmesh.analyze(sample_mesh, Scene(light=light, display=Display(black_scaling="fixed")))
+    assert (scaled.black_luminance, fixed.black_luminance) == (pytest.approx(2.0 * energy, rel=1e-15), 2.0)
+    assert jndmesh._core.displayed_black(Scene(light=light).to_dict(), energy) == scaled.black_luminance
+    np.testing.assert_array_equal(scaled.contrast, full.contrast)
+    y_max = (np.asarray(full.luminance_max) - 2.0) / 300.0  # unit shading at the brightest and darkest points
+    y_min = (np.asarray(full.luminance_min) - 2.0) / 300.0
+    b = 2.0 / (300.0 * energy)
+    by_hand = np.where(y_max > 0, (y_max - y_min) / (y_max + y_min + 2 * b), 0.0)
+    np.testing.assert_allclose(fixed.contrast, by_hand, rtol=1e-9, atol=1e-15)
+    np.testing.assert_allclose(fixed.luminance_max, 2.0 + 300.0 * energy * y_max, rtol=1e-12)
+    lit = np.asarray(full.contrast) > 0
+    if energy < 1:
+        assert np.all(np.asarray(fixed.contrast)[lit] < np.asarray(full.contrast)[lit])
+    expected = jndmesh.threshold(np.asarray(full.contrast)[lit], np.asarray(full.frequency)[lit],
+                                 300.0 * energy, np.asarray(scaled.regularity)[lit])
+    np.testing.assert_allclose(np.asarray(scaled.contrast_threshold)[lit], expected, rtol=1e-10)
+
+
+@pytest.mark.parametrize("energy", [0.0, -1.0, math.nan, math.inf])
+def test_displayed_black_refuses_an_energy_that_is_not_positive(energy):
+    with pytest.raises(InputError, match="energy must be positive"):
+        jndmesh._core.displayed_black(None, energy)
 
 
 def test_point_light_energy_is_unit_free(sample_mesh):

@@ -32,6 +32,7 @@ struct FaceAnalysis {
   Eigen::VectorXd threshold;                                  ///< T (Eq. 14; NaN where c = 0)
   Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 1> degenerate;  ///< zero area, or extremes found by the sampling fallback
   double global_luminance = 0.0;                              ///< l = L_peak · E, cd/m²
+  double black_luminance = 0.0;                               ///< the displayed black, cd/m² (displayed_black)
   double effective_energy = 0.0;                              ///< E (MODEL_NOTES §4)
   bool energy_capped = false;                                 ///< E was capped at 1
   std::size_t n_degenerate = 0;
@@ -47,6 +48,7 @@ struct EdgeAnalysis {
   Eigen::VectorXd normalized_contrast;
   Eigen::VectorXd threshold;  ///< NaN where c = 0
   double global_luminance = 0.0;
+  double black_luminance = 0.0;  ///< the displayed black, cd/m² (displayed_black)
   double effective_energy = 0.0;
   bool energy_capped = false;
   double seconds = 0.0;  ///< wall time of the C++ computation

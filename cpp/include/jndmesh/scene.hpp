@@ -13,15 +13,34 @@ namespace jndmesh {
 
 class Mesh;
 
+/// How the effective black follows the light's effective energy E (docs/model.md, "Agreement with the
+/// paper", decision 6).
+enum class BlackScaling {
+  /// L_black · E: a fixed fraction of the lit scene's peak, so that a face's contrast does not depend on
+  /// the light's energy, as Eq. 1's does not; the energy acts through the CSF's global luminance (§4).
+  WithLight,
+  /// L_black whatever the light: a physical display black (MODEL_NOTES §1).
+  Fixed,
+};
+
 /// The monitor (MODEL_NOTES §1, §3).
 struct Display {
   int width_px = 1600;
   int height_px = 1200;
   double diagonal_in = 20.0;
   double peak_luminance = 300.0;  ///< L_peak, cd/m²
-  double black_luminance =
-      2.0;  ///< L_black, cd/m²: the effective black, fitted on Fig. 10a (docs/model.md); 0 gives the paper's contrast
+  /// L_black, cd/m² (under a light of energy 1, see black_scaling): the effective black, fitted on
+  /// Fig. 10a (docs/model.md); 0 gives the paper's contrast.
+  double black_luminance = 2.0;
+  BlackScaling black_scaling = BlackScaling::WithLight;
 };
+
+/// The displayed black, cd/m², under a light of effective energy E (Display::black_scaling).
+double displayed_black(const Display& display, double energy);
+
+/// b = displayed_black / (L_peak · E): the black relative to the lit peak, the offset in the Michelson
+/// contrast's denominator (MODEL_NOTES §1).
+double relative_black(const Display& display, double energy);
 
 /// The observer.
 struct Viewer {
