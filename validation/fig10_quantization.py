@@ -73,7 +73,8 @@ class AxisGrid(QuantizationGrid):
 def at_mean_luminance(mesh, scene):
     """``scene`` with the CSF's luminance (Eq. 9's l, peak luminance x E) at the rendered mean instead:
     the mean displayed luminance of the faces the camera sees, weighted by their projected area. Peak and
-    black are scaled together, so that the contrasts (which read black / (peak E) only) are unchanged."""
+    black are scaled together, so that the contrasts (which read black / peak, or black / (peak E) with the
+    black fixed) are unchanged."""
     a = jndmesh.analyze(mesh, scene)
     V, F = np.asarray(mesh.vertices, dtype=np.float64), np.asarray(mesh.faces)
     cam = np.asarray(jndmesh._core.view_geometry(mesh, scene.to_dict())["camera_position"])

@@ -320,13 +320,18 @@ void bind_model(py::module_& m) {
       },
       py::arg("mesh"), py::arg("scene") = py::none(), "Derived viewing geometry (MODEL_NOTES §3).");
   m.def(
-      "displayed_black",
-      [](const py::object& scene, double energy) {
-        if (!(std::isfinite(energy) && energy > 0)) throw InvalidInput("displayed_black: the energy must be positive");
-        return displayed_black(scene_or_default(scene).display, energy);
+      "scene_luminance",
+      [](const Mesh& mesh, const py::object& scene) {
+        const Scene s = scene_or_default(scene);
+        bool capped = false;
+        const double E = effective_energy(s, mesh, &capped);
+        return py::dict(py::arg("effective_energy") = E, py::arg("energy_capped") = capped,
+                        py::arg("global_luminance") = s.display.peak_luminance * E,
+                        py::arg("black_luminance") = displayed_black(s.display, E));
       },
-      py::arg("scene"), py::arg("energy"),
-      "The displayed black (cd/m²) under a light of effective energy E (Display.black_scaling).");
+      py::arg("mesh"), py::arg("scene") = py::none(),
+      "The scene's luminance levels on `mesh` (MODEL_NOTES §1, §4), as analyze() records them: the effective\n"
+      "energy E (capped at 1), l = L_peak · E and the displayed black (Display.black_scaling), in cd/m².");
   m.def(
       "camera_facing_faces",
       [](const Mesh& mesh, const py::object& scene) {

@@ -13,7 +13,7 @@ import numpy
 import numpy.typing
 import os
 import typing
-__all__: list[str] = ['Adjacency', 'Cancelled', 'EdgeAnalysis', 'Error', 'FaceAnalysis', 'InputError', 'InputIndexError', 'JndResult', 'Mesh', 'MeshIOError', 'OutOfMemoryError', 'adaptive_subdivide', 'analyze_edges', 'analyze_faces', 'angle_deficit', 'available_memory', 'band_axis', 'band_reference_angle', 'camera_facing_faces', 'check_jnd_settings', 'csf', 'csf_flat', 'csf_peak', 'detection_probability', 'discrimination', 'displacement_probabilities', 'displacement_probability', 'displayed_black', 'extremes', 'face_extremes', 'has_openmp', 'jnd', 'jnd_defaults', 'jnd_many', 'light_directions', 'light_set_defaults', 'masking_slope', 'minkowski_score', 'normalized_contrast', 'num_threads', 'point_light_defaults', 'quadric_decimate', 'refinement_directions', 'render', 'require_memory', 'roughness', 'roughness_defaults', 'scene_defaults', 'set_num_threads', 'simplify', 'simplify_defaults', 'subdivision_defaults', 'supported_extensions', 'threshold', 'threshold_flat', 'validate_scene', 'view_geometry', 'visibility']
+__all__: list[str] = ['Adjacency', 'Cancelled', 'EdgeAnalysis', 'Error', 'FaceAnalysis', 'InputError', 'InputIndexError', 'JndResult', 'Mesh', 'MeshIOError', 'OutOfMemoryError', 'adaptive_subdivide', 'analyze_edges', 'analyze_faces', 'angle_deficit', 'available_memory', 'band_axis', 'band_reference_angle', 'camera_facing_faces', 'check_jnd_settings', 'csf', 'csf_flat', 'csf_peak', 'detection_probability', 'discrimination', 'displacement_probabilities', 'displacement_probability', 'extremes', 'face_extremes', 'has_openmp', 'jnd', 'jnd_defaults', 'jnd_many', 'light_directions', 'light_set_defaults', 'masking_slope', 'minkowski_score', 'normalized_contrast', 'num_threads', 'point_light_defaults', 'quadric_decimate', 'refinement_directions', 'render', 'require_memory', 'roughness', 'roughness_defaults', 'scene_defaults', 'scene_luminance', 'set_num_threads', 'simplify', 'simplify_defaults', 'subdivision_defaults', 'supported_extensions', 'threshold', 'threshold_flat', 'validate_scene', 'view_geometry', 'visibility']
 class Adjacency:
     """
     Neighbourhood table in compressed sparse rows: row ``i`` is ``indices[offsets[i]:offsets[i + 1]]``,
@@ -404,10 +404,6 @@ def displacement_probability(mesh: Mesh, vertex: typing.SupportsInt | typing.Sup
     """
     (p, face): detection probability of moving one vertex by t along direction, and the deciding face.
     """
-def displayed_black(scene: typing.Any, energy: typing.SupportsFloat | typing.SupportsIndex) -> float:
-    """
-    The displayed black (cd/m²) under a light of effective energy E (Display.black_scaling).
-    """
 def extremes(normals: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 3]"], light: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], kind: str = 'exact', positions: typing.Any = None) -> dict:
     """
     Extremes for one face given its vertex normals as the columns of a 3x3 matrix (and positions for a point light).
@@ -475,6 +471,11 @@ def roughness(mesh: Mesh, min_half_weight: typing.SupportsFloat | typing.Support
 def scene_defaults() -> dict:
     """
     The default scene as a dict: the paper's setup, from the C++ structs (the one source of the defaults).
+    """
+def scene_luminance(mesh: Mesh, scene: typing.Any = None) -> dict:
+    """
+    The scene's luminance levels on `mesh` (MODEL_NOTES §1, §4), as analyze() records them: the effective
+    energy E (capped at 1), l = L_peak · E and the displayed black (Display.black_scaling), in cd/m².
     """
 def set_num_threads(n: typing.Any) -> None:
     """

@@ -121,8 +121,8 @@ def render(
     bg = np.asarray(background, dtype=np.float64).reshape(-1)[:3] * np.ones(3)
     Y, face, bc = r["shading"], r["face"], r["barycentric"]
     seen = face >= 0
-    lum = sc.display.peak_luminance * sc.light.energy
-    black = _core.displayed_black(sc.to_dict(), sc.light.energy)
+    levels = _core.scene_luminance(mesh, sc.to_dict())  # the analysis's E (a point light's falloff, the cap)
+    lum, black = levels["global_luminance"], levels["black_luminance"]
     L = np.where(seen, black + lum * np.nan_to_num(Y), black)
     grey = np.clip(L / sc.display.peak_luminance, 0, 1) ** (1 / 2.2)
     if values is None:

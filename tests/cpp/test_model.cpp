@@ -141,7 +141,8 @@ TEST_CASE("black_scaling: with the light the contrast does not depend on the ene
       if (c.contrast[f] < a.contrast[f]) ++lower;
       // With the light, the weak light's face differs only by the CSF's global luminance, 75 cd/m² (Eq. 14).
       CHECK(b.frequency[f] == a.frequency[f]);
-      CHECK(b.threshold[f] == Approx(threshold(a.contrast[f], a.frequency[f], 75.0, b.regularity[f])).epsilon(1e-12));
+      CHECK(b.regularity[f] == a.regularity[f]);
+      CHECK(b.threshold[f] == Approx(threshold(a.contrast[f], a.frequency[f], 75.0, a.regularity[f])).epsilon(1e-12));
       if (b.threshold[f] > a.threshold[f]) ++higher;
     }
   }

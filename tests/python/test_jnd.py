@@ -41,7 +41,7 @@ def independent_probability(mesh, scene, base, v, u, t, dark_faces="count") -> f
         T = jndmesh.threshold(c0[ok], freq[ok], l, r0[ok], scene)
         p[ok] = np.maximum(p[ok], jndmesh.detection_probability(dc[ok], T, scene))
     if dark_faces == "ignore":
-        p[base.luminance_max[faces] == scene.display.black_luminance] = 0
+        p[base.luminance_max[faces] == base.black_luminance] = 0
     return float(p.max(initial=0.0))
 
 
@@ -62,6 +62,23 @@ def test_threshold_is_where_probability_crosses_tau(real_mesh, name, dark_faces)
         below = independent_probability(mesh, scene, base, v, normals[v], t * (1 - 1e-4), dark_faces)
         assert at >= 0.95 - 1e-9, (v, t, at)
         assert below < 0.95, (v, t, below)
+
+
+@pytest.mark.parametrize("scaling", ["with_light", "fixed"])
+def test_threshold_crosses_tau_under_a_weak_light(sample_mesh, scaling):
+    """The search's black is the analysis's at energy 0.25 too, under both scalings (decision 6): the
+    threshold is where the independent probability, dark faces ignored, crosses tau."""
+    scene = fixed_camera_scene(sample_mesh, light=jndmesh.DirectionalLight(energy=0.25),
+                               display=jndmesh.Display(black_scaling=scaling))
+    result = jndmesh.jnd(sample_mesh, scene, dark_faces="ignore")
+    base = jndmesh.analyze(sample_mesh, scene)
+    assert base.black_luminance == (0.5 if scaling == "with_light" else 2.0)
+    normals = np.asarray(sample_mesh.vertex_normals)
+    candidates = np.flatnonzero(~result.saturated)
+    for v in np.random.default_rng(2).choice(candidates, size=8, replace=False):
+        t = result.threshold[v]
+        assert independent_probability(sample_mesh, scene, base, v, normals[v], t, "ignore") >= 0.95 - 1e-9
+        assert independent_probability(sample_mesh, scene, base, v, normals[v], t * (1 - 1e-4), "ignore") < 0.95
 
 
 def test_saturated_vertices_never_reach_tau(real_mesh):
@@ -97,11 +114,11 @@ def test_given_directions_and_the_negative_normal(sample_mesh):
 
 def test_brighter_light_or_display_does_not_raise_thresholds(sample_mesh):
     """With the paper's contrast (no black level) every vertex's threshold falls or stays when the light
-    energy or the display's peak luminance grows: the CSF is more sensitive at higher luminance.
-
-    With the default 0.3 cd/m² black level this holds for 85 % of the lit vertices only (median 0.0064 at
-    E = 1 against 0.0063 at E = 0.3): a dimmer scene raises the relative black level, lowering the base
-    contrast and with it the masking threshold (s < 1). Recorded for the JND issue."""
+    energy or the display's peak luminance grows: the CSF is more sensitive at higher luminance. With the
+    default black, which follows the light (decision 6), the same holds for the light's energy, the
+    contrasts being the full light's. With the black fixed (MODEL_NOTES §1) it held for 82 % of the lit
+    vertices only: a dimmer light raised the relative black level, lowering the base contrast and with it
+    the masking threshold (s < 1)."""
     cam = jndmesh.Camera().fit(sample_mesh)
     black0 = jndmesh.Display(black_luminance=0.0)
 
@@ -110,8 +127,12 @@ def test_brighter_light_or_display_does_not_raise_thresholds(sample_mesh):
         return jndmesh.jnd(sample_mesh, jndmesh.Scene(camera=cam, display=display,
                                                       light=jndmesh.DirectionalLight(energy=energy)))
 
+    def run_default(energy):
+        return jndmesh.jnd(sample_mesh, jndmesh.Scene(camera=cam, light=jndmesh.DirectionalLight(energy=energy)))
+
     assert black0.black_luminance == 0.0
-    for dim, bright in ((run(energy=0.3), run(energy=1.0)), (run(peak=100.0), run(peak=300.0))):
+    for dim, bright in ((run(energy=0.3), run(energy=1.0)), (run(peak=100.0), run(peak=300.0)),
+                        (run_default(0.3), run_default(1.0))):
         lit = ~dim.saturated & ~bright.saturated
         assert lit.mean() > 0.8
         assert np.all(bright.threshold[lit] <= dim.threshold[lit] * (1 + 1e-9))

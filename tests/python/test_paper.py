@@ -261,16 +261,18 @@ def test_ablation_rows_on_the_scene_light(shared_meshes):
 PINNED_ABLATION = {"black 0.3": [10, 13, 10], "unseen counted": [12, 12, 11]}
 
 
-def test_the_weak_light_acts_through_the_csf(shared_meshes):
+def test_the_weak_light_acts_through_the_csf(fig10_rows):
     """Decision 6 (docs/model.md): with the black scaled with the light (the default) the weak light's
     contrasts are the full light's and only the CSF's l = 75 cd/m² lowers the level, one bit as the
     paper's; with MODEL_NOTES' fixed display black the dimmer faces over the same black lose contrast
-    too, and the level falls a second bit."""
-    which = ["feline", "feline, low light (energy 0.25)"]
-    scaled = [r.bits for r in fig10.rows(paper.DEFAULT, which)]
-    fixed = [r.bits for r in fig10.rows(paper.Reading(black_scaling="fixed"), which)]
-    assert scaled == [12, 11]
-    assert fixed == [12, 10]
+    too, and the level falls a second bit. (At energy 1 the two readings are the same scene.)"""
+    by = {r.label: r for r in fig10_rows}
+    weak = "feline, low light (energy 0.25)"
+    assert (by["feline"].bits, by[weak].bits) == (12, 11)
+    assert by[weak].scores[11] < by["feline"].scores[11] < by[weak].scores[11] / 0.85  # S falls by a tenth
+    fixed = fig10.rows(paper.Reading(black_scaling="fixed"), [weak])[0]
+    assert fixed.bits == 10
+    assert fixed.scores[10] < 0.6 * by[weak].scores[10]  # 0.885 against 1.70: the contrasts' share
 
 
 def test_rabbit_is_seen_from_outside(shared_meshes):

@@ -13,9 +13,8 @@ pytest.importorskip("PIL")
 
 def relative_extremes(mesh, scene):
     a = jndmesh.analyze(mesh, scene)
-    lum = scene.display.peak_luminance * scene.light.energy
-    return ((np.asarray(a.luminance_min) - scene.display.black_luminance) / lum,
-            (np.asarray(a.luminance_max) - scene.display.black_luminance) / lum)
+    return ((np.asarray(a.luminance_min) - a.black_luminance) / a.global_luminance,
+            (np.asarray(a.luminance_max) - a.black_luminance) / a.global_luminance)
 
 
 @pytest.mark.parametrize("light", [(0.0, 0.0, 1.0), (0.6, 0.3, 0.75)])
@@ -110,6 +109,31 @@ def test_pictures_are_framed_from_the_scenes_camera_on_a_neutral_background(samp
 
     assert np.all(img[background] == BACKGROUND)
     assert np.mean(img[~background]) > np.mean(BACKGROUND)  # the lit mesh is brighter than the grey
+
+
+@pytest.mark.parametrize("scaling", ["with_light", "fixed"])
+def test_pictures_show_the_analysis_s_luminance(sample_mesh, scaling):
+    """Grey = ((black + l Y) / peak)^(1/2.2) with the analysis's effective energy: a light of energy 2
+    is capped at 1 (the same picture as energy 1), and a far point light dims the picture by (D / d)²,
+    its black included under black_scaling='with_light' (decision 6)."""
+    display = jndmesh.Display(black_scaling=scaling)
+    pic = lambda light: np.asarray(jndmesh.render(sample_mesh, jndmesh.Scene(light=light, display=display),  # noqa: E731
+                                                  width=200, height=150), dtype=np.float64)
+    with pytest.warns(RuntimeWarning, match="capped"):
+        jndmesh.analyze(sample_mesh, jndmesh.Scene(light=jndmesh.DirectionalLight(energy=2.0)))
+    np.testing.assert_array_equal(pic(jndmesh.DirectionalLight(energy=2.0)), pic(jndmesh.DirectionalLight()))
+    # A point light three diagonals away on the camera's axis (E = 1/9): every pixel's grey is its shading
+    # under the analysis's l and displayed black, and the picture is far darker than under E = 1.
+    lo, hi = sample_mesh.bounds
+    far = jndmesh.PointLight(position=tuple(0.5 * (lo + hi) + np.array([0.0, 0.0, 3.0 * sample_mesh.diagonal])))
+    r = jndmesh.rasterize(sample_mesh, jndmesh.Scene(light=far, display=display), width=200, height=150, frame=True)
+    seen = r["face"] >= 0
+    a = jndmesh.analyze(sample_mesh, jndmesh.Scene(light=far, display=display))
+    assert a.effective_energy == pytest.approx(1 / 9, rel=1e-12)
+    grey = pic(far)[..., 0][seen]
+    expected = 255 * ((a.black_luminance + a.global_luminance * r["shading"][seen]) / 300.0) ** (1 / 2.2)
+    assert np.abs(grey - expected).max() <= 1.0  # 8-bit rounding
+    assert grey.mean() < 0.6 * pic(jndmesh.DirectionalLight())[..., 0][seen].mean()
 
 
 def test_value_maps_have_a_titled_colour_bar_with_ticks(sample_mesh):

@@ -247,7 +247,8 @@ def test_point_light_effective_energy(sample_mesh, dist, energy):
     assert a.energy_capped == (E_raw > 1.0)
     assert a.global_luminance == pytest.approx(300.0 * a.effective_energy, rel=1e-14)
     # displayed luminance uses E: L = L_black + L_peak E Y <= L_black + L_peak E
-    assert a.luminance_max.max() <= Display().black_luminance + 300.0 * a.effective_energy * (1 + 1e-12)
+    assert a.luminance_max.max() <= a.black_luminance + 300.0 * a.effective_energy * (1 + 1e-12)
+    assert a.black_luminance == pytest.approx(2.0 * a.effective_energy, rel=1e-15)
     # the same for the flat model
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
@@ -267,8 +268,11 @@ def test_black_scaling_with_the_light_leaves_contrast_to_the_csf(sample_mesh, en
     scaled = jndmesh.analyze(sample_mesh, Scene(light=light))
     fixed = jndmesh.analyze(sample_mesh, Scene(light=light, display=Display(black_scaling="fixed")))
     assert (scaled.black_luminance, fixed.black_luminance) == (pytest.approx(2.0 * energy, rel=1e-15), 2.0)
-    assert jndmesh._core.displayed_black(Scene(light=light).to_dict(), energy) == scaled.black_luminance
     np.testing.assert_array_equal(scaled.contrast, full.contrast)
+    np.testing.assert_allclose(scaled.luminance_max, energy * np.asarray(full.luminance_max), rtol=1e-14)
+    np.testing.assert_allclose(scaled.luminance_min, energy * np.asarray(full.luminance_min), rtol=1e-14)
+    np.testing.assert_array_equal(scaled.frequency, full.frequency)
+    np.testing.assert_array_equal(scaled.regularity, full.regularity)
     y_max = (np.asarray(full.luminance_max) - 2.0) / 300.0  # unit shading at the brightest and darkest points
     y_min = (np.asarray(full.luminance_min) - 2.0) / 300.0
     b = 2.0 / (300.0 * energy)
@@ -279,14 +283,28 @@ def test_black_scaling_with_the_light_leaves_contrast_to_the_csf(sample_mesh, en
     if energy < 1:
         assert np.all(np.asarray(fixed.contrast)[lit] < np.asarray(full.contrast)[lit])
     expected = jndmesh.threshold(np.asarray(full.contrast)[lit], np.asarray(full.frequency)[lit],
-                                 300.0 * energy, np.asarray(scaled.regularity)[lit])
+                                 300.0 * energy, np.asarray(full.regularity)[lit])
     np.testing.assert_allclose(np.asarray(scaled.contrast_threshold)[lit], expected, rtol=1e-10)
 
 
-@pytest.mark.parametrize("energy", [0.0, -1.0, math.nan, math.inf])
-def test_displayed_black_refuses_an_energy_that_is_not_positive(energy):
-    with pytest.raises(InputError, match="energy must be positive"):
-        jndmesh._core.displayed_black(None, energy)
+@pytest.mark.parametrize("scaling", ["with_light", "fixed"])
+@pytest.mark.parametrize("light", [DirectionalLight(energy=0.25), DirectionalLight(energy=2.0), "far point"])
+def test_scene_luminance_is_the_analysis_s(sample_mesh, scaling, light):
+    """_core.scene_luminance (what the pictures use) gives the analysis's E, l and displayed black: a point
+    light's falloff and the cap at 1 included (2.0 cd/m² x E with the light, 2.0 fixed)."""
+    if light == "far point":
+        lo, hi = sample_mesh.bounds
+        light = PointLight(position=tuple(0.5 * (lo + hi) + np.array([0.0, 0.0, 3.0 * sample_mesh.diagonal])))
+    scene = Scene(light=light, display=Display(black_scaling=scaling))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        a = jndmesh.analyze(sample_mesh, scene)
+    levels = jndmesh._core.scene_luminance(sample_mesh, scene.to_dict())
+    assert levels == {"effective_energy": a.effective_energy, "energy_capped": a.energy_capped,
+                      "global_luminance": a.global_luminance, "black_luminance": a.black_luminance}
+    E = a.effective_energy
+    assert E == pytest.approx({0.25: 0.25, 2.0: 1.0}.get(getattr(light, "energy", None), 1 / 9), rel=1e-12)
+    assert a.black_luminance == pytest.approx(2.0 * E if scaling == "with_light" else 2.0, rel=1e-15)
 
 
 def test_point_light_energy_is_unit_free(sample_mesh):
@@ -310,12 +328,13 @@ def test_directional_light_energy(sample_mesh, energy):
     assert a.effective_energy == min(1.0, energy)
     assert a.energy_capped == (energy > 1.0)
     assert a.global_luminance == 300.0 * min(1.0, energy)
-    # contrast uses b = L_black / (L_peak E)
-    y = (np.asarray(a.luminance_max) - 0.3) / (300.0 * a.effective_energy)
-    z = (np.asarray(a.luminance_min) - 0.3) / (300.0 * a.effective_energy)
-    b = 0.3 / (300.0 * a.effective_energy)
-    den = y + z + 2 * b
-    np.testing.assert_allclose(a.contrast, (y - z) / den, rtol=1e-9, atol=1e-12)
+    # The default black follows the light: 2.0 cd/m² x E shown, the contrasts the full light's (decision 6).
+    assert a.black_luminance == pytest.approx(2.0 * min(1.0, energy), rel=1e-15)
+    full = jndmesh.analyze(sample_mesh)
+    y = (np.asarray(full.luminance_max) - 2.0) / 300.0  # unit shading at the extremes
+    z = (np.asarray(full.luminance_min) - 2.0) / 300.0
+    b = 2.0 / 300.0
+    np.testing.assert_allclose(a.contrast, np.where(y > 0, (y - z) / (y + z + 2 * b), 0.0), rtol=1e-9, atol=1e-12)
 
 
 def test_capping_the_energy_warns(sample_mesh):

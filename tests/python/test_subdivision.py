@@ -27,8 +27,11 @@ def independent_normalized_contrast(mesh, normals, scene, reference, faces):
     view = jndmesh.view_geometry(reference, scene)
     cam = np.asarray(view["camera_position"])
     light = np.asarray(scene.light.direction)
-    l = scene.display.peak_luminance * scene.light.energy
-    b = scene.display.black_luminance / l
+    E = min(1.0, scene.light.energy)  # a directional light's effective energy (MODEL_NOTES §4)
+    l = scene.display.peak_luminance * E
+    # The black shown is black_luminance x E with the light (decision 6), black_luminance when fixed.
+    shown = scene.display.black_luminance * (E if scene.display.black_scaling == "with_light" else 1.0)
+    b = shown / l
     V, F = np.asarray(mesh.vertices), np.asarray(mesh.faces)
     out = []
     for f in faces:
@@ -82,6 +85,18 @@ def test_refined_mesh_is_manifold_watertight_and_invisible(bimba):
     picks = np.argsort(nc0)[-10:]
     np.testing.assert_allclose(independent_normalized_contrast(bimba, np.asarray(bimba.vertex_normals), scene, bimba, picks),
                                nc0[picks], rtol=1e-9)
+
+
+@pytest.mark.parametrize("scaling", ["with_light", "fixed"])
+def test_criterion_under_a_weak_light(bimba, scaling):
+    """Eq. 20 at energy 0.25: the library's c · csf against the independent one and against analyze()'s,
+    under both black scalings (the subdivision's black is the analysis's)."""
+    scene = jndmesh.Scene(light=jndmesh.DirectionalLight(energy=0.25), display=jndmesh.Display(black_scaling=scaling))
+    nc = jndmesh.normalized_contrast(bimba, scene)
+    np.testing.assert_allclose(nc, jndmesh.analyze(bimba, scene).normalized_contrast, rtol=1e-12, atol=1e-15)
+    picks = np.concatenate([np.argsort(nc)[-10:], np.random.default_rng(1).choice(bimba.n_faces, 40, replace=False)])
+    np.testing.assert_allclose(independent_normalized_contrast(bimba, np.asarray(bimba.vertex_normals), scene, bimba,
+                                                               picks), nc[picks], rtol=1e-9, atol=1e-12)
 
 
 def test_farther_views_need_fewer_faces(bimba):
