@@ -322,12 +322,9 @@ void bind_model(py::module_& m) {
   m.def(
       "scene_luminance",
       [](const Mesh& mesh, const py::object& scene) {
-        const Scene s = scene_or_default(scene);
-        bool capped = false;
-        const double E = effective_energy(s, mesh, &capped);
-        return py::dict(py::arg("effective_energy") = E, py::arg("energy_capped") = capped,
-                        py::arg("global_luminance") = s.display.peak_luminance * E,
-                        py::arg("black_luminance") = displayed_black(s.display, E));
+        const Luminance L = scene_luminance(scene_or_default(scene), mesh);
+        return py::dict(py::arg("effective_energy") = L.energy, py::arg("energy_capped") = L.capped,
+                        py::arg("global_luminance") = L.global, py::arg("black_luminance") = L.black);
       },
       py::arg("mesh"), py::arg("scene") = py::none(),
       "The scene's luminance levels on `mesh` (MODEL_NOTES §1, §4), as analyze() records them: the effective\n"

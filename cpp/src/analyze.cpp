@@ -19,28 +19,14 @@ namespace jndmesh {
 namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-// The scene's luminance levels (MODEL_NOTES §1, §4): effective energy E, global luminance
-// l = L_peak E, the displayed black and the relative black level b = black / l of the Michelson contrast.
-struct Lighting {
-  double energy;
-  bool capped;
-  double global_luminance;
-  double black_luminance;
-  double black;
-};
-
-// The lighting of the scene, also recorded in the result (FaceAnalysis or EdgeAnalysis).
+// The scene's luminance levels, also recorded in the result (FaceAnalysis or EdgeAnalysis).
 template <class Result>
-Lighting lighting(const Scene& scene, const Mesh& mesh, Result& out) {
-  Lighting L{};
-  L.energy = effective_energy(scene, mesh, &L.capped);
-  L.global_luminance = scene.display.peak_luminance * L.energy;
-  L.black_luminance = displayed_black(scene.display, L.energy);
-  L.black = relative_black(scene.display, L.energy);
-  out.black_luminance = L.black_luminance;
+Luminance lighting(const Scene& scene, const Mesh& mesh, Result& out) {
+  const Luminance L = scene_luminance(scene, mesh);
+  out.black_luminance = L.black;
   out.effective_energy = L.energy;
   out.energy_capped = L.capped;
-  out.global_luminance = L.global_luminance;
+  out.global_luminance = L.global;
   return L;
 }
 
@@ -80,8 +66,8 @@ FaceAnalysis analyze(const Mesh& mesh, const Scene& scene) {
   if (scene.shading == Shading::Flat) throw InvalidInput("analyze: flat shading is analyzed per edge (analyze_flat)");
   const ViewGeometry view = view_geometry(scene, mesh);
   FaceAnalysis out;
-  const Lighting L = lighting(scene, mesh, out);
-  const double l = L.global_luminance, b_black = L.black;
+  const Luminance L = lighting(scene, mesh, out);
+  const double l = L.global, b_black = L.relative_black;
 
   const auto nf = static_cast<Eigen::Index>(mesh.n_faces());
   require_memory(memory_cost::analysis(mesh.n_faces()), "analyze on " + std::to_string(mesh.n_faces()) + " faces");
@@ -108,8 +94,8 @@ FaceAnalysis analyze(const Mesh& mesh, const Scene& scene) {
     out.contrast[f] = c;
     out.brightest.row(f) = pt.x_max.transpose();
     out.darkest.row(f) = pt.x_min.transpose();
-    out.luminance_max[f] = L.black_luminance + l * pt.extremes.y_max;
-    out.luminance_min[f] = L.black_luminance + l * pt.extremes.y_min;
+    out.luminance_max[f] = L.black + l * pt.extremes.y_max;
+    out.luminance_min[f] = L.black + l * pt.extremes.y_min;
     // Counted as degenerate: extremes found by the sampling fallback, and zero-area faces (MODEL_NOTES §2).
     out.degenerate[f] = (pt.extremes.degenerate || mesh.face_areas()[f] == 0.0) ? 1 : 0;
     out.frequency[f] = pt.frequency;
@@ -134,8 +120,8 @@ EdgeAnalysis analyze_flat(const Mesh& mesh, const Scene& scene) {
   validate(scene);
   const ViewGeometry view = view_geometry(scene, mesh);
   EdgeAnalysis out;
-  const Lighting L = lighting(scene, mesh, out);
-  const double b_black = L.black;
+  const Luminance L = lighting(scene, mesh, out);
+  const double b_black = L.relative_black;
   const auto& F = mesh.faces();
   const auto& A = mesh.face_adjacency();
   const auto V = mesh.vertices();

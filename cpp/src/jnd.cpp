@@ -194,8 +194,6 @@ std::vector<JndResult> jnd_many(const Mesh& mesh, const Scene& scene,
   const FaceAnalysis base = (fixed_light && scene.shading != Shading::Flat) ? analyze(mesh, scene) : FaceAnalysis{};
   const Context ctx(mesh, scene, options);
   const detail::ScanGrid grid{options.scan_start * D, options.scan_end * D};
-  // The light set's lights carry the scene light's effective energy.
-  const double energy = effective_energy(scene, mesh);
   const std::shared_ptr<detail::FastShared> shared =
       fast ? detail::make_fast_shared(ctx, fixed_light && scene.shading != Shading::Flat ? &base : nullptr) : nullptr;
 
@@ -246,7 +244,7 @@ std::vector<JndResult> jnd_many(const Mesh& mesh, const Scene& scene,
           u /= un;
           // Further directions of the same vertex keep the fast search's direction-independent state.
           r = fast ? detail::fast_threshold(*search, v, u, grid, d > 0)
-                   : reference_threshold(ctx, base, local.get(), v, u, grid, energy);
+                   : reference_threshold(ctx, base, local.get(), v, u, grid);
         }
         JndResult& out = outs[d];
         thread_evaluations[d] += r.evaluations;

@@ -30,21 +30,22 @@ struct Context {
   const Scene& scene;
   const JndOptions& options;
   ViewGeometry view;
-  double energy;  // effective_energy: E
+  double energy;  // effective_energy: E, which the light set's lights carry
   double global_luminance;
   BartenAtLuminance sensitivity;
   double black;                    // relative_black: the displayed black / l
   LightSetSampler light_set;       // options.lights
   std::vector<std::uint8_t> seen;  // per face, where options.unseen_faces ignores the others (else empty)
-  Context(const Mesh& m, const Scene& s, const JndOptions& o)
+  Context(const Mesh& m, const Scene& s, const JndOptions& o) : Context(m, s, o, scene_luminance(s, m)) {}
+  Context(const Mesh& m, const Scene& s, const JndOptions& o, const Luminance& L)
       : mesh(m),
         scene(s),
         options(o),
         view(view_geometry(s, m)),
-        energy(effective_energy(s, m)),
-        global_luminance(s.display.peak_luminance * energy),
+        energy(L.energy),
+        global_luminance(L.global),
         sensitivity(global_luminance, s.csf),
-        black(relative_black(s.display, energy)),
+        black(L.relative_black),
         light_set(o.lights),
         seen(o.unseen_faces == UnseenFaces::Ignore ? camera_facing_faces(m, view) : std::vector<std::uint8_t>{}) {}
   // Whether a face contributes p = 0: dark before the move and ignored as such, or not seen by the camera.
@@ -90,7 +91,7 @@ inline std::vector<FaceBase> base_from_analysis(const Mesh& mesh, const FaceAnal
 // normal (a grazing band: around its band_axis), carrying the scene light's effective energy; `dirs` is
 // scratch space. Returns the axis the set was built around (the vertex normal for the scene's light),
 // which the grazing band's refinement lights turn about.
-inline Eigen::Vector3d vertex_lights(const Context& ctx, std::int32_t v, double energy, std::vector<Light>& lights,
+inline Eigen::Vector3d vertex_lights(const Context& ctx, std::int32_t v, std::vector<Light>& lights,
                                      std::vector<Eigen::Vector3d>& dirs) {
   lights.clear();
   const Eigen::Vector3d n = ctx.mesh.vertex_normals().row(v).transpose();
@@ -102,7 +103,7 @@ inline Eigen::Vector3d vertex_lights(const Context& ctx, std::int32_t v, double 
                               ? jndmesh::band_axis(ctx.mesh, v)
                               : BandAxis{n, 0.0};
   ctx.light_set.directions(around.axis, around.reference_angle, dirs);
-  for (const Eigen::Vector3d& l : dirs) lights.push_back(DirectionalLight{l, energy});
+  for (const Eigen::Vector3d& l : dirs) lights.push_back(DirectionalLight{l, ctx.energy});
   return around.axis;
 }
 
@@ -110,13 +111,13 @@ inline Eigen::Vector3d vertex_lights(const Context& ctx, std::int32_t v, double 
 // `n_set` lights (rotations about `axis`, the one vertex_lights built the set around), into `out`; none
 // for other light sets. Both searches consider them after the set.
 inline void refinement_lights(const Context& ctx, const Eigen::Vector3d& axis, const Light& best, int n_set,
-                              double energy, std::vector<Light>& out) {
+                              std::vector<Light>& out) {
   out.clear();
   const auto* band = std::get_if<GrazingBandLights>(&ctx.options.lights);
   if (!band || band->refine <= 0) return;
   for (const Eigen::Vector3d& d :
        refinement_directions(axis, std::get<DirectionalLight>(best).direction, n_set, band->refine))
-    out.push_back(DirectionalLight{d, energy});
+    out.push_back(DirectionalLight{d, ctx.energy});
 }
 
 // An edge between two faces, and the two vertices opposite it (its pattern), with its initial state

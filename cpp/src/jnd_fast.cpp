@@ -33,7 +33,6 @@ FastShared::FastShared(const Context& c, const FaceAnalysis* a)
       flat(c.scene.shading == Shading::Flat),
       bounded(fast_search_bounded(c.scene)),
       kappa(std::pow(-std::log1p(-c.options.tau), 1.0 / c.scene.psychometric.exponent)),
-      energy(effective_energy(c.scene, c.mesh)),
       tolerance(c.options.bisection_tolerance),
       S_max(largest_sensitivity(c)),
       slope_lo(std::min(c.scene.masking.gamma, 1.0 - c.scene.masking.delta)),
@@ -95,12 +94,12 @@ bool fast_search_bounded(const Scene& scene) {
          (scene.shading == Shading::Flat || scene.method == ContrastMethod::Exact);
 }
 
-void VertexLights::start(const Context& ctx, std::int32_t v, double energy, const std::vector<Light>* refined) {
+void VertexLights::start(const Context& ctx, std::int32_t v, const std::vector<Light>* refined) {
   is_set = !refined;
   if (refined)
     lights = *refined;
   else
-    axis = vertex_lights(ctx, v, energy, lights, dirs);  // dirs as its scratch, then normalized:
+    axis = vertex_lights(ctx, v, lights, dirs);  // dirs as its scratch, then normalized:
   dirs.resize(lights.size());
   for (std::size_t j = 0; j < lights.size(); ++j) {
     const auto* dl = std::get_if<DirectionalLight>(&lights[j]);
@@ -197,7 +196,7 @@ VertexThreshold FastSearch::run(std::int32_t v, const Eigen::Vector3d& u, const 
   VertexThreshold r = run_lights(v, u, grid, reuse_vertex, nullptr);
   if (r.light < 0) return r;
   const int n_set = static_cast<int>(lights_.size());
-  refinement_lights(ctx_, lights_.axis, lights_.lights[static_cast<std::size_t>(r.light)], n_set, sh_.energy, refined_);
+  refinement_lights(ctx_, lights_.axis, lights_.lights[static_cast<std::size_t>(r.light)], n_set, refined_);
   if (refined_.empty()) return r;
   VertexThreshold q = run_lights(v, u, grid, false, &refined_);
   q.evaluations += r.evaluations;
@@ -215,7 +214,7 @@ VertexThreshold FastSearch::run_lights(std::int32_t v, const Eigen::Vector3d& u,
   step_.start(v, u);
   evaluations_ = 0;
   if (!reuse) {
-    lights_.start(ctx_, v, sh_.energy, lights);
+    lights_.start(ctx_, v, lights);
     units_->start();
   }
   units_->reset_hints();

@@ -22,8 +22,7 @@ struct FastShared {
   const Context& ctx;
   const FaceAnalysis* analysis;  // the fixed light's initial state (smooth and cell shading)
   bool fixed_light, flat, bounded;
-  double kappa;   // dc / T at p = tau: (-ln(1 - tau))^(1 / exponent) (Eq. 15)
-  double energy;  // the effective energy of the light set's lights
+  double kappa;  // dc / T at p = tau: (-ln(1 - tau))^(1 / exponent) (Eq. 15)
   double tolerance;
   double S_max;  // the largest csf value a pattern can have (before `bound`, which uses it)
   // The range of the masking slope s(r) over every regularity, [gamma, 1 - delta] (Eq. 13; before `bound`).
@@ -75,7 +74,7 @@ struct VertexLights {
   bool is_set = true;  // the vertex's light set (not refinement lights): the units' state can be reused
   std::size_t size() const { return lights.size(); }
   // `refined`: refinement lights to search instead of the vertex's set (nullptr: the set).
-  void start(const Context& ctx, std::int32_t v, double energy, const std::vector<Light>* refined);
+  void start(const Context& ctx, std::int32_t v, const std::vector<Light>* refined);
 };
 
 // A unit of the model (a face, flat: an edge pair) under one light: the state every visit needs (64

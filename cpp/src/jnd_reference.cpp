@@ -118,7 +118,7 @@ double probability(const Context& ctx, const Light& light, const std::vector<Fac
 // The reference search of MODEL_NOTES §7 for one vertex and unit direction u: every light, every scan
 // point and bisection step recomputes the affected normals and contrasts from scratch.
 VertexThreshold reference_threshold(const Context& ctx, const FaceAnalysis& base, LocalBaseBuilder* local,
-                                    std::int32_t v, const Eigen::Vector3d& u, const ScanGrid& grid, double energy) {
+                                    std::int32_t v, const Eigen::Vector3d& u, const ScanGrid& grid) {
   const Mesh& mesh = ctx.mesh;
   const Scene& scene = ctx.scene;
   const JndOptions& options = ctx.options;
@@ -127,7 +127,7 @@ VertexThreshold reference_threshold(const Context& ctx, const FaceAnalysis& base
   VertexThreshold best{grid.last};
   std::vector<Light> lights;
   std::vector<Eigen::Vector3d> scratch;
-  const Eigen::Vector3d axis = detail::vertex_lights(ctx, v, energy, lights, scratch);
+  const Eigen::Vector3d axis = detail::vertex_lights(ctx, v, lights, scratch);
   // Each light in turn (index j of `lights`); the first smallest threshold wins.
   auto consider = [&](std::size_t j) {
     // Flat shading (MODEL_NOTES §8): per-edge pairs, evaluated locally under every light.
@@ -182,7 +182,7 @@ VertexThreshold reference_threshold(const Context& ctx, const FaceAnalysis& base
   // A grazing band's refinement lights around its best light, then.
   if (best.light >= 0) {
     std::vector<Light> refined;
-    detail::refinement_lights(ctx, axis, lights[static_cast<std::size_t>(best.light)], static_cast<int>(n_set), energy,
+    detail::refinement_lights(ctx, axis, lights[static_cast<std::size_t>(best.light)], static_cast<int>(n_set),
                               refined);
     lights.insert(lights.end(), refined.begin(), refined.end());
     for (std::size_t j = n_set; j < lights.size(); ++j) consider(j);

@@ -66,6 +66,6 @@ struct LocalBaseBuilder {
 
 /// The reference threshold of vertex v along unit u (every light of the set, then a band's refinement).
 VertexThreshold reference_threshold(const Context& ctx, const FaceAnalysis& base, LocalBaseBuilder* local,
-                                    std::int32_t v, const Eigen::Vector3d& u, const ScanGrid& grid, double energy);
+                                    std::int32_t v, const Eigen::Vector3d& u, const ScanGrid& grid);
 
 }  // namespace jndmesh::detail

@@ -166,4 +166,13 @@ double effective_energy(const Scene& s, const Mesh& mesh, bool* capped) {
   return std::min(E, 1.0);                        // a display cannot exceed its peak
 }
 
+Luminance scene_luminance(const Scene& s, const Mesh& mesh) {
+  Luminance L;
+  L.energy = effective_energy(s, mesh, &L.capped);
+  L.global = s.display.peak_luminance * L.energy;
+  L.black = displayed_black(s.display, L.energy);
+  L.relative_black = relative_black(s.display, L.energy);
+  return L;
+}
+
 }  // namespace jndmesh

@@ -33,11 +33,9 @@ struct FixedView {
   ViewGeometry view;
   double black = 0.0;
   BartenAtLuminance sensitivity;
-  FixedView(const Scene& s, const Mesh& reference)
-      : scene(s),
-        view(view_geometry(s, reference)),
-        sensitivity(s.display.peak_luminance * effective_energy(s, reference), s.csf) {
-    black = relative_black(s.display, effective_energy(s, reference));
+  FixedView(const Scene& s, const Mesh& reference) : FixedView(s, reference, scene_luminance(s, reference)) {}
+  FixedView(const Scene& s, const Mesh& reference, const Luminance& L)
+      : scene(s), view(view_geometry(s, reference)), black(L.relative_black), sensitivity(L.global, s.csf) {
     scene.camera.position = view.camera_position;
   }
 };

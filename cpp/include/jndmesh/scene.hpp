@@ -153,4 +153,15 @@ ViewGeometry view_geometry(const Scene& scene, const Mesh& mesh);
 /// `capped` (optional) tells whether the cap applied.
 double effective_energy(const Scene& scene, const Mesh& mesh, bool* capped = nullptr);
 
+/// The scene's luminance levels on a mesh (MODEL_NOTES §1, §4), the ones analyze() records and the
+/// JND search and subdivision use.
+struct Luminance {
+  double energy = 0.0;          ///< E, effective_energy
+  bool capped = false;          ///< E was capped at 1
+  double global = 0.0;          ///< l = L_peak · E, cd/m²
+  double black = 0.0;           ///< the displayed black, cd/m² (displayed_black)
+  double relative_black = 0.0;  ///< b = black / l (relative_black)
+};
+Luminance scene_luminance(const Scene& scene, const Mesh& mesh);
+
 }  // namespace jndmesh
