@@ -257,6 +257,16 @@ def test_point_light_effective_energy(sample_mesh, dist, energy):
     assert e.global_luminance == a.global_luminance
 
 
+def michelson_by_hand(mesh, black_over_lit_peak):
+    """Each face's Michelson contrast from the default scene's unit shading at its extremes (the default
+    display: 2.0 cd/m² black, 300 cd/m² peak, at E = 1), with relative black b (MODEL_NOTES §1)."""
+    full = jndmesh.analyze(mesh)
+    y_max = (np.asarray(full.luminance_max) - 2.0) / 300.0
+    y_min = (np.asarray(full.luminance_min) - 2.0) / 300.0
+    b = black_over_lit_peak
+    return np.where(y_max > 0, (y_max - y_min) / (y_max + y_min + 2 * b), 0.0), y_max
+
+
 @pytest.mark.parametrize("energy", [0.25, 0.6, 1.0])
 def test_black_scaling_with_the_light_leaves_contrast_to_the_csf(sample_mesh, energy):
     """black_scaling='with_light' (the default): the displayed black is black_luminance x E, so the
@@ -273,10 +283,7 @@ def test_black_scaling_with_the_light_leaves_contrast_to_the_csf(sample_mesh, en
     np.testing.assert_allclose(scaled.luminance_min, energy * np.asarray(full.luminance_min), rtol=1e-14)
     np.testing.assert_array_equal(scaled.frequency, full.frequency)
     np.testing.assert_array_equal(scaled.regularity, full.regularity)
-    y_max = (np.asarray(full.luminance_max) - 2.0) / 300.0  # unit shading at the brightest and darkest points
-    y_min = (np.asarray(full.luminance_min) - 2.0) / 300.0
-    b = 2.0 / (300.0 * energy)
-    by_hand = np.where(y_max > 0, (y_max - y_min) / (y_max + y_min + 2 * b), 0.0)
+    by_hand, y_max = michelson_by_hand(sample_mesh, 2.0 / (300.0 * energy))
     np.testing.assert_allclose(fixed.contrast, by_hand, rtol=1e-9, atol=1e-15)
     np.testing.assert_allclose(fixed.luminance_max, 2.0 + 300.0 * energy * y_max, rtol=1e-12)
     lit = np.asarray(full.contrast) > 0
@@ -330,11 +337,7 @@ def test_directional_light_energy(sample_mesh, energy):
     assert a.global_luminance == 300.0 * min(1.0, energy)
     # The default black follows the light: 2.0 cd/m² x E shown, the contrasts the full light's (decision 6).
     assert a.black_luminance == pytest.approx(2.0 * min(1.0, energy), rel=1e-15)
-    full = jndmesh.analyze(sample_mesh)
-    y = (np.asarray(full.luminance_max) - 2.0) / 300.0  # unit shading at the extremes
-    z = (np.asarray(full.luminance_min) - 2.0) / 300.0
-    b = 2.0 / 300.0
-    np.testing.assert_allclose(a.contrast, np.where(y > 0, (y - z) / (y + z + 2 * b), 0.0), rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(a.contrast, michelson_by_hand(sample_mesh, 2.0 / 300.0)[0], rtol=1e-9, atol=1e-12)
 
 
 def test_capping_the_energy_warns(sample_mesh):
